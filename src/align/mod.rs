@@ -1,0 +1,1 @@
+//! Feature alignment of sphere embeddings (thesis §2.4).

@@ -1,0 +1,19 @@
+//! # shapespace
+//!
+//! Shape spaces from morphing: exact, robust geometry for triangle meshes.
+//!
+//! The module tree mirrors the pipeline (see `ARCHITECTURE.md`):
+//! [`mesh`] (K, V) → [`param`] (embed on disk or sphere) → [`align`] (features)
+//! → [`overlay`] (exact map overlay, common mesh) → paths → space / anim / glyph.
+//! Everything combinatorial rests on the exact predicates of [`kernel`].
+#![forbid(unsafe_code)]
+#![deny(rustdoc::broken_intra_doc_links)]
+#![warn(clippy::unwrap_used)]
+
+pub mod align;
+pub mod cli;
+pub mod kernel;
+pub mod mesh;
+pub mod overlay;
+pub mod param;
+pub mod render;

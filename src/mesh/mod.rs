@@ -1,0 +1,13 @@
+//! Triangle and polygon meshes as the pair (K, V) of thesis §1.2: a [`Topology`] (pure
+//! connectivity, validated at construction) and geometries stored per element in
+//! [`VertexData`] and friends. A shape space is one topology with many geometries.
+
+pub mod data;
+pub mod error;
+pub mod handles;
+pub mod topology;
+
+pub use data::{EdgeData, FaceData, HalfedgeData, VertexData};
+pub use error::MeshError;
+pub use handles::{EdgeId, FaceId, HalfedgeId, VertexId};
+pub use topology::Topology;

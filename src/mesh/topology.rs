@@ -1,0 +1,539 @@
+//! The topology K: an immutable, index-based half-edge structure.
+//!
+//! Connectivity is flat arrays (`next`, `origin`, `face` per half-edge; one half-edge per
+//! vertex and per face); twin and edge are implicit (`h ^ 1`, `h >> 1`). Boundary
+//! half-edges exist and have face [`FaceId::NONE`], so every edge has two half-edges and
+//! rotation about a vertex never falls off the mesh. A `Topology` is only made by the
+//! builder, which checks that it is an oriented 2-manifold (with boundary), so every
+//! algorithm downstream may rely on that. Geometry lives elsewhere ([`VertexData`]):
+//! one topology, many geometries.
+//!
+//! [`VertexData`]: super::data::VertexData
+
+use super::error::MeshError;
+use super::handles::{EdgeId, FaceId, HalfedgeId, VertexId};
+
+/// Connectivity of an oriented 2-manifold polygon mesh, possibly with boundary.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Topology {
+    pub(crate) he_next: Vec<HalfedgeId>,
+    pub(crate) he_prev: Vec<HalfedgeId>,
+    pub(crate) he_origin: Vec<VertexId>,
+    pub(crate) he_face: Vec<FaceId>,
+    pub(crate) v_halfedge: Vec<HalfedgeId>,
+    pub(crate) f_halfedge: Vec<HalfedgeId>,
+}
+
+impl Topology {
+    /// Builds the topology of `vertex_count` vertices and triangles `faces` (counterclockwise
+    /// corner order), checking that it is an oriented 2-manifold with every vertex used.
+    ///
+    /// # Errors
+    /// [`MeshError`] naming the first offending element: index out of range, a repeated
+    /// corner, a non-manifold edge or vertex, inconsistent orientation, an isolated
+    /// vertex, or an empty face list.
+    ///
+    /// # Complexity
+    /// O(F + V) time and memory (one counting sort of the directed edges by origin).
+    pub fn from_triangles(vertex_count: usize, faces: &[[u32; 3]]) -> Result<Topology, MeshError> {
+        let offsets: Vec<usize> = (0..=faces.len()).map(|f| 3 * f).collect();
+        let corners: &[u32] = faces.as_flattened();
+        Self::build(vertex_count, &offsets, corners)
+    }
+
+    /// Builds the topology of general polygons: face `f` has the corners
+    /// `corners[offsets[f]..offsets[f + 1]]`. Same checks as [`Self::from_triangles`].
+    ///
+    /// # Errors
+    /// As [`Self::from_triangles`], plus [`MeshError::TooFewCorners`].
+    pub fn from_polygons(vertex_count: usize, offsets: &[usize], corners: &[u32]) -> Result<Topology, MeshError> {
+        Self::build(vertex_count, offsets, corners)
+    }
+
+    fn build(vertex_count: usize, offsets: &[usize], corners: &[u32]) -> Result<Topology, MeshError> {
+        let face_count = offsets.len().saturating_sub(1);
+        if face_count == 0 {
+            return Err(MeshError::Empty);
+        }
+        check_size("vertices", vertex_count)?;
+        check_size("faces", face_count)?;
+        // Every directed corner edge, plus at most as many boundary half-edges.
+        check_size("half-edges", corners.len().saturating_mul(2))?;
+
+        // 1. Corners: indices in range, no repeated vertex in one face.
+        for f in 0..face_count {
+            let face = FaceId::new(f);
+            let c = &corners[offsets[f]..offsets[f + 1]];
+            if c.len() < 3 {
+                return Err(MeshError::TooFewCorners { face, corners: c.len() });
+            }
+            for (i, &v) in c.iter().enumerate() {
+                if v as usize >= vertex_count {
+                    return Err(MeshError::IndexOutOfRange {
+                        face,
+                        index: u64::from(v),
+                        vertex_count,
+                    });
+                }
+                if c[..i].contains(&v) {
+                    return Err(MeshError::DegenerateFace { face, vertex: VertexId(v) });
+                }
+            }
+        }
+
+        // 2. Directed edges d = corner index; d goes from corners[d] to the next corner.
+        let n_dir = corners.len();
+        let mut dir_face = vec![0u32; n_dir];
+        let mut dir_head = vec![0u32; n_dir];
+        for f in 0..face_count {
+            let (s, e) = (offsets[f], offsets[f + 1]);
+            for d in s..e {
+                dir_face[d] = f as u32;
+                dir_head[d] = corners[if d + 1 == e { s } else { d + 1 }];
+            }
+        }
+
+        // 3. Directed edges grouped by origin (CSR by counting sort).
+        let mut start = vec![0u32; vertex_count + 1];
+        for &v in corners {
+            start[v as usize + 1] += 1;
+        }
+        for v in 0..vertex_count {
+            start[v + 1] += start[v];
+        }
+        let mut fill = start.clone();
+        let mut by_origin = vec![0u32; n_dir];
+        for (d, &v) in corners.iter().enumerate() {
+            by_origin[fill[v as usize] as usize] = d as u32;
+            fill[v as usize] += 1;
+        }
+        for v in 0..vertex_count {
+            if start[v] == start[v + 1] {
+                return Err(MeshError::IsolatedVertex { vertex: VertexId::new(v) });
+            }
+        }
+        let out = |v: u32| &by_origin[start[v as usize] as usize..start[v as usize + 1] as usize];
+
+        // 4. Pair each directed edge with its opposite; check edge manifoldness and orientation.
+        const UNSET: u32 = u32::MAX;
+        let mut dir_he = vec![UNSET; n_dir];
+        let mut he_origin: Vec<VertexId> = Vec::with_capacity(2 * n_dir);
+        let mut he_face: Vec<FaceId> = Vec::with_capacity(2 * n_dir);
+        let mut he_dir: Vec<u32> = Vec::with_capacity(2 * n_dir); // UNSET for boundary
+        for d in 0..n_dir {
+            if dir_he[d] != UNSET {
+                continue;
+            }
+            let (u, v) = (corners[d], dir_head[d]);
+            let mut same = None;
+            for &d2 in out(u) {
+                if d2 as usize != d && dir_head[d2 as usize] == v {
+                    same = Some(d2);
+                }
+            }
+            let opposite: Vec<u32> = out(v).iter().copied().filter(|&d2| dir_head[d2 as usize] == u).collect();
+            let uses = 1 + usize::from(same.is_some()) + opposite.len();
+            if uses > 2 || opposite.len() > 1 {
+                return Err(MeshError::NonManifoldEdge {
+                    from: VertexId(u),
+                    to: VertexId(v),
+                    faces: uses.max(opposite.len() + 1),
+                });
+            }
+            if let Some(d2) = same {
+                return Err(MeshError::InconsistentOrientation {
+                    from: VertexId(u),
+                    to: VertexId(v),
+                    first: FaceId(dir_face[d]),
+                    second: FaceId(dir_face[d2 as usize]),
+                });
+            }
+            let h = he_origin.len() as u32;
+            dir_he[d] = h;
+            he_origin.push(VertexId(u));
+            he_face.push(FaceId(dir_face[d]));
+            he_dir.push(d as u32);
+            match opposite.first() {
+                Some(&d2) => {
+                    dir_he[d2 as usize] = h + 1;
+                    he_origin.push(VertexId(v));
+                    he_face.push(FaceId(dir_face[d2 as usize]));
+                    he_dir.push(d2);
+                }
+                None => {
+                    he_origin.push(VertexId(v));
+                    he_face.push(FaceId::NONE);
+                    he_dir.push(UNSET);
+                }
+            }
+        }
+        let n_he = he_origin.len();
+
+        // 5. `next` inside faces, and one outgoing boundary half-edge per boundary vertex.
+        let mut he_next = vec![HalfedgeId::NONE; n_he];
+        for f in 0..face_count {
+            let (s, e) = (offsets[f], offsets[f + 1]);
+            for d in s..e {
+                let dn = if d + 1 == e { s } else { d + 1 };
+                he_next[dir_he[d] as usize] = HalfedgeId(dir_he[dn]);
+            }
+        }
+        let mut boundary_out = vec![HalfedgeId::NONE; vertex_count];
+        for h in 0..n_he {
+            if he_face[h].is_none() {
+                let v = he_origin[h].index();
+                if boundary_out[v].is_some() {
+                    // Two boundary half-edges leave v: two fans touch at v.
+                    return Err(MeshError::NonManifoldVertex { vertex: VertexId::new(v), fans: 2 });
+                }
+                boundary_out[v] = HalfedgeId::new(h);
+            }
+        }
+        for h in 0..n_he {
+            if he_face[h].is_none() {
+                // h runs v → u along the boundary; the next boundary half-edge leaves u.
+                let u = he_origin[h ^ 1].index();
+                he_next[h] = boundary_out[u];
+            }
+        }
+        let mut he_prev = vec![HalfedgeId::NONE; n_he];
+        for h in 0..n_he {
+            he_prev[he_next[h].index()] = HalfedgeId::new(h);
+        }
+
+        // 6. Vertex half-edges: the boundary one if any (so rotations start at the
+        //    boundary), and a check that all outgoing half-edges form one fan.
+        let mut v_halfedge = boundary_out;
+        for v in 0..vertex_count {
+            if v_halfedge[v].is_none() {
+                v_halfedge[v] = HalfedgeId(dir_he[out(v as u32)[0] as usize]);
+            }
+        }
+        let topo_probe = |h: HalfedgeId| HalfedgeId(he_prev[h.index()].0 ^ 1);
+        for v in 0..vertex_count {
+            let degree = (start[v + 1] - start[v]) as usize + usize::from(he_face[v_halfedge[v].index()].is_none());
+            let h0 = v_halfedge[v];
+            let mut h = h0;
+            let mut orbit = 0usize;
+            loop {
+                orbit += 1;
+                h = topo_probe(h);
+                if h == h0 || orbit > degree {
+                    break;
+                }
+            }
+            if orbit != degree {
+                let fans = degree.div_ceil(orbit.max(1)).max(2);
+                return Err(MeshError::NonManifoldVertex { vertex: VertexId::new(v), fans });
+            }
+        }
+        drop(he_dir);
+
+        let mut f_halfedge = vec![HalfedgeId::NONE; face_count];
+        for f in 0..face_count {
+            f_halfedge[f] = HalfedgeId(dir_he[offsets[f]]);
+        }
+        Ok(Topology {
+            he_next,
+            he_prev,
+            he_origin,
+            he_face,
+            v_halfedge,
+            f_halfedge,
+        })
+    }
+
+    // ---- counts -------------------------------------------------------------------
+
+    /// Number of vertices.
+    #[inline]
+    pub fn vertex_count(&self) -> usize {
+        self.v_halfedge.len()
+    }
+    /// Number of half-edges (twice the edge count).
+    #[inline]
+    pub fn halfedge_count(&self) -> usize {
+        self.he_next.len()
+    }
+    /// Number of undirected edges.
+    #[inline]
+    pub fn edge_count(&self) -> usize {
+        self.he_next.len() / 2
+    }
+    /// Number of faces (boundary loops are not faces).
+    #[inline]
+    pub fn face_count(&self) -> usize {
+        self.f_halfedge.len()
+    }
+
+    // ---- element ranges -----------------------------------------------------------
+
+    /// All vertices.
+    pub fn vertices(&self) -> impl ExactSizeIterator<Item = VertexId> + Clone {
+        (0..self.vertex_count() as u32).map(VertexId)
+    }
+    /// All half-edges.
+    pub fn halfedges(&self) -> impl ExactSizeIterator<Item = HalfedgeId> + Clone {
+        (0..self.halfedge_count() as u32).map(HalfedgeId)
+    }
+    /// All edges.
+    pub fn edges(&self) -> impl ExactSizeIterator<Item = EdgeId> + Clone {
+        (0..self.edge_count() as u32).map(EdgeId)
+    }
+    /// All faces.
+    pub fn faces(&self) -> impl ExactSizeIterator<Item = FaceId> + Clone {
+        (0..self.face_count() as u32).map(FaceId)
+    }
+
+    // ---- navigation ---------------------------------------------------------------
+
+    /// Next half-edge around the same face (or boundary loop).
+    #[inline]
+    pub fn next(&self, h: HalfedgeId) -> HalfedgeId {
+        self.he_next[h.index()]
+    }
+    /// Previous half-edge around the same face (or boundary loop).
+    #[inline]
+    pub fn prev(&self, h: HalfedgeId) -> HalfedgeId {
+        self.he_prev[h.index()]
+    }
+    /// Tail vertex of `h`.
+    #[inline]
+    pub fn origin(&self, h: HalfedgeId) -> VertexId {
+        self.he_origin[h.index()]
+    }
+    /// Head vertex of `h`.
+    #[inline]
+    pub fn target(&self, h: HalfedgeId) -> VertexId {
+        self.he_origin[h.twin().index()]
+    }
+    /// Face to the left of `h`, or [`FaceId::NONE`] for a boundary half-edge.
+    #[inline]
+    pub fn face(&self, h: HalfedgeId) -> FaceId {
+        self.he_face[h.index()]
+    }
+    /// True when `h` is a boundary half-edge (no face on its left).
+    #[inline]
+    pub fn is_boundary_halfedge(&self, h: HalfedgeId) -> bool {
+        self.he_face[h.index()].is_none()
+    }
+    /// True when the edge lies on the boundary.
+    #[inline]
+    pub fn is_boundary_edge(&self, e: EdgeId) -> bool {
+        let h = e.halfedge();
+        self.is_boundary_halfedge(h) || self.is_boundary_halfedge(h.twin())
+    }
+    /// One outgoing half-edge of `v`; for a boundary vertex, the outgoing boundary one.
+    #[inline]
+    pub fn vertex_halfedge(&self, v: VertexId) -> HalfedgeId {
+        self.v_halfedge[v.index()]
+    }
+    /// True when `v` lies on the boundary.
+    #[inline]
+    pub fn is_boundary_vertex(&self, v: VertexId) -> bool {
+        self.is_boundary_halfedge(self.v_halfedge[v.index()])
+    }
+    /// One half-edge of face `f` (the one from its first corner to its second).
+    #[inline]
+    pub fn face_halfedge(&self, f: FaceId) -> HalfedgeId {
+        self.f_halfedge[f.index()]
+    }
+    /// The next outgoing half-edge counterclockwise about the origin of `h`
+    /// (for counterclockwise faces).
+    #[inline]
+    pub fn rotate_ccw(&self, h: HalfedgeId) -> HalfedgeId {
+        self.prev(h).twin()
+    }
+    /// The next outgoing half-edge clockwise about the origin of `h`.
+    #[inline]
+    pub fn rotate_cw(&self, h: HalfedgeId) -> HalfedgeId {
+        self.next(h.twin())
+    }
+
+    /// Outgoing half-edges of `v` in counterclockwise order, ending at
+    /// [`Self::vertex_halfedge`]: for a boundary vertex the faces come in one unbroken
+    /// counterclockwise run and the outgoing boundary half-edge is last.
+    pub fn outgoing(&self, v: VertexId) -> Outgoing<'_> {
+        let h = self.rotate_ccw(self.v_halfedge[v.index()]);
+        Outgoing { topo: self, first: h, current: h, done: false }
+    }
+
+    /// Neighbouring vertices of `v`, counterclockwise.
+    pub fn neighbors(&self, v: VertexId) -> impl Iterator<Item = VertexId> + '_ {
+        self.outgoing(v).map(move |h| self.target(h))
+    }
+
+    /// Faces around `v`, counterclockwise (boundary gaps skipped).
+    pub fn faces_around(&self, v: VertexId) -> impl Iterator<Item = FaceId> + '_ {
+        self.outgoing(v).map(move |h| self.face(h)).filter(|f| f.is_some())
+    }
+
+    /// Number of edges at `v`.
+    pub fn degree(&self, v: VertexId) -> usize {
+        self.outgoing(v).count()
+    }
+
+    /// The half-edges of face `f` (or of a boundary loop, given one of its half-edges),
+    /// in order.
+    pub fn loop_from(&self, h: HalfedgeId) -> LoopIter<'_> {
+        LoopIter { topo: self, first: h, current: h, done: false }
+    }
+
+    /// The half-edges of face `f`, counterclockwise.
+    pub fn face_halfedges(&self, f: FaceId) -> LoopIter<'_> {
+        self.loop_from(self.face_halfedge(f))
+    }
+
+    /// The corners of face `f`, counterclockwise.
+    pub fn face_vertices(&self, f: FaceId) -> impl Iterator<Item = VertexId> + '_ {
+        self.face_halfedges(f).map(move |h| self.origin(h))
+    }
+
+    /// The three corners of triangle `f` (the first three corners of a polygon).
+    #[inline]
+    pub fn triangle(&self, f: FaceId) -> [VertexId; 3] {
+        let h0 = self.face_halfedge(f);
+        let h1 = self.next(h0);
+        let h2 = self.next(h1);
+        [self.origin(h0), self.origin(h1), self.origin(h2)]
+    }
+
+    /// True when every face is a triangle.
+    pub fn is_triangle_mesh(&self) -> bool {
+        self.faces().all(|f| {
+            let h = self.face_halfedge(f);
+            self.next(self.next(self.next(h))) == h
+        })
+    }
+
+    /// The half-edge from `a` to `b`, if that edge exists.
+    pub fn find_halfedge(&self, a: VertexId, b: VertexId) -> Option<HalfedgeId> {
+        self.outgoing(a).find(|&h| self.target(h) == b)
+    }
+
+    /// All faces as corner triples (triangle meshes), in face order.
+    pub fn triangles(&self) -> Vec<[u32; 3]> {
+        self.faces().map(|f| self.triangle(f).map(|v| v.0)).collect()
+    }
+}
+
+fn check_size(what: &'static str, count: usize) -> Result<(), MeshError> {
+    if count >= u32::MAX as usize {
+        Err(MeshError::TooLarge { what, count })
+    } else {
+        Ok(())
+    }
+}
+
+/// Iterator over the outgoing half-edges of a vertex; see [`Topology::outgoing`].
+#[derive(Clone)]
+pub struct Outgoing<'a> {
+    topo: &'a Topology,
+    first: HalfedgeId,
+    current: HalfedgeId,
+    done: bool,
+}
+
+impl Iterator for Outgoing<'_> {
+    type Item = HalfedgeId;
+    #[inline]
+    fn next(&mut self) -> Option<HalfedgeId> {
+        if self.done {
+            return None;
+        }
+        let h = self.current;
+        self.current = self.topo.rotate_ccw(h);
+        self.done = self.current == self.first;
+        Some(h)
+    }
+}
+
+/// Iterator over the half-edges of a face or boundary loop; see [`Topology::loop_from`].
+#[derive(Clone)]
+pub struct LoopIter<'a> {
+    topo: &'a Topology,
+    first: HalfedgeId,
+    current: HalfedgeId,
+    done: bool,
+}
+
+impl Iterator for LoopIter<'_> {
+    type Item = HalfedgeId;
+    #[inline]
+    fn next(&mut self) -> Option<HalfedgeId> {
+        if self.done {
+            return None;
+        }
+        let h = self.current;
+        self.current = self.topo.next(h);
+        self.done = self.current == self.first;
+        Some(h)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn tetrahedron() -> Topology {
+        Topology::from_triangles(4, &[[0, 2, 1], [0, 1, 3], [1, 2, 3], [2, 0, 3]]).expect("valid")
+    }
+
+    #[test]
+    fn tetrahedron_counts_and_rotation() {
+        let t = tetrahedron();
+        assert_eq!((t.vertex_count(), t.edge_count(), t.face_count()), (4, 6, 4));
+        for v in t.vertices() {
+            assert_eq!(t.degree(v), 3);
+            assert!(!t.is_boundary_vertex(v));
+            for h in t.outgoing(v) {
+                assert_eq!(t.origin(h), v);
+                assert_eq!(t.target(h.twin()), v);
+                assert_eq!(t.next(t.prev(h)), h);
+            }
+        }
+        assert!(t.is_triangle_mesh());
+    }
+
+    #[test]
+    fn boundary_vertex_starts_rotation_at_boundary() {
+        // A square split along 0-2; counterclockwise around 0 the neighbours are 1, 2, 3.
+        let t = Topology::from_triangles(4, &[[0, 1, 2], [0, 2, 3]]).expect("valid");
+        assert_eq!(t.edge_count(), 5);
+        let h = t.vertex_halfedge(VertexId(0));
+        assert!(t.is_boundary_halfedge(h));
+        let ring: Vec<u32> = t.neighbors(VertexId(0)).map(|v| v.0).collect();
+        assert_eq!(ring, vec![1, 2, 3]);
+        assert!(t.is_boundary_halfedge(t.outgoing(VertexId(0)).last().expect("ring")));
+    }
+
+    #[test]
+    fn errors_name_the_element() {
+        assert_eq!(Topology::from_triangles(3, &[]), Err(MeshError::Empty));
+        assert!(matches!(
+            Topology::from_triangles(3, &[[0, 1, 3]]),
+            Err(MeshError::IndexOutOfRange { index: 3, .. })
+        ));
+        assert!(matches!(
+            Topology::from_triangles(3, &[[0, 1, 1]]),
+            Err(MeshError::DegenerateFace { vertex: VertexId(1), .. })
+        ));
+        assert!(matches!(
+            Topology::from_triangles(4, &[[0, 1, 2], [0, 1, 3]]),
+            Err(MeshError::InconsistentOrientation { .. })
+        ));
+        assert!(matches!(
+            Topology::from_triangles(5, &[[0, 1, 2], [1, 0, 3], [0, 1, 4]]),
+            Err(MeshError::NonManifoldEdge { .. })
+        ));
+        // Bow-tie: two triangles sharing only vertex 0.
+        assert!(matches!(
+            Topology::from_triangles(5, &[[0, 1, 2], [0, 3, 4]]),
+            Err(MeshError::NonManifoldVertex { vertex: VertexId(0), .. })
+        ));
+        assert!(matches!(
+            Topology::from_triangles(4, &[[0, 1, 2]]),
+            Err(MeshError::IsolatedVertex { vertex: VertexId(3) })
+        ));
+    }
+}

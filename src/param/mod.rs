@@ -1,0 +1,1 @@
+//! Disk and sphere parameterizations (thesis §2.1, §2.2).

@@ -1,0 +1,1 @@
+//! Small PNG previews of meshes for people to look at.
