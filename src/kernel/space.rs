@@ -58,8 +58,17 @@ mod tests {
     #[test]
     fn right_hand_rule() {
         let o = [0.0, 0.0, 0.0];
-        assert_eq!(orient3d(o, [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]), Sign::Positive);
-        assert_eq!(orient3d(o, [0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]), Sign::Negative);
-        assert_eq!(orient3d(o, [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [3.0, 5.0, 0.0]), Sign::Zero);
+        assert_eq!(
+            orient3d(o, [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]),
+            Sign::Positive
+        );
+        assert_eq!(
+            orient3d(o, [0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]),
+            Sign::Negative
+        );
+        assert_eq!(
+            orient3d(o, [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [3.0, 5.0, 0.0]),
+            Sign::Zero
+        );
     }
 }

@@ -54,7 +54,9 @@ pub enum MeshError {
         faces: usize,
     },
     /// Two faces use the same directed edge: their orientations disagree.
-    #[error("faces {first} and {second} are oriented inconsistently: both use the directed edge {from}→{to}")]
+    #[error(
+        "faces {first} and {second} are oriented inconsistently: both use the directed edge {from}→{to}"
+    )]
     InconsistentOrientation {
         /// Tail of the directed edge.
         from: VertexId,

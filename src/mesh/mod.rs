@@ -4,10 +4,12 @@
 
 pub mod data;
 pub mod error;
+pub mod geometry;
 pub mod handles;
 pub mod topology;
 
 pub use data::{EdgeData, FaceData, HalfedgeData, VertexData};
 pub use error::MeshError;
+pub use geometry::Mesh;
 pub use handles::{EdgeId, FaceId, HalfedgeId, VertexId};
 pub use topology::Topology;

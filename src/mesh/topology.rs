@@ -46,7 +46,11 @@ impl Topology {
     ///
     /// # Errors
     /// As [`Self::from_triangles`], plus [`MeshError::TooFewCorners`].
-    pub fn from_polygons(vertex_count: usize, offsets: &[usize], corners: &[u32]) -> Result<Topology, MeshError> {
+    pub fn from_polygons(
+        vertex_count: usize,
+        offsets: &[usize],
+        corners: &[u32],
+    ) -> Result<Topology, MeshError> {
         Self::build(vertex_count, offsets, corners)
     }
 
@@ -65,7 +69,10 @@ impl Topology {
             let face = FaceId::new(f);
             let c = &corners[offsets[f]..offsets[f + 1]];
             if c.len() < 3 {
-                return Err(MeshError::TooFewCorners { face, corners: c.len() });
+                return Err(MeshError::TooFewCorners {
+                    face,
+                    corners: c.len(),
+                });
             }
             for (i, &v) in c.iter().enumerate() {
                 if v as usize >= vertex_count {
@@ -76,7 +83,10 @@ impl Topology {
                     });
                 }
                 if c[..i].contains(&v) {
-                    return Err(MeshError::DegenerateFace { face, vertex: VertexId(v) });
+                    return Err(MeshError::DegenerateFace {
+                        face,
+                        vertex: VertexId(v),
+                    });
                 }
             }
         }
@@ -109,7 +119,9 @@ impl Topology {
         }
         for v in 0..vertex_count {
             if start[v] == start[v + 1] {
-                return Err(MeshError::IsolatedVertex { vertex: VertexId::new(v) });
+                return Err(MeshError::IsolatedVertex {
+                    vertex: VertexId::new(v),
+                });
             }
         }
         let out = |v: u32| &by_origin[start[v as usize] as usize..start[v as usize + 1] as usize];
@@ -131,7 +143,11 @@ impl Topology {
                     same = Some(d2);
                 }
             }
-            let opposite: Vec<u32> = out(v).iter().copied().filter(|&d2| dir_head[d2 as usize] == u).collect();
+            let opposite: Vec<u32> = out(v)
+                .iter()
+                .copied()
+                .filter(|&d2| dir_head[d2 as usize] == u)
+                .collect();
             let uses = 1 + usize::from(same.is_some()) + opposite.len();
             if uses > 2 || opposite.len() > 1 {
                 return Err(MeshError::NonManifoldEdge {
@@ -184,7 +200,10 @@ impl Topology {
                 let v = he_origin[h].index();
                 if boundary_out[v].is_some() {
                     // Two boundary half-edges leave v: two fans touch at v.
-                    return Err(MeshError::NonManifoldVertex { vertex: VertexId::new(v), fans: 2 });
+                    return Err(MeshError::NonManifoldVertex {
+                        vertex: VertexId::new(v),
+                        fans: 2,
+                    });
                 }
                 boundary_out[v] = HalfedgeId::new(h);
             }
@@ -211,7 +230,8 @@ impl Topology {
         }
         let topo_probe = |h: HalfedgeId| HalfedgeId(he_prev[h.index()].0 ^ 1);
         for v in 0..vertex_count {
-            let degree = (start[v + 1] - start[v]) as usize + usize::from(he_face[v_halfedge[v].index()].is_none());
+            let degree =
+                (start[v + 1] - start[v]) as usize + usize::from(he_face[v_halfedge[v].index()].is_none());
             let h0 = v_halfedge[v];
             let mut h = h0;
             let mut orbit = 0usize;
@@ -224,7 +244,10 @@ impl Topology {
             }
             if orbit != degree {
                 let fans = degree.div_ceil(orbit.max(1)).max(2);
-                return Err(MeshError::NonManifoldVertex { vertex: VertexId::new(v), fans });
+                return Err(MeshError::NonManifoldVertex {
+                    vertex: VertexId::new(v),
+                    fans,
+                });
             }
         }
         drop(he_dir);
@@ -355,7 +378,12 @@ impl Topology {
     /// counterclockwise run and the outgoing boundary half-edge is last.
     pub fn outgoing(&self, v: VertexId) -> Outgoing<'_> {
         let h = self.rotate_ccw(self.v_halfedge[v.index()]);
-        Outgoing { topo: self, first: h, current: h, done: false }
+        Outgoing {
+            topo: self,
+            first: h,
+            current: h,
+            done: false,
+        }
     }
 
     /// Neighbouring vertices of `v`, counterclockwise.
@@ -365,7 +393,9 @@ impl Topology {
 
     /// Faces around `v`, counterclockwise (boundary gaps skipped).
     pub fn faces_around(&self, v: VertexId) -> impl Iterator<Item = FaceId> + '_ {
-        self.outgoing(v).map(move |h| self.face(h)).filter(|f| f.is_some())
+        self.outgoing(v)
+            .map(move |h| self.face(h))
+            .filter(|f| f.is_some())
     }
 
     /// Number of edges at `v`.
@@ -376,7 +406,12 @@ impl Topology {
     /// The half-edges of face `f` (or of a boundary loop, given one of its half-edges),
     /// in order.
     pub fn loop_from(&self, h: HalfedgeId) -> LoopIter<'_> {
-        LoopIter { topo: self, first: h, current: h, done: false }
+        LoopIter {
+            topo: self,
+            first: h,
+            current: h,
+            done: false,
+        }
     }
 
     /// The half-edges of face `f`, counterclockwise.
@@ -516,7 +551,10 @@ mod tests {
         ));
         assert!(matches!(
             Topology::from_triangles(3, &[[0, 1, 1]]),
-            Err(MeshError::DegenerateFace { vertex: VertexId(1), .. })
+            Err(MeshError::DegenerateFace {
+                vertex: VertexId(1),
+                ..
+            })
         ));
         assert!(matches!(
             Topology::from_triangles(4, &[[0, 1, 2], [0, 1, 3]]),
@@ -529,7 +567,10 @@ mod tests {
         // Bow-tie: two triangles sharing only vertex 0.
         assert!(matches!(
             Topology::from_triangles(5, &[[0, 1, 2], [0, 3, 4]]),
-            Err(MeshError::NonManifoldVertex { vertex: VertexId(0), .. })
+            Err(MeshError::NonManifoldVertex {
+                vertex: VertexId(0),
+                ..
+            })
         ));
         assert!(matches!(
             Topology::from_triangles(4, &[[0, 1, 2]]),
