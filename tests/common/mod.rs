@@ -1,0 +1,59 @@
+//! Helpers shared by integration tests: oracle binaries and the shared test meshes.
+#![allow(dead_code)]
+
+use std::path::{Path, PathBuf};
+
+/// The repository root.
+pub fn repo_root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// `../shared/data/meshes` beside the checkout (read from there, never copied).
+pub fn shared_meshes_dir() -> PathBuf {
+    repo_root().join("..").join("shared").join("data").join("meshes")
+}
+
+/// All mesh files in the shared data folder, sorted by name. Empty (with a note) if the
+/// folder is absent; with `SHAPESPACE_REQUIRE_ORACLES` set its absence is a failure.
+pub fn shared_meshes() -> Vec<PathBuf> {
+    let dir = shared_meshes_dir();
+    let mut files: Vec<PathBuf> = match std::fs::read_dir(&dir) {
+        Ok(rd) => rd.filter_map(|e| e.ok().map(|e| e.path())).filter(|p| is_mesh_file(p)).collect(),
+        Err(_) => {
+            if std::env::var_os("SHAPESPACE_REQUIRE_ORACLES").is_some() {
+                panic!("shared meshes required but {} is missing", dir.display());
+            }
+            eprintln!("skipped: shared meshes not found at {}", dir.display());
+            Vec::new()
+        }
+    };
+    files.sort();
+    files
+}
+
+fn is_mesh_file(p: &Path) -> bool {
+    matches!(
+        p.extension().and_then(|e| e.to_str()).map(|e| e.to_ascii_lowercase()).as_deref(),
+        Some("off" | "obj" | "ply")
+    )
+}
+
+/// The oracle binary `tests/oracles/bin/NAME` built by `tests/oracles/build.sh`.
+///
+/// Returns `None` (and prints that the test was skipped) when it is absent, unless the
+/// environment variable `SHAPESPACE_REQUIRE_ORACLES` is set (as CI does): then a missing
+/// oracle fails the test.
+pub fn oracle(name: &str) -> Option<PathBuf> {
+    let dir = std::env::var_os("SHAPESPACE_ORACLE_DIR")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| repo_root().join("tests").join("oracles").join("bin"));
+    let path = dir.join(name);
+    if path.is_file() {
+        return Some(path);
+    }
+    if std::env::var_os("SHAPESPACE_REQUIRE_ORACLES").is_some() {
+        panic!("oracle {name} is required (SHAPESPACE_REQUIRE_ORACLES) but {} is missing", path.display());
+    }
+    eprintln!("skipped: oracle {name} not built (run tests/oracles/build.sh)");
+    None
+}
