@@ -1,6 +1,10 @@
 //! Exact predicates in space.
+//!
+//! [`orient3d`] is degree 3 in the input coordinates: Shewchuk's filter (plus the
+//! underflow guard, see the [kernel docs](super)), then `robust`'s adaptive orient3d, or
+//! rug outside `robust`'s safe exponent range.
 
-use super::{stats, Point3, Sign, EPSILON};
+use super::{exact, robust_safe_3, stats, Point3, Sign, EPSILON, UNDERFLOW_GUARD};
 
 /// Shewchuk's `o3derrboundA`.
 pub(crate) const O3D_ERRBOUND_A: f64 = (7.0 + 56.0 * EPSILON) * EPSILON;
@@ -30,16 +34,30 @@ pub fn orient3d(a: Point3, b: Point3, c: Point3, d: Point3) -> Sign {
     let permanent = (bdxcdy.abs() + cdxbdy.abs()) * adz.abs()
         + (cdxady.abs() + adxcdy.abs()) * bdz.abs()
         + (adxbdy.abs() + bdxady.abs()) * cdz.abs();
-    let bound = O3D_ERRBOUND_A * permanent;
+    let guard = UNDERFLOW_GUARD * (1.0 + adz.abs() + bdz.abs() + cdz.abs());
+    let bound = O3D_ERRBOUND_A * permanent + guard;
     if det > bound {
         return Sign::Negative;
     }
     if -det > bound {
         return Sign::Positive;
     }
+    orient3d_exact(a, b, c, d)
+}
+
+#[cold]
+#[inline(never)]
+fn orient3d_exact(a: Point3, b: Point3, c: Point3, d: Point3) -> Sign {
     stats::count_exact();
-    let r = robust::orient3d(coord(a), coord(b), coord(c), coord(d));
-    Sign::of(r).reversed()
+    let all = [
+        a[0], a[1], a[2], b[0], b[1], b[2], c[0], c[1], c[2], d[0], d[1], d[2],
+    ];
+    if robust_safe_3(&all) {
+        let r = robust::orient3d(coord(a), coord(b), coord(c), coord(d));
+        Sign::of(r).reversed()
+    } else {
+        exact::orient3d(a, b, c, d)
+    }
 }
 
 #[inline]
