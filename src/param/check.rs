@@ -1,0 +1,341 @@
+//! Exact embedding checks (thesis §2.1, §2.2): is a planar or spherical straight-line
+//! drawing of a triangle mesh an embedding?
+//!
+//! Both checks rest on one degree argument. A piecewise-linear map that is orientation
+//! preserving on every triangle covers every generic point (one on no edge image) by as
+//! many triangles as its degree; so it is a homeomorphism onto its image exactly when that
+//! count is 1 everywhere, and it suffices to know it at one generic point:
+//!
+//! - **disk**: every triangle positively oriented (`orient2d`) and the boundary polygon
+//!   simple. The count at a generic point is then the winding number of the boundary
+//!   curve, 1 inside and 0 outside — no point is covered twice;
+//! - **sphere**: every spherical triangle positively oriented (`det(a, b, c) > 0`,
+//!   [`crate::kernel::sphere::orient`]) and exactly one triangle containing a chosen
+//!   direction `d`. `d` lies in the cone of `a b c` iff `det(a, b, d)`, `det(b, c, d)` and
+//!   `det(c, a, d)` are all ≥ 0 (they are the barycentric signs times `det(a, b, c)`); a
+//!   `d` making any of them zero lies on an arc, so a new random `d` is drawn.
+//!
+//! Every decision is an exact predicate or a comparison of input coordinates; nothing is
+//! computed and then compared.
+
+use super::TopologySummary;
+use crate::kernel::{plane::orient2d, sphere, Point2, Point3, Sign};
+use crate::mesh::{FaceId, Topology, VertexData, VertexId};
+use rand::{Rng, SeedableRng};
+
+/// How many offending faces a defect lists at most.
+pub const MAX_LISTED: usize = 8;
+
+/// Why a drawing is not an embedding. Names the first offending elements.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum EmbeddingDefect {
+    /// Coordinates and topology disagree on the vertex count.
+    #[error("{given} coordinates for a topology of {vertices} vertices")]
+    CountMismatch {
+        /// Number of coordinates.
+        given: usize,
+        /// Number of vertices.
+        vertices: usize,
+    },
+    /// A face is not a triangle.
+    #[error("face {face} is not a triangle")]
+    NotTriangle {
+        /// The face.
+        face: FaceId,
+    },
+    /// A coordinate is NaN or infinite.
+    #[error("vertex {vertex} has a non-finite coordinate")]
+    NonFinite {
+        /// The vertex.
+        vertex: VertexId,
+    },
+    /// The mesh is not a disk (resp. sphere).
+    #[error(
+        "wrong topology for this domain: Euler characteristic {euler}, {boundary_loops} boundary loop(s), \
+         {components} component(s)"
+    )]
+    WrongTopology {
+        /// χ.
+        euler: i64,
+        /// Boundary loops.
+        boundary_loops: usize,
+        /// Components.
+        components: usize,
+    },
+    /// Triangles that are clockwise or degenerate.
+    #[error("{count} triangle(s) not positively oriented, first {faces:?}")]
+    Flipped {
+        /// How many.
+        count: usize,
+        /// The first [`MAX_LISTED`] of them, in face order.
+        faces: Vec<FaceId>,
+    },
+    /// Two boundary edges meet other than at a shared endpoint (or an edge has length 0).
+    #[error("boundary is not a simple polygon: edges {}–{} and {}–{} intersect", .edges[0].0, .edges[0].1, .edges[1].0, .edges[1].1)]
+    BoundaryNotSimple {
+        /// The two boundary edges (as vertex pairs in walk order).
+        edges: [(VertexId, VertexId); 2],
+    },
+    /// A generic direction is covered by `count` ≠ 1 triangles.
+    #[error("direction {point:?} is covered by {count} triangles (an embedding covers it once)")]
+    CoverCount {
+        /// Number of triangles containing `point`.
+        count: usize,
+        /// The direction.
+        point: Point3,
+    },
+    /// No generic direction was found (every try lay on an arc's great circle).
+    #[error("no generic test direction found in {tries} tries")]
+    NoGenericPoint {
+        /// Tries made.
+        tries: usize,
+    },
+}
+
+fn check_common<P: Copy>(
+    topology: &Topology,
+    coords: &VertexData<P>,
+    finite: impl Fn(P) -> bool,
+) -> Result<(), EmbeddingDefect> {
+    if coords.len() != topology.vertex_count() {
+        return Err(EmbeddingDefect::CountMismatch {
+            given: coords.len(),
+            vertices: topology.vertex_count(),
+        });
+    }
+    for f in topology.faces() {
+        if topology.face_halfedges(f).take(4).count() != 3 {
+            return Err(EmbeddingDefect::NotTriangle { face: f });
+        }
+    }
+    for (v, &p) in coords.iter() {
+        if !finite(p) {
+            return Err(EmbeddingDefect::NonFinite { vertex: v });
+        }
+    }
+    Ok(())
+}
+
+fn flipped(topology: &Topology, positive: impl Fn([VertexId; 3]) -> bool) -> Result<(), EmbeddingDefect> {
+    let mut count = 0;
+    let mut faces = Vec::new();
+    for f in topology.faces() {
+        if !positive(topology.triangle(f)) {
+            count += 1;
+            if faces.len() < MAX_LISTED {
+                faces.push(f);
+            }
+        }
+    }
+    if count == 0 {
+        Ok(())
+    } else {
+        Err(EmbeddingDefect::Flipped { count, faces })
+    }
+}
+
+/// Checks exactly that `uv` embeds a triangulated disk in the plane: every triangle
+/// counterclockwise and the boundary polygon simple (see the module doc for why that
+/// suffices).
+///
+/// # Errors
+/// The first [`EmbeddingDefect`] found, in this order: count, non-triangle, non-finite,
+/// topology, flipped faces, boundary crossing.
+///
+/// # Complexity
+/// O(F) orientation tests, plus O(b log b + P) for the boundary of b edges: edges sorted by
+/// their smallest x, and only pairs whose x-extents overlap (P of them, O(b) for a convex
+/// boundary, O(b²) in the worst case) are tested with exact segment-intersection tests.
+pub fn check_disk(topology: &Topology, uv: &VertexData<Point2>) -> Result<(), EmbeddingDefect> {
+    check_common(topology, uv, |p| p[0].is_finite() && p[1].is_finite())?;
+    let s = TopologySummary::of(topology);
+    if !s.is_disk() {
+        return Err(EmbeddingDefect::WrongTopology {
+            euler: s.euler,
+            boundary_loops: s.boundary_loops,
+            components: s.components,
+        });
+    }
+    flipped(topology, |[a, b, c]| orient2d(uv[a], uv[b], uv[c]) == Sign::Positive)?;
+    let start = topology.vertices().find(|&v| topology.is_boundary_vertex(v));
+    let Some(start) = start else {
+        return Ok(());
+    };
+    let ring: Vec<VertexId> = topology
+        .loop_from(topology.vertex_halfedge(start))
+        .map(|h| topology.origin(h))
+        .collect();
+    let pts: Vec<Point2> = ring.iter().map(|&v| uv[v]).collect();
+    simple_polygon(&pts).map_err(|(i, j)| {
+        let b = ring.len();
+        EmbeddingDefect::BoundaryNotSimple {
+            edges: [(ring[i], ring[(i + 1) % b]), (ring[j], ring[(j + 1) % b])],
+        }
+    })
+}
+
+/// `Ok` when the closed polygon `pts` is simple; else the indices of two edges (edge `k`
+/// runs from `pts[k]` to `pts[k + 1]`) that meet improperly.
+pub fn simple_polygon(pts: &[Point2]) -> Result<(), (usize, usize)> {
+    let b = pts.len();
+    if b < 3 {
+        return Err((0, 0));
+    }
+    let seg = |k: usize| (pts[k], pts[(k + 1) % b]);
+    // Zero-length edges and adjacent edges folding back onto each other.
+    for k in 0..b {
+        let (p, q) = seg(k);
+        if p == q {
+            return Err((k, k));
+        }
+        let r = pts[(k + 2) % b];
+        if orient2d(p, q, r) == Sign::Zero && (on_segment(p, q, r) || on_segment(q, r, p)) {
+            return Err((k, (k + 1) % b));
+        }
+    }
+    // Non-adjacent edges: sweep by x-extent.
+    let xmin = |k: usize| pts[k][0].min(pts[(k + 1) % b][0]);
+    let xmax = |k: usize| pts[k][0].max(pts[(k + 1) % b][0]);
+    let mut order: Vec<usize> = (0..b).collect();
+    order.sort_by(|&i, &j| xmin(i).total_cmp(&xmin(j)));
+    let mut active: Vec<usize> = Vec::new();
+    for &k in &order {
+        let x0 = xmin(k);
+        active.retain(|&a| xmax(a) >= x0);
+        let (p, q) = seg(k);
+        let (ylo, yhi) = (p[1].min(q[1]), p[1].max(q[1]));
+        for &a in &active {
+            let adjacent = (a + 1) % b == k || (k + 1) % b == a;
+            if adjacent {
+                continue;
+            }
+            let (r, s) = seg(a);
+            if r[1].max(s[1]) < ylo || r[1].min(s[1]) > yhi {
+                continue;
+            }
+            if segments_meet(p, q, r, s) {
+                return Err((a.min(k), a.max(k)));
+            }
+        }
+        active.push(k);
+    }
+    Ok(())
+}
+
+/// True when `r`, known to be collinear with `p q`, lies on the closed segment `p q`
+/// (coordinate comparisons of input values: exact).
+fn on_segment(p: Point2, q: Point2, r: Point2) -> bool {
+    p[0].min(q[0]) <= r[0] && r[0] <= p[0].max(q[0]) && p[1].min(q[1]) <= r[1] && r[1] <= p[1].max(q[1])
+}
+
+/// True when the closed segments `p q` and `r s` share a point (exact).
+pub fn segments_meet(p: Point2, q: Point2, r: Point2, s: Point2) -> bool {
+    let d1 = orient2d(r, s, p);
+    let d2 = orient2d(r, s, q);
+    let d3 = orient2d(p, q, r);
+    let d4 = orient2d(p, q, s);
+    if d1.times(d2) == Sign::Negative && d3.times(d4) == Sign::Negative {
+        return true;
+    }
+    (d1 == Sign::Zero && on_segment(r, s, p))
+        || (d2 == Sign::Zero && on_segment(r, s, q))
+        || (d3 == Sign::Zero && on_segment(p, q, r))
+        || (d4 == Sign::Zero && on_segment(p, q, s))
+}
+
+/// How many random directions [`check_sphere`] tries before giving up.
+pub const GENERIC_TRIES: usize = 64;
+
+/// Checks exactly that `dirs` (non-zero directions, not necessarily unit) embed a closed
+/// genus-0 triangle mesh on the sphere: every spherical triangle positively oriented and
+/// one generic direction covered exactly once (see the module doc).
+///
+/// # Errors
+/// The first [`EmbeddingDefect`]: count, non-triangle, non-finite, topology, flipped
+/// faces, [`EmbeddingDefect::CoverCount`] (e.g. a double cover), or
+/// [`EmbeddingDefect::NoGenericPoint`].
+///
+/// # Complexity
+/// O(F) orientation tests, plus 3F per tried direction (one try unless a random direction
+/// hits a great circle of an arc, which is practically never).
+pub fn check_sphere(topology: &Topology, dirs: &VertexData<Point3>) -> Result<(), EmbeddingDefect> {
+    check_common(topology, dirs, |p| p.iter().all(|x| x.is_finite()))?;
+    let s = TopologySummary::of(topology);
+    if !s.is_sphere() {
+        return Err(EmbeddingDefect::WrongTopology {
+            euler: s.euler,
+            boundary_loops: s.boundary_loops,
+            components: s.components,
+        });
+    }
+    flipped(topology, |[a, b, c]| sphere::orient(dirs[a], dirs[b], dirs[c]) == Sign::Positive)?;
+    let count = cover_count(topology, dirs)?;
+    if count.0 == 1 {
+        Ok(())
+    } else {
+        Err(EmbeddingDefect::CoverCount {
+            count: count.0,
+            point: count.1,
+        })
+    }
+}
+
+/// The number of triangles containing a generic direction, and that direction. Triangles
+/// are taken as positively oriented (a negative one would need the opposite signs).
+///
+/// # Errors
+/// [`EmbeddingDefect::NoGenericPoint`] after [`GENERIC_TRIES`] non-generic tries.
+pub fn cover_count(topology: &Topology, dirs: &VertexData<Point3>) -> Result<(usize, Point3), EmbeddingDefect> {
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0x5eed_5be7e);
+    'tries: for _ in 0..GENERIC_TRIES {
+        let d: Point3 = [
+            rng.random_range(-1.0..1.0),
+            rng.random_range(-1.0..1.0),
+            rng.random_range(-1.0..1.0),
+        ];
+        if d == [0.0; 3] {
+            continue;
+        }
+        let mut count = 0;
+        for f in topology.faces() {
+            let [a, b, c] = topology.triangle(f);
+            let (pa, pb, pc) = (dirs[a], dirs[b], dirs[c]);
+            let s = [sphere::orient(pa, pb, d), sphere::orient(pb, pc, d), sphere::orient(pc, pa, d)];
+            if s.contains(&Sign::Zero) {
+                continue 'tries;
+            }
+            if s.iter().all(|x| x.is_positive()) {
+                count += 1;
+            }
+        }
+        return Ok((count, d));
+    }
+    Err(EmbeddingDefect::NoGenericPoint { tries: GENERIC_TRIES })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn segment_tests_are_exact_on_touching_and_collinear_cases() {
+        assert!(segments_meet([0.0, 0.0], [2.0, 2.0], [0.0, 2.0], [2.0, 0.0]));
+        assert!(segments_meet([0.0, 0.0], [2.0, 0.0], [1.0, 0.0], [1.0, 5.0])); // T-touch
+        assert!(segments_meet([0.0, 0.0], [2.0, 0.0], [1.0, 0.0], [3.0, 0.0])); // overlap
+        assert!(!segments_meet([0.0, 0.0], [2.0, 0.0], [2.5, 0.0], [3.0, 0.0]));
+        let tiny = f64::from_bits(1);
+        assert!(!segments_meet([0.0, 0.0], [2.0, 0.0], [1.0, tiny], [1.0, 5.0]));
+    }
+
+    #[test]
+    fn polygons() {
+        let square = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]];
+        assert_eq!(simple_polygon(&square), Ok(()));
+        let bowtie = [[0.0, 0.0], [1.0, 1.0], [1.0, 0.0], [0.0, 1.0]];
+        assert_eq!(simple_polygon(&bowtie), Err((0, 2)));
+        let spike = [[0.0, 0.0], [2.0, 0.0], [1.0, 0.0], [1.0, 1.0]];
+        assert!(simple_polygon(&spike).is_err());
+        let flat = [[0.0, 0.0], [1.0, 0.0], [2.0, 0.0]];
+        assert!(simple_polygon(&flat).is_err());
+    }
+}

@@ -1,0 +1,502 @@
+//! Disk parameterization of meshes with one boundary loop (thesis §2.1).
+//!
+//! The boundary loop is fixed on the unit circle and every interior vertex is placed at a
+//! weighted average of its neighbours — one sparse linear system, solved for u and v with
+//! one factorization ([`super::solve`]). Three weights:
+//!
+//! - [`Weights::Uniform`] (Tutte's barycentric embedding) and [`Weights::MeanValue`]
+//!   (Floater) are positive, so with a convex boundary the result is an embedding by
+//!   theorem (Tutte 1963, Floater 2003);
+//! - [`Weights::Cotangent`] (discrete harmonic) is negative across edges whose opposite
+//!   angles sum to more than π, and then the result can fold. Every result is therefore
+//!   checked exactly ([`crate::kernel::plane::orient2d`] on the output coordinates) and
+//!   the [`FlipPolicy`] decides what a fold means.
+//!
+//! # Boundary convention (shared with CGAL's `Circular_border_*_parameterizer_3`)
+//! The walk starts at the boundary vertex of smallest index and follows the boundary
+//! half-edges (which run clockwise around the faces); vertex `k` of the walk sits at angle
+//! `−θ_k` with `θ_k = ℓ_k · (2π / ℓ)`, `ℓ_k` the cumulative length of the walked edges (3-D
+//! length for [`Spacing::Chord`], edge count for [`Spacing::Uniform`]), `ℓ` the total. The
+//! operations and their order are CGAL's, so the border agrees with it bit for bit once
+//! CGAL's centre-(½, ½)-radius-½ circle is accounted for; faces stay counterclockwise.
+
+use super::error::ParamError;
+use super::solve::{ColumnSystem, Factorization};
+use super::TopologySummary;
+use crate::kernel::vec::{cross, dot, norm, sub};
+use crate::kernel::{plane::orient2d, Point2, Point3, Sign};
+use crate::mesh::{FaceId, HalfedgeId, Mesh, Topology, VertexData, VertexId};
+use faer::Mat;
+
+/// Interior weights of the linear system.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default, serde::Serialize)]
+pub enum Weights {
+    /// `w_ij = 1`: Tutte's barycentric embedding.
+    #[default]
+    Uniform,
+    /// Floater's mean value weights `(tan(δ/2) + tan(γ/2)) / |p_i − p_j|`, with `δ, γ` the
+    /// angles at `i` beside edge `ij`. Positive, not symmetric.
+    MeanValue,
+    /// Cotangent weights `(cot α + cot β) / 2`, with `α, β` the angles opposite edge `ij`.
+    /// Symmetric; negative across "obtuse" edges.
+    Cotangent,
+}
+
+impl Weights {
+    /// Lower-case name, as on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            Weights::Uniform => "tutte",
+            Weights::MeanValue => "mean-value",
+            Weights::Cotangent => "cotan",
+        }
+    }
+}
+
+/// How the boundary vertices are spread over the circle.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
+pub enum Spacing {
+    /// Equal angles (CGAL's `Circular_border_uniform_parameterizer_3`).
+    Uniform,
+    /// Angles proportional to the 3-D edge lengths (CGAL's
+    /// `Circular_border_arc_length_parameterizer_3`).
+    #[default]
+    Chord,
+}
+
+/// What to do when the result has triangles that are not positively oriented.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
+pub enum FlipPolicy {
+    /// Return [`ParamError::Flipped`].
+    #[default]
+    Error,
+    /// Recompute with [`Weights::MeanValue`] (an embedding by theorem); the result records
+    /// the fallback.
+    FallBackToMeanValue,
+    /// Return the folded result; [`DiskParam::flipped`] lists the faces.
+    Keep,
+}
+
+/// Options of [`parameterize_disk`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub struct DiskOptions {
+    /// Interior weights.
+    pub weights: Weights,
+    /// Boundary spacing.
+    pub spacing: Spacing,
+    /// Policy for folded results.
+    pub on_flip: FlipPolicy,
+}
+
+/// A disk parameterization.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DiskParam {
+    /// One point of the closed unit disk per vertex.
+    pub uv: VertexData<Point2>,
+    /// Faces of `uv` that are not positively oriented (exact), in face order; empty for an
+    /// embedding (with the boundary on the circle, positive faces imply an embedding).
+    pub flipped: Vec<FaceId>,
+    /// The weights that produced `uv` (differs from the requested ones after a fallback).
+    pub weights_used: Weights,
+    /// Number of folded faces of the requested weights when a fallback happened.
+    pub fallback_from_flips: Option<usize>,
+    /// The factorization used.
+    pub factorization: Factorization,
+    /// The boundary loop in walk order (starting at its smallest vertex).
+    pub boundary: Vec<VertexId>,
+}
+
+/// Parameterizes a triangle mesh with one boundary loop over the unit disk.
+///
+/// # Errors
+/// [`ParamError::WrongTopology`] unless the mesh is a disk (naming χ and the boundary
+/// count), [`ParamError::NotTriangleMesh`], [`ParamError::DegenerateBoundary`],
+/// [`ParamError::NonFinite`] for weights broken by degenerate triangles,
+/// [`ParamError::Solver`], and [`ParamError::Flipped`] under [`FlipPolicy::Error`].
+///
+/// # Complexity
+/// O(V + F) to assemble, one sparse factorization (near O(V^1.5) for meshes of the plane
+/// with nested-dissection-like orderings), O(F) exact orientation tests.
+///
+/// # Example
+/// ```
+/// use shapespace::mesh::Mesh;
+/// use shapespace::param::{parameterize_disk, DiskOptions};
+/// // A square fan around vertex 0.
+/// let p = vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [-1.0, 0.0, 0.0], [0.0, -1.0, 0.0]];
+/// let mesh = Mesh::from_triangles(p, &[[0, 1, 2], [0, 2, 3], [0, 3, 4], [0, 4, 1]]).unwrap();
+/// let param = parameterize_disk(&mesh, &DiskOptions::default()).unwrap();
+/// assert!(param.flipped.is_empty());
+/// assert_eq!(param.uv.values()[1], [1.0, 0.0]); // smallest boundary vertex at angle 0
+/// ```
+pub fn parameterize_disk(mesh: &Mesh, opts: &DiskOptions) -> Result<DiskParam, ParamError> {
+    let topo = &mesh.topology;
+    require_triangles(topo)?;
+    TopologySummary::of(topo).require_disk()?;
+    let boundary = boundary_loop(topo).ok_or(ParamError::DegenerateBoundary)?;
+    let circle = circle_positions(&boundary, &mesh.positions, opts.spacing)?;
+    let mut fixed = VertexData::filled(topo.vertex_count(), None);
+    for (&v, &p) in boundary.iter().zip(&circle) {
+        fixed[v] = Some(p);
+    }
+    let (uv, factorization) = solve_fixed(topo, Some(&mesh.positions), opts.weights, &fixed)?;
+    let flipped = flipped_faces(topo, &uv);
+    let result = DiskParam {
+        uv,
+        flipped,
+        weights_used: opts.weights,
+        fallback_from_flips: None,
+        factorization,
+        boundary,
+    };
+    if result.flipped.is_empty() {
+        return Ok(result);
+    }
+    match opts.on_flip {
+        FlipPolicy::Keep => Ok(result),
+        FlipPolicy::Error => Err(flip_error(opts.weights, &result.flipped)),
+        FlipPolicy::FallBackToMeanValue => {
+            let (uv, factorization) = solve_fixed(topo, Some(&mesh.positions), Weights::MeanValue, &fixed)?;
+            let flipped = flipped_faces(topo, &uv);
+            if !flipped.is_empty() {
+                return Err(flip_error(Weights::MeanValue, &flipped));
+            }
+            Ok(DiskParam {
+                uv,
+                flipped,
+                weights_used: Weights::MeanValue,
+                fallback_from_flips: Some(result.flipped.len()),
+                factorization,
+                boundary: result.boundary,
+            })
+        }
+    }
+}
+
+fn flip_error(weights: Weights, flipped: &[FaceId]) -> ParamError {
+    ParamError::Flipped {
+        weights: weights.name(),
+        count: flipped.len(),
+        first: flipped.iter().copied().take(8).collect(),
+    }
+}
+
+/// Tutte's embedding of a topology with fixed positions: every vertex with `fixed[v] =
+/// Some(p)` stays at `p`, every other vertex goes to the average of its neighbours. All
+/// boundary vertices must be fixed. With the boundary on a convex polygon (strictly convex
+/// at every vertex that has an interior neighbour) the result is an embedding by Tutte's
+/// theorem; the sphere's `stereo` method uses it on a mesh with one vertex star removed.
+///
+/// # Errors
+/// [`ParamError::CountMismatch`], [`ParamError::FreeBoundaryVertex`],
+/// [`ParamError::NonFinite`] for a non-finite fixed position, [`ParamError::Solver`] if a
+/// component has no fixed vertex.
+pub fn tutte_disk(topology: &Topology, fixed: &VertexData<Option<Point2>>) -> Result<VertexData<Point2>, ParamError> {
+    solve_fixed(topology, None, Weights::Uniform, fixed).map(|(uv, _)| uv)
+}
+
+/// The general fixed-vertex solve behind [`parameterize_disk`] and [`tutte_disk`]: free
+/// vertices at the `weights`-average of their neighbours. `positions` (3-D) are needed for
+/// [`Weights::MeanValue`] and [`Weights::Cotangent`]. Symmetric positive systems (uniform;
+/// cotangent when every weight in a free row is positive) are solved by sparse Cholesky,
+/// the rest by sparse LU.
+///
+/// # Errors
+/// As [`tutte_disk`]; [`ParamError::CountMismatch`] also when `positions` is missing or of
+/// the wrong length for geometric weights, [`ParamError::NotTriangleMesh`] for them.
+pub fn solve_fixed(
+    topology: &Topology,
+    positions: Option<&VertexData<Point3>>,
+    weights: Weights,
+    fixed: &VertexData<Option<Point2>>,
+) -> Result<(VertexData<Point2>, Factorization), ParamError> {
+    let nv = topology.vertex_count();
+    if fixed.len() != nv {
+        return Err(ParamError::CountMismatch {
+            given: fixed.len(),
+            vertices: nv,
+        });
+    }
+    let pos = match (weights, positions) {
+        (Weights::Uniform, _) => None,
+        (_, Some(p)) if p.len() == nv => {
+            require_triangles(topology)?;
+            Some(p)
+        }
+        (_, p) => {
+            return Err(ParamError::CountMismatch {
+                given: p.map_or(0, |p| p.len()),
+                vertices: nv,
+            })
+        }
+    };
+    for v in topology.vertices() {
+        match fixed[v] {
+            Some(p) if !(p[0].is_finite() && p[1].is_finite()) => return Err(ParamError::NonFinite { vertex: v }),
+            None if topology.is_boundary_vertex(v) => return Err(ParamError::FreeBoundaryVertex { vertex: v }),
+            _ => {}
+        }
+    }
+    // Dense numbering of the free vertices, in vertex order.
+    const FIXED: u32 = u32::MAX;
+    let mut index = vec![FIXED; nv];
+    let mut free: Vec<VertexId> = Vec::new();
+    for v in topology.vertices() {
+        if fixed[v].is_none() {
+            index[v.index()] = free.len() as u32;
+            free.push(v);
+        }
+    }
+    let n = free.len();
+    // Weight of every half-edge leaving a free vertex (row = origin).
+    let w_of = |h: HalfedgeId| -> f64 {
+        match pos {
+            None => 1.0,
+            Some(p) => match weights {
+                Weights::Uniform => 1.0,
+                Weights::MeanValue => mean_value_weight(topology, p, h),
+                Weights::Cotangent => cotangent_weight(topology, p, h),
+            },
+        }
+    };
+    let mut rows: Vec<(usize, f64)> = Vec::with_capacity(16);
+    let mut weights_buf: Vec<(HalfedgeId, f64)> = Vec::with_capacity(16);
+    let symmetric = weights != Weights::MeanValue;
+    // Assemble all rows once; decide Cholesky vs LU from the signs of the weights.
+    let mut row_data: Vec<(u32, f64)> = Vec::with_capacity(7 * n);
+    let mut row_ptr: Vec<usize> = Vec::with_capacity(n + 1);
+    row_ptr.push(0);
+    let mut rhs = Mat::<f64>::zeros(n, 2);
+    let mut all_positive = true;
+    for (i, &v) in free.iter().enumerate() {
+        weights_buf.clear();
+        let mut diag = 0.0;
+        for h in topology.outgoing(v) {
+            let w = w_of(h);
+            if !w.is_finite() {
+                return Err(ParamError::NonFinite { vertex: v });
+            }
+            all_positive &= w > 0.0;
+            diag += w;
+            weights_buf.push((h, w));
+        }
+        row_data.push((i as u32, diag));
+        for &(h, w) in &weights_buf {
+            let t = topology.target(h);
+            match index[t.index()] {
+                FIXED => {
+                    // Validated above: a fixed vertex has a position.
+                    let p = fixed[t].unwrap_or([0.0, 0.0]);
+                    rhs[(i, 0)] += w * p[0];
+                    rhs[(i, 1)] += w * p[1];
+                }
+                j => row_data.push((j, -w)),
+            }
+        }
+        row_ptr.push(row_data.len());
+    }
+    let use_cholesky = symmetric && all_positive;
+    let mut system = ColumnSystem::with_capacity(n, row_data.len());
+    for i in 0..n {
+        rows.clear();
+        for &(j, x) in &row_data[row_ptr[i]..row_ptr[i + 1]] {
+            if !use_cholesky || j as usize >= i {
+                rows.push((j as usize, x));
+            }
+        }
+        system.push_column(&mut rows);
+    }
+    drop(row_data);
+    let factorization = if use_cholesky {
+        system.solve_cholesky_lower(&mut rhs)?;
+        Factorization::Cholesky
+    } else {
+        system.solve_lu_rows(&mut rhs)?;
+        Factorization::Lu
+    };
+    let uv = topology
+        .vertices()
+        .map(|v| match fixed[v] {
+            Some(p) => p,
+            None => {
+                let i = index[v.index()] as usize;
+                [rhs[(i, 0)], rhs[(i, 1)]]
+            }
+        })
+        .collect();
+    Ok((uv, factorization))
+}
+
+/// The boundary loop of a topology with at least one boundary, walked along the boundary
+/// half-edges from the boundary vertex of smallest index. `None` without boundary.
+pub fn boundary_loop(topology: &Topology) -> Option<Vec<VertexId>> {
+    let start = topology.vertices().find(|&v| topology.is_boundary_vertex(v))?;
+    let h0 = topology.vertex_halfedge(start);
+    Some(topology.loop_from(h0).map(|h| topology.origin(h)).collect())
+}
+
+/// Positions on the unit circle of a boundary loop given in walk order (see the module doc
+/// for the exact formula and why it is CGAL's).
+///
+/// # Errors
+/// [`ParamError::DegenerateBoundary`] for a zero-length loop,
+/// [`ParamError::CountMismatch`] when a loop vertex has no position.
+pub fn circle_positions(
+    loop_vertices: &[VertexId],
+    positions: &VertexData<Point3>,
+    spacing: Spacing,
+) -> Result<Vec<Point2>, ParamError> {
+    let b = loop_vertices.len();
+    let mut lengths = Vec::with_capacity(b);
+    for k in 0..b {
+        let (s, t) = (loop_vertices[k], loop_vertices[(k + 1) % b]);
+        let len = match spacing {
+            Spacing::Uniform => 1.0,
+            Spacing::Chord => match (positions.get(s), positions.get(t)) {
+                (Some(&ps), Some(&pt)) => {
+                    let d = sub(pt, ps);
+                    (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt()
+                }
+                _ => {
+                    return Err(ParamError::CountMismatch {
+                        given: positions.len(),
+                        vertices: s.index().max(t.index()) + 1,
+                    })
+                }
+            },
+        };
+        lengths.push(len);
+    }
+    let total: f64 = lengths.iter().fold(0.0, |acc, &l| acc + l);
+    if !(total > 0.0 && total.is_finite()) || b < 3 {
+        return Err(ParamError::DegenerateBoundary);
+    }
+    let step = 2.0 * std::f64::consts::PI / total;
+    let mut walked = 0.0;
+    let mut out = Vec::with_capacity(b);
+    for &l in &lengths {
+        let angle = walked * step;
+        out.push([(-angle).cos(), (-angle).sin()]);
+        walked += l;
+    }
+    Ok(out)
+}
+
+/// Faces whose image is not positively oriented (exact `orient2d`), in face order.
+pub fn flipped_faces(topology: &Topology, uv: &VertexData<Point2>) -> Vec<FaceId> {
+    topology
+        .faces()
+        .filter(|&f| {
+            let [a, b, c] = topology.triangle(f);
+            orient2d(uv[a], uv[b], uv[c]) != Sign::Positive
+        })
+        .collect()
+}
+
+fn require_triangles(topology: &Topology) -> Result<(), ParamError> {
+    for f in topology.faces() {
+        let corners = topology.face_halfedges(f).take(4).count();
+        if corners != 3 {
+            return Err(ParamError::NotTriangleMesh { face: f, corners });
+        }
+    }
+    Ok(())
+}
+
+/// `tan(θ/2)` of the angle θ between `a` and `b`, as `|a × b| / (|a||b| + a · b)`
+/// (stable for all θ < π).
+fn tan_half_angle(a: Point3, b: Point3) -> f64 {
+    norm(cross(a, b)) / (norm(a) * norm(b) + dot(a, b))
+}
+
+/// Floater's weight of half-edge `h = i → j`: `(tan(δ/2) + tan(γ/2)) / |p_j − p_i|`, δ the
+/// angle at `i` in the face of `h`, γ the one in the face of its twin. Both faces exist
+/// because `i` is free, hence interior.
+fn mean_value_weight(topo: &Topology, p: &VertexData<Point3>, h: HalfedgeId) -> f64 {
+    let i = topo.origin(h);
+    let j = topo.target(h);
+    let k = topo.target(topo.next(h)); // face (i, j, k)
+    let l = topo.target(topo.next(h.twin())); // face (j, i, l)
+    let (pi, pj) = (p[i], p[j]);
+    let eij = sub(pj, pi);
+    let delta = tan_half_angle(eij, sub(p[k], pi));
+    let gamma = tan_half_angle(sub(p[l], pi), eij);
+    (delta + gamma) / norm(eij)
+}
+
+/// Cotangent weight of edge `i j`: `(cot α + cot β) / 2` with α at `k` (face of `h`) and β
+/// at `l` (face of the twin).
+fn cotangent_weight(topo: &Topology, p: &VertexData<Point3>, h: HalfedgeId) -> f64 {
+    let i = topo.origin(h);
+    let j = topo.target(h);
+    let k = topo.target(topo.next(h));
+    let l = topo.target(topo.next(h.twin()));
+    let cot = |apex: Point3| {
+        let (a, b) = (sub(p[i], apex), sub(p[j], apex));
+        dot(a, b) / norm(cross(a, b))
+    };
+    0.5 * (cot(p[k]) + cot(p[l]))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A hexagon fan: centre 0, ring 1..=6 in the plane.
+    fn fan(centre: Point3) -> Mesh {
+        let mut p = vec![centre];
+        for k in 0..6 {
+            let a = k as f64 * std::f64::consts::PI / 3.0;
+            p.push([a.cos(), a.sin(), 0.0]);
+        }
+        let tris: Vec<[u32; 3]> = (0..6u32).map(|k| [0, 1 + k, 1 + (k + 1) % 6]).collect();
+        Mesh::from_triangles(p, &tris).expect("valid fan")
+    }
+
+    #[test]
+    fn tutte_of_a_symmetric_fan_puts_the_centre_at_the_origin() {
+        for weights in [Weights::Uniform, Weights::MeanValue, Weights::Cotangent] {
+            let opts = DiskOptions {
+                weights,
+                spacing: Spacing::Uniform,
+                on_flip: FlipPolicy::Error,
+            };
+            let r = parameterize_disk(&fan([0.0, 0.0, 0.3]), &opts).expect("disk");
+            let c = r.uv[VertexId(0)];
+            assert!(c[0].abs() < 1e-15 && c[1].abs() < 1e-15, "{weights:?}: {c:?}");
+            assert_eq!(r.boundary[0], VertexId(1));
+            assert_eq!(r.uv[VertexId(1)], [1.0, 0.0]);
+            // Walk goes clockwise: the second boundary vertex is below the x axis.
+            assert!(r.uv[r.boundary[1]][1] < 0.0);
+            assert!(r.flipped.is_empty());
+        }
+    }
+
+    #[test]
+    fn mean_value_reproduces_a_planar_interior_given_its_boundary() {
+        // Floater's weights have linear precision: with the true (planar) boundary fixed,
+        // an interior vertex anywhere inside the hexagon is reproduced.
+        let m = fan([0.2, -0.1, 0.0]);
+        let mut fixed = VertexData::filled(7, None);
+        for v in 1..7u32 {
+            let p = m.positions[VertexId(v)];
+            fixed[VertexId(v)] = Some([p[0], p[1]]);
+        }
+        let (uv, f) = solve_fixed(&m.topology, Some(&m.positions), Weights::MeanValue, &fixed).expect("solve");
+        assert_eq!(f, Factorization::Lu);
+        let c = uv[VertexId(0)];
+        assert!((c[0] - 0.2).abs() < 1e-14 && (c[1] + 0.1).abs() < 1e-14, "{c:?}");
+        let (uv, _) = solve_fixed(&m.topology, None, Weights::Uniform, &fixed).expect("solve");
+        assert!(uv[VertexId(0)][0].abs() < 1e-15, "Tutte averages, it does not reproduce");
+    }
+
+    #[test]
+    fn free_boundary_vertex_is_rejected() {
+        let m = fan([0.0; 3]);
+        let fixed = VertexData::filled(7, None);
+        assert_eq!(
+            tutte_disk(&m.topology, &fixed),
+            Err(ParamError::FreeBoundaryVertex { vertex: VertexId(1) })
+        );
+    }
+}
