@@ -1,1 +1,262 @@
+//! Small dense linear algebra for the vertex paths: polar decomposition M = R S of 3×3
+//! and 2×2 matrices (R a proper rotation, S symmetric) and rotations between directions.
+//!
+//! These are *constructions* (floating point), not predicates: nothing combinatorial is
+//! decided from them. They never panic; non-finite input is an error.
+//!
+//! # Convention for det M < 0 and singular M
+//! From the SVD M = U Σ Vᵀ, R = U Vᵀ is orthogonal. If det(U Vᵀ) < 0 the column of U
+//! belonging to the **smallest** singular value σ_min is negated, and σ_min with it, so
+//! R = U' Vᵀ has det +1 and S = V diag(σ₁, …, −σ_min) Vᵀ. Then R S = M still, S is
+//! symmetric, and S has one negative eigenvalue exactly when det M < 0 (for det M ≥ 0 it
+//! is positive semidefinite: the usual polar decomposition). Flipping the smallest
+//! singular direction is the choice that keeps R closest to the orthogonal polar factor.
+//! For singular M the rotation is not unique; the SVD's choice is returned (for M = 0,
+//! R = I and S = 0).
+//!
+//! Entries are pre-scaled by a power of two (exact) so that huge or tiny matrices do not
+//! overflow inside the SVD.
 
+use nalgebra::{DMatrix, Matrix2, Matrix3, Rotation3, SMatrix, Unit, Vector3, SVD};
+
+use super::error::KernelError;
+use super::Point3;
+
+/// A polar decomposition `m = rotation · stretch`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Polar<const N: usize> {
+    /// Proper rotation: orthonormal, det = +1.
+    pub rotation: SMatrix<f64, N, N>,
+    /// Symmetric; positive semidefinite unless det M < 0 (see the module docs).
+    pub stretch: SMatrix<f64, N, N>,
+}
+
+/// Polar decomposition of a 3×3 matrix.
+pub type Polar3 = Polar<3>;
+/// Polar decomposition of a 2×2 matrix.
+pub type Polar2 = Polar<2>;
+
+/// Polar decomposition of a 3×3 matrix: `m = R S`, R proper rotation, S symmetric.
+///
+/// # Errors
+/// [`KernelError::NonFiniteMatrix`] for a NaN or infinite entry,
+/// [`KernelError::NoConvergence`] if the SVD fails (not observed in practice).
+pub fn polar3(m: &Matrix3<f64>) -> Result<Polar3, KernelError> {
+    polar(m)
+}
+
+/// Polar decomposition of a 2×2 matrix: `m = R S`, R proper rotation, S symmetric.
+///
+/// # Errors
+/// As [`polar3`].
+pub fn polar2(m: &Matrix2<f64>) -> Result<Polar2, KernelError> {
+    polar(m)
+}
+
+/// The power of two nearest below the largest |entry| (1 for the zero matrix).
+fn scale_of(max_abs: f64) -> f64 {
+    if max_abs == 0.0 {
+        1.0
+    } else {
+        // 2^floor(log2(max_abs)) from the exponent bits; subnormals clamp to 2^-1022.
+        let exp = ((max_abs.to_bits() >> 52) & 0x7ff).max(1);
+        f64::from_bits(exp << 52)
+    }
+}
+
+fn polar<const N: usize>(m: &SMatrix<f64, N, N>) -> Result<Polar<N>, KernelError> {
+    if m.iter().any(|x| !x.is_finite()) {
+        return Err(KernelError::NonFiniteMatrix);
+    }
+    let max_abs = m.iter().fold(0.0f64, |acc, x| acc.max(x.abs()));
+    if max_abs == 0.0 {
+        return Ok(Polar {
+            rotation: SMatrix::identity(),
+            stretch: SMatrix::zeros(),
+        });
+    }
+    let scale = scale_of(max_abs);
+    // A dynamic matrix takes nalgebra's Golub–Kahan SVD; its fixed-size 3×3 path goes
+    // through the eigenvectors of MᵀM, which squares the condition number.
+    let dm = DMatrix::from_iterator(N, N, m.iter().map(|x| x / scale));
+    let svd = SVD::try_new_unordered(dm, true, true, f64::EPSILON * 4.0, 100_000)
+        .ok_or(KernelError::NoConvergence)?;
+    let (Some(mut u), Some(v_t)) = (svd.u, svd.v_t) else {
+        return Err(KernelError::NoConvergence);
+    };
+    let mut sigma = svd.singular_values;
+    // det(U Vᵀ) is ±1 up to rounding, so its float sign is reliable.
+    if (&u * &v_t).determinant() < 0.0 {
+        let smallest = sigma
+            .iter()
+            .enumerate()
+            .fold(0, |best, (i, s)| if *s < sigma[best] { i } else { best });
+        u.column_mut(smallest).neg_mut();
+        sigma[smallest] = -sigma[smallest];
+    }
+    let r = &u * &v_t;
+    let s = v_t.transpose() * DMatrix::from_diagonal(&sigma) * &v_t;
+    let rotation = SMatrix::<f64, N, N>::from_iterator(r.iter().copied());
+    let s = SMatrix::<f64, N, N>::from_iterator(s.iter().copied());
+    let stretch = (s + s.transpose()) * (0.5 * scale);
+    if rotation.iter().chain(stretch.iter()).any(|x| !x.is_finite()) {
+        return Err(KernelError::NoConvergence);
+    }
+    Ok(Polar { rotation, stretch })
+}
+
+/// The rotation by the smallest angle taking direction `a` to direction `b` (any
+/// non-zero lengths). For opposite directions it is the half-turn about an axis
+/// orthogonal to `a` (the cross product with the coordinate axis on which `a` is
+/// smallest). `None` for a zero or non-finite vector.
+pub fn rotation_between(a: Point3, b: Point3) -> Option<Matrix3<f64>> {
+    let a = Vector3::from(a);
+    let b = Vector3::from(b);
+    if !a.iter().chain(b.iter()).all(|x| x.is_finite()) {
+        return None;
+    }
+    let an = a.try_normalize(0.0)?;
+    let bn = b.try_normalize(0.0)?;
+    if let Some(r) = Rotation3::rotation_between(&an, &bn) {
+        return Some(r.into_inner());
+    }
+    // Antiparallel (or numerically so): half-turn about an axis orthogonal to a.
+    let k = an.iamin();
+    let axis = an.cross(&Vector3::ith(k, 1.0));
+    let axis = Unit::try_new(axis, 0.0)?;
+    Some(Rotation3::from_axis_angle(&axis, std::f64::consts::PI).into_inner())
+}
+
+/// The angle θ ∈ (−π, π] of a 2×2 rotation matrix `[[cos θ, −sin θ], [sin θ, cos θ]]`.
+pub fn rotation_angle2(r: &Matrix2<f64>) -> f64 {
+    r[(1, 0)].atan2(r[(0, 0)])
+}
+
+/// The 2×2 rotation by angle `theta` (counterclockwise).
+pub fn rotation2(theta: f64) -> Matrix2<f64> {
+    let (s, c) = theta.sin_cos();
+    Matrix2::new(c, -s, s, c)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+
+    fn dyn_of<const N: usize>(m: &SMatrix<f64, N, N>) -> DMatrix<f64> {
+        DMatrix::from_iterator(N, N, m.iter().copied())
+    }
+
+    fn check<const N: usize>(m: &SMatrix<f64, N, N>, p: &Polar<N>) {
+        let tol = 1e-12 * (1.0 + m.abs().max());
+        let i = SMatrix::<f64, N, N>::identity();
+        assert!(
+            (p.rotation.transpose() * p.rotation - i).abs().max() < 1e-12,
+            "R orthonormal"
+        );
+        assert!(
+            (dyn_of(&p.rotation).determinant() - 1.0).abs() < 1e-12,
+            "det R = 1"
+        );
+        assert!((p.rotation * p.stretch - m).abs().max() < tol, "R S = M: {m}");
+        assert_eq!(p.stretch, p.stretch.transpose(), "S symmetric");
+        let m_det = dyn_of(m).determinant();
+        let s_min = dyn_of(&p.stretch).symmetric_eigenvalues().min();
+        if m_det > 1e-9 {
+            assert!(s_min > 0.0, "S positive definite for det M > 0");
+        }
+        if m_det < -1e-9 {
+            assert!(s_min < 0.0, "S has a negative eigenvalue for det M < 0");
+        }
+    }
+
+    #[test]
+    fn random_matrices() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+        for _ in 0..500 {
+            let m3 = Matrix3::from_fn(|_, _| rng.random_range(-3.0..3.0));
+            check(&m3, &polar3(&m3).unwrap_or_else(|e| panic!("{e}")));
+            let m2 = Matrix2::from_fn(|_, _| rng.random_range(-3.0..3.0));
+            check(&m2, &polar2(&m2).unwrap_or_else(|e| panic!("{e}")));
+        }
+    }
+
+    #[test]
+    fn degenerate_matrices() {
+        let cases3 = [
+            Matrix3::zeros(),
+            Matrix3::identity(),
+            -Matrix3::identity(),
+            Matrix3::from_diagonal(&Vector3::new(1.0, 2.0, -3.0)),
+            Matrix3::from_diagonal(&Vector3::new(1.0, 0.0, 0.0)),
+            Matrix3::new(1.0, 2.0, 3.0, 2.0, 4.0, 6.0, -1.0, -2.0, -3.0), // rank 1
+            Matrix3::new(1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0),    // projection
+            Matrix3::new(0.0, 0.0, 1.0, 0.0, 1.0, 0.0, 1.0, 0.0, 0.0),    // reflection
+            Matrix3::identity() * 1e300,
+            Matrix3::identity() * 1e-300,
+            Matrix3::new(1e-300, 0.0, 0.0, 0.0, -1e300, 0.0, 0.0, 0.0, 1.0),
+        ];
+        for m in &cases3 {
+            let p = polar3(m).unwrap_or_else(|e| panic!("{e}"));
+            let i = Matrix3::identity();
+            assert!((p.rotation.transpose() * p.rotation - i).abs().max() < 1e-12);
+            assert!((p.rotation.determinant() - 1.0).abs() < 1e-12);
+            assert!((p.rotation * p.stretch - m).abs().max() <= 1e-12 * m.abs().max());
+            assert_eq!(p.stretch, p.stretch.transpose());
+        }
+        let refl = Matrix2::new(1.0, 0.0, 0.0, -1.0);
+        check(&refl, &polar2(&refl).unwrap_or_else(|e| panic!("{e}")));
+        check(
+            &Matrix2::zeros(),
+            &polar2(&Matrix2::zeros()).unwrap_or_else(|e| panic!("{e}")),
+        );
+        let rank1 = Matrix2::new(1.0, 2.0, 2.0, 4.0);
+        check(&rank1, &polar2(&rank1).unwrap_or_else(|e| panic!("{e}")));
+        // A rotation is its own rotation factor with S = I.
+        let r = rotation2(0.7);
+        let p = polar2(&r).unwrap_or_else(|e| panic!("{e}"));
+        assert!((p.rotation - r).abs().max() < 1e-14);
+        assert!((rotation_angle2(&p.rotation) - 0.7).abs() < 1e-14);
+    }
+
+    #[test]
+    fn non_finite_is_an_error() {
+        let mut m = Matrix3::identity();
+        m[(1, 2)] = f64::NAN;
+        assert_eq!(polar3(&m), Err(KernelError::NonFiniteMatrix));
+        let m2 = Matrix2::new(f64::INFINITY, 0.0, 0.0, 1.0);
+        assert_eq!(polar2(&m2), Err(KernelError::NonFiniteMatrix));
+    }
+
+    #[test]
+    fn rotations_between_directions() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+        let mut dirs: Vec<(Point3, Point3)> = (0..200)
+            .map(|_| {
+                let mut p = || {
+                    [
+                        rng.random_range(-2.0..2.0),
+                        rng.random_range(-2.0..2.0),
+                        rng.random_range(-2.0..2.0),
+                    ]
+                };
+                (p(), p())
+            })
+            .collect();
+        dirs.push(([1.0, 0.0, 0.0], [-3.0, 0.0, 0.0]));
+        dirs.push(([0.0, 0.0, 2.0], [0.0, 0.0, -1.0]));
+        dirs.push(([1.0, 2.0, 3.0], [2.0, 4.0, 6.0]));
+        for (a, b) in dirs {
+            let r = rotation_between(a, b).unwrap_or_else(|| panic!("{a:?} {b:?}"));
+            assert!((r.transpose() * r - Matrix3::identity()).abs().max() < 1e-12);
+            assert!((r.determinant() - 1.0).abs() < 1e-12);
+            let ra = (r * Vector3::from(a)).normalize();
+            assert!(
+                (ra - Vector3::from(b).normalize()).norm() < 1e-12,
+                "{a:?} → {b:?}"
+            );
+        }
+        assert!(rotation_between([0.0; 3], [1.0, 0.0, 0.0]).is_none());
+        assert!(rotation_between([f64::NAN, 0.0, 0.0], [1.0, 0.0, 0.0]).is_none());
+    }
+}

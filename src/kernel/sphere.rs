@@ -379,6 +379,26 @@ mod tests {
     }
 
     #[test]
+    fn underflow_amplified_by_a_large_factor_is_guarded() {
+        // det = 2^1000 · (b1 c2) + b2 c0 with b1 c2 = 1.5·2^-1074, which rounds to 2^-1073:
+        // the float value is +2^-76, the true one −2^-76. The relative bound alone
+        // (≈ 7ε·2^-73) would certify the wrong sign; the guard sends it to the exact path.
+        let a = [2f64.powi(1000), 1.0, 0.0];
+        let b = [0.0, 3.0 * 2f64.powi(-538), -7.0 * 2f64.powi(-76)];
+        let c = [1.0, 0.0, 2f64.powi(-537)];
+        assert_eq!(exact::sphere_orient(a, b, c), Sign::Negative);
+        assert_eq!(orient(a, b, c), Sign::Negative);
+        assert_eq!(orient(b, c, a), Sign::Negative);
+        // The same construction for orient3d (d = origin, amplifier on z).
+        let a = [0.0, 1.0, 2f64.powi(1000)];
+        let b = [3.0 * 2f64.powi(-538), 0.0, -7.0 * 2f64.powi(-76)];
+        let c = [1.0, 2f64.powi(-537), 0.0];
+        let want = exact::orient3d(a, b, c, [0.0; 3]);
+        assert_ne!(want, Sign::Zero);
+        assert_eq!(super::super::space::orient3d(a, b, c, [0.0; 3]), want);
+    }
+
+    #[test]
     fn directions_equal_up_to_scale() {
         let p = [0.1, -0.7, 0.3];
         assert!(
