@@ -1,0 +1,221 @@
+//! `shapespace param --domain disk|sphere [--method …] [--spacing uniform|chord] MESH -o EMB.off [--stats]`:
+//! embed a mesh on the unit disk or the unit sphere.
+//!
+//! The output has the mesh's faces and, per vertex, `(u, v, 0)` (disk) or a direction
+//! (sphere). `--stats` prints one JSON line to stdout: `seconds` (whole command: read,
+//! embed, check, write), `flipped` (faces not positively oriented, exact), and
+//! `area_distortion` / `angle_distortion` as `{min, mean, max}` (see
+//! [`crate::param::distortion`]).
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use crate::cli::CliError;
+use crate::kernel::Point3;
+use crate::mesh::io::{load, write_off};
+use crate::param::distortion::{disk_distortion, Summary};
+use crate::param::sphere::{embed_sphere, SphereMethod, SphereOptions};
+use crate::param::{parameterize_disk, DiskOptions, FlipPolicy, Spacing, Weights};
+
+/// Parameter domain.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Domain {
+    /// The unit disk (meshes with one boundary loop).
+    Disk,
+    /// The unit sphere (closed genus-0 meshes).
+    Sphere,
+}
+
+/// Embedding method.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Method {
+    /// Disk: uniform weights (Tutte's barycentric embedding).
+    Tutte,
+    /// Disk: Floater's mean value weights.
+    MeanValue,
+    /// Disk: cotangent (harmonic) weights; may fold with obtuse angles.
+    Cotan,
+    /// Sphere: central projection from a kernel point.
+    Star,
+    /// Sphere: vertex star removed, Tutte disk, inverse stereographic map.
+    Stereo,
+    /// Sphere: stereo, then guarded relaxation.
+    Relax,
+}
+
+/// Boundary spacing on the circle.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum SpacingArg {
+    /// Equal angles.
+    Uniform,
+    /// Angles proportional to 3-D edge lengths.
+    Chord,
+}
+
+/// What to do when cotangent weights fold triangles.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum OnFlip {
+    /// Fail (exit 1) naming the folded faces.
+    Error,
+    /// Recompute with mean value weights.
+    Fallback,
+    /// Write the folded result anyway.
+    Keep,
+}
+
+/// Arguments of `shapespace param`.
+#[derive(Debug, clap::Args)]
+pub struct ParamArgs {
+    /// Parameter domain.
+    #[arg(long, value_enum)]
+    pub domain: Domain,
+    /// Method (default: tutte for the disk, stereo for the sphere).
+    #[arg(long, value_enum)]
+    pub method: Option<Method>,
+    /// Boundary spacing (disk only).
+    #[arg(long, value_enum, default_value = "chord")]
+    pub spacing: SpacingArg,
+    /// Policy for folded triangles (disk only).
+    #[arg(long, value_enum, default_value = "error")]
+    pub on_flip: OnFlip,
+    /// Input mesh (.off, .obj, .ply).
+    pub mesh: PathBuf,
+    /// Output embedding (OFF).
+    #[arg(short, long)]
+    pub output: PathBuf,
+    /// Print one JSON line of statistics.
+    #[arg(long)]
+    pub stats: bool,
+}
+
+#[derive(serde::Serialize)]
+struct Stats {
+    domain: &'static str,
+    method: &'static str,
+    vertices: usize,
+    faces: usize,
+    seconds: f64,
+    embed_seconds: f64,
+    flipped: usize,
+    area_distortion: Summary,
+    angle_distortion: Summary,
+}
+
+/// Runs `shapespace param`.
+///
+/// # Errors
+/// [`CliError::input`] (exit 2) for unreadable input, wrong topology (naming χ and the
+/// boundary count), a method that does not fit the domain, or an unwritable output;
+/// [`CliError::negative`] (exit 1) when the result is not an embedding and the policy says
+/// to fail.
+pub fn run(args: &ParamArgs) -> Result<(), CliError> {
+    let t0 = Instant::now();
+    let mesh = load(&args.mesh).map_err(CliError::input)?;
+    let fail = |e: &dyn std::fmt::Display| CliError::input(format!("{}: {e}", args.mesh.display()));
+    let (out, method, flipped, area, angle, embed_seconds) = match args.domain {
+        Domain::Disk => {
+            let method = args.method.unwrap_or(Method::Tutte);
+            let weights = match method {
+                Method::Tutte => Weights::Uniform,
+                Method::MeanValue => Weights::MeanValue,
+                Method::Cotan => Weights::Cotangent,
+                other => {
+                    return Err(CliError::input(format!(
+                        "method {other:?} is a sphere method; the disk takes tutte, mean-value or cotan"
+                    )))
+                }
+            };
+            let opts = DiskOptions {
+                weights,
+                spacing: match args.spacing {
+                    SpacingArg::Uniform => Spacing::Uniform,
+                    SpacingArg::Chord => Spacing::Chord,
+                },
+                on_flip: match args.on_flip {
+                    OnFlip::Error => FlipPolicy::Error,
+                    OnFlip::Fallback => FlipPolicy::FallBackToMeanValue,
+                    OnFlip::Keep => FlipPolicy::Keep,
+                },
+            };
+            let t = Instant::now();
+            let param = parameterize_disk(&mesh, &opts).map_err(|e| match e {
+                crate::param::ParamError::Flipped { .. } => {
+                    CliError::negative(format!("{}: {e}", args.mesh.display()))
+                }
+                e => fail(&e),
+            })?;
+            let embed_seconds = t.elapsed().as_secs_f64();
+            let (area, angle) = if args.stats {
+                let d = disk_distortion(&mesh, &param.uv);
+                (d.area_summary, d.angle_summary)
+            } else {
+                (Summary::of([]), Summary::of([]))
+            };
+            let out = param.uv.map(|p| [p[0], p[1], 0.0]);
+            (out, param.weights_used.name(), param.flipped.len(), area, angle, embed_seconds)
+        }
+        Domain::Sphere => {
+            let method = match args.method.unwrap_or(Method::Stereo) {
+                Method::Star => SphereMethod::Star,
+                Method::Stereo => SphereMethod::Stereo,
+                Method::Relax => SphereMethod::Relax,
+                other => {
+                    return Err(CliError::input(format!(
+                        "method {other:?} is a disk method; the sphere takes star, stereo or relax"
+                    )))
+                }
+            };
+            let bar = indicatif::ProgressBar::new(0);
+            bar.set_style(
+                indicatif::ProgressStyle::with_template("relax {bar:40} {pos}/{len} sweeps")
+                    .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+            );
+            let mut progress = |done: usize, total: usize| {
+                bar.set_length(total as u64);
+                bar.set_position(done as u64);
+            };
+            let t = Instant::now();
+            let emb = embed_sphere(&mesh, method, &SphereOptions::default(), &mut progress).map_err(|e| fail(&e))?;
+            bar.finish_and_clear();
+            let embed_seconds = t.elapsed().as_secs_f64();
+            let flipped = mesh
+                .topology
+                .faces()
+                .filter(|&f| {
+                    let [a, b, c] = mesh.topology.triangle(f);
+                    let d = &emb.directions;
+                    !crate::kernel::sphere::orient(d[a], d[b], d[c]).is_positive()
+                })
+                .count();
+            let out: crate::mesh::VertexData<Point3> = emb.directions;
+            (
+                out,
+                method.name(),
+                flipped,
+                emb.distortion.area_summary,
+                emb.distortion.angle_summary,
+                embed_seconds,
+            )
+        }
+    };
+    write_off(&args.output, &mesh.topology, &out).map_err(CliError::input)?;
+    if args.stats {
+        let stats = Stats {
+            domain: match args.domain {
+                Domain::Disk => "disk",
+                Domain::Sphere => "sphere",
+            },
+            method,
+            vertices: mesh.topology.vertex_count(),
+            faces: mesh.topology.face_count(),
+            seconds: t0.elapsed().as_secs_f64(),
+            embed_seconds,
+            flipped,
+            area_distortion: area,
+            angle_distortion: angle,
+        };
+        let line = serde_json::to_string(&stats).map_err(CliError::input)?;
+        println!("{line}");
+    }
+    Ok(())
+}
