@@ -1,1 +1,149 @@
 //! Exact map overlay of two embedded triangulations (thesis §3.2–3.6).
+//!
+//! Given two triangle meshes embedded in the same domain — the plane (z = 0) or the
+//! sphere (vertex coordinates are directions) — [`overlay_plane`] and
+//! [`overlay_sphere`] compute the subdivision whose faces are the non-empty
+//! intersections of a face of A and a face of B, with the [`Provenance`] of every vertex
+//! in both inputs. [`Overlay::common_mesh`] triangulates the faces inside both inputs:
+//! the common mesh K of a morph, whose geometries V0, V1 come from A's and B's 3-D
+//! positions through the provenance.
+//!
+//! # Algorithm
+//! Coherent traversal (Alexa 2000): every edge of A is traced through B starting from
+//! a location already known (the end of an earlier trace along a spanning tree of A),
+//! reporting its crossings in order along the edge; then B through A likewise. Every
+//! decision is an exact orientation predicate on input points ([`Domain::orient`]), so
+//! degeneracies (shared vertices, vertices on edges, overlapping edges, identical
+//! meshes) are resolved exactly and consistently. Total work is O(n + k) for n input
+//! elements and k crossings, with no search structure. The traversal is written once,
+//! generic over [`Domain`].
+//!
+//! # Example
+//! ```
+//! use shapespace::mesh::Mesh;
+//! use shapespace::overlay::overlay_plane;
+//! // Two triangulations of the unit square, split along different diagonals.
+//! let p = vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 1.0, 0.0], [0.0, 1.0, 0.0]];
+//! let a = Mesh::from_triangles(p.clone(), &[[0, 1, 2], [0, 2, 3]]).unwrap();
+//! let b = Mesh::from_triangles(p, &[[0, 1, 3], [1, 2, 3]]).unwrap();
+//! let o = overlay_plane(&a, &b).unwrap();
+//! // The diagonals cross once: 5 vertices, 8 edges, 4 bounded faces + the outer one.
+//! assert_eq!((o.stats.vertices, o.stats.edges, o.stats.faces), (5, 8, 5));
+//! assert_eq!(o.common_mesh().unwrap().topology.face_count(), 4);
+//! ```
+
+mod build;
+mod common;
+pub mod domain;
+mod error;
+mod frame;
+mod provenance;
+mod walk;
+
+pub use common::CommonMesh;
+pub use domain::{Domain, Plane, Sphere};
+pub use error::OverlayError;
+pub use provenance::{Location, Provenance};
+
+use crate::kernel::Point3;
+use crate::mesh::{FaceData, FaceId, Mesh, Topology, VertexData, VertexId};
+use walk::{Loc, Walker};
+
+/// Counts and costs of one overlay (the `--stats` JSON of `shapespace overlay`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+pub struct OverlayStats {
+    /// Vertices of the subdivision.
+    pub vertices: usize,
+    /// Edges of the subdivision.
+    pub edges: usize,
+    /// Faces of the subdivision; in the plane the unbounded face counts once (as in an
+    /// arrangement), uncovered holes count as faces.
+    pub faces: usize,
+    /// Proper crossings of an edge of A with an edge of B.
+    pub crossings: usize,
+    /// Predicate evaluations that needed the exact path.
+    pub exact_fallbacks: u64,
+    /// Predicate evaluations in total.
+    pub predicate_calls: u64,
+    /// Wall time of the overlay (no I/O).
+    pub seconds: f64,
+}
+
+/// The overlay subdivision of two embeddings.
+#[derive(Clone, Debug)]
+pub struct Overlay {
+    /// The subdivision: convex faces (the covered ones); in the plane, uncovered regions
+    /// are boundary loops.
+    pub topology: Topology,
+    /// Vertex positions in the domain (plane: z = 0; sphere: unit directions),
+    /// constructed in floating point after every decision was made exactly.
+    pub positions: VertexData<Point3>,
+    /// Where each vertex lies in A and in B.
+    pub provenance: VertexData<Provenance>,
+    /// The face of A each face lies in ([`FaceId::NONE`] outside A, plane only).
+    pub face_a: FaceData<FaceId>,
+    /// The face of B each face lies in ([`FaceId::NONE`] outside B, plane only).
+    pub face_b: FaceData<FaceId>,
+    /// Counts and timing.
+    pub stats: OverlayStats,
+}
+
+impl Overlay {
+    /// Vertex positions (plane: z = 0; sphere: unit directions).
+    pub fn vertex_positions(&self) -> Vec<Point3> {
+        self.positions.values().to_vec()
+    }
+
+    /// Counts and timing.
+    pub fn stats(&self) -> OverlayStats {
+        self.stats
+    }
+}
+
+/// Overlays two triangulations embedded in the plane (every z exactly 0).
+///
+/// # Errors
+/// [`OverlayError`] when an input is not an embedding (a flipped or degenerate
+/// triangle, a boundary that is not simple), has a non-finite or non-planar coordinate,
+/// or the result is not a manifold subdivision (inputs touching at a single point).
+///
+/// # Complexity
+/// O(n + k) for n input elements and k crossings, plus O(b log b) for closing each
+/// input's b boundary edges against a common frame.
+pub fn overlay_plane(a: &Mesh, b: &Mesh) -> Result<Overlay, OverlayError> {
+    let frame = frame::plane_frame(a, b);
+    let pa = frame::prepare_plane(a, 'A', frame)?;
+    let pb = frame::prepare_plane(b, 'B', frame)?;
+    // Both closed meshes end with the same three frame corners: seed there.
+    let fa = VertexId(pa.real_vertices as u32);
+    let fb = VertexId(pb.real_vertices as u32);
+    build::overlay(&pa, &pb, (fa, Loc::Vertex(fb)), (fb, Loc::Vertex(fa)))
+}
+
+/// Overlays two triangulations embedded on the sphere (coordinates are directions).
+///
+/// # Errors
+/// [`OverlayError`] when an input is not an embedding on the sphere (not closed, a
+/// flipped or degenerate triangle, an edge with antipodal ends, not covering the sphere
+/// exactly once) or has a zero or non-finite direction.
+///
+/// # Complexity
+/// O(n + k) for n input elements and k crossings (one O(n) point location per input
+/// seeds the walks).
+pub fn overlay_sphere(a: &Mesh, b: &Mesh) -> Result<Overlay, OverlayError> {
+    let pa = frame::prepare_sphere(a, 'A')?;
+    let pb = frame::prepare_sphere(b, 'B')?;
+    let seed = |x: &frame::Prepared<Sphere>, y: &frame::Prepared<Sphere>, name: char| {
+        let w = Walker::<Sphere> {
+            topo: &y.topo,
+            pos: &y.pos,
+            name,
+        };
+        w.locate_brute_force(x.pos[0])
+            .map(|l| (VertexId(0), l))
+            .ok_or(OverlayError::CoverCount { mesh: name, count: 0 })
+    };
+    let sa = seed(&pa, &pb, 'B')?;
+    let sb = seed(&pb, &pa, 'A')?;
+    build::overlay(&pa, &pb, sa, sb)
+}

@@ -1,0 +1,76 @@
+//! The common mesh: the overlay's faces inside both inputs, triangulated, with one
+//! topology and two geometries (thesis §3.1, §3.6).
+
+use super::error::OverlayError;
+use super::provenance::Provenance;
+use super::Overlay;
+use crate::kernel::Point3;
+use crate::mesh::{Topology, VertexData, VertexId};
+
+/// One triangle topology K on which both inputs' geometries live.
+#[derive(Clone, Debug)]
+pub struct CommonMesh {
+    /// Triangles (every face of the overlay inside both inputs, fan-triangulated: such
+    /// faces are convex, with no straight corner, so no triangle is degenerate).
+    pub topology: Topology,
+    /// Where each vertex lies in A and in B.
+    pub provenance: VertexData<Provenance>,
+    /// Positions in the common domain (plane z = 0 or unit sphere).
+    pub domain_positions: VertexData<Point3>,
+    /// The overlay vertex each vertex comes from.
+    pub overlay_vertex: VertexData<VertexId>,
+}
+
+impl Overlay {
+    /// Triangulates the faces that lie inside both inputs.
+    ///
+    /// # Errors
+    /// [`OverlayError::NonManifoldResult`] if those faces do not form a manifold mesh
+    /// (e.g. two planar inputs whose common part is pinched at a vertex).
+    pub fn common_mesh(&self) -> Result<CommonMesh, OverlayError> {
+        let t = &self.topology;
+        let mut new_id = vec![u32::MAX; t.vertex_count()];
+        let mut back = Vec::new();
+        let mut triangles = Vec::new();
+        let mut corners = Vec::new();
+        for f in t.faces() {
+            if self.face_a[f].is_none() || self.face_b[f].is_none() {
+                continue;
+            }
+            corners.clear();
+            for v in t.face_vertices(f) {
+                if new_id[v.index()] == u32::MAX {
+                    new_id[v.index()] = back.len() as u32;
+                    back.push(v);
+                }
+                corners.push(new_id[v.index()]);
+            }
+            for i in 1..corners.len() - 1 {
+                triangles.push([corners[0], corners[i], corners[i + 1]]);
+            }
+        }
+        let topology = Topology::from_triangles(back.len(), &triangles)
+            .map_err(|e| OverlayError::NonManifoldResult(format!("common mesh: {e}")))?;
+        Ok(CommonMesh {
+            topology,
+            provenance: back.iter().map(|&v| self.provenance[v]).collect(),
+            domain_positions: back.iter().map(|&v| self.positions[v]).collect(),
+            overlay_vertex: VertexData::from_vec(back),
+        })
+    }
+}
+
+impl CommonMesh {
+    /// Geometry V0: A's per-vertex geometry (e.g. its 3-D positions) carried to every
+    /// common vertex through its location in A.
+    pub fn geometry_a(&self, a: &Topology, geometry: &VertexData<Point3>) -> VertexData<Point3> {
+        self.provenance
+            .map(|p| p.a.eval(a, geometry).unwrap_or([f64::NAN; 3]))
+    }
+
+    /// Geometry V1: B's per-vertex geometry carried through the locations in B.
+    pub fn geometry_b(&self, b: &Topology, geometry: &VertexData<Point3>) -> VertexData<Point3> {
+        self.provenance
+            .map(|p| p.b.eval(b, geometry).unwrap_or([f64::NAN; 3]))
+    }
+}

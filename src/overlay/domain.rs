@@ -1,0 +1,226 @@
+//! The two domains an overlay can live in, behind one trait.
+//!
+//! The traversal is written once against [`Domain`]: a point type, the orientation
+//! predicate (exact, on input points), and the floating-point constructions used only
+//! after every combinatorial decision is made. The plane uses `orient2d`; the sphere uses
+//! the sign of det(a, b, c) on unnormalised directions. Both are degree ≤ 3 and decided
+//! exactly by the kernel.
+
+use super::error::OverlayError;
+use crate::kernel::{self, vec, Point2, Point3, Sign};
+use crate::mesh::VertexId;
+
+/// A domain: points, one exact predicate, and float constructions.
+pub trait Domain: Copy + Send + Sync + 'static {
+    /// A point of the domain (input coordinates, never rounded).
+    type Point: Copy + Send + Sync + std::fmt::Debug + PartialEq;
+
+    /// Name for messages ("plane", "sphere").
+    const NAME: &'static str;
+
+    /// Exact orientation: `Positive` when `c` is to the left of the directed line (great
+    /// circle) from `a` to `b`.
+    fn orient(a: Self::Point, b: Self::Point, c: Self::Point) -> Sign;
+
+    /// Exact coincidence of two points (the sphere: same direction).
+    fn same_point(a: Self::Point, b: Self::Point) -> bool;
+
+    /// Reads an input position, rejecting what the domain cannot take.
+    ///
+    /// # Errors
+    /// [`OverlayError::BadCoordinate`] naming the vertex.
+    fn from_input(v: VertexId, p: Point3, which: char) -> Result<Self::Point, OverlayError>;
+
+    /// Construction: the crossing point of the lines (great circles) `a0 a1` and `b0 b1`,
+    /// with its parameters along both (0 at the first point, 1 at the second).
+    fn crossing(
+        a0: Self::Point,
+        a1: Self::Point,
+        b0: Self::Point,
+        b1: Self::Point,
+    ) -> (Self::Point, f64, f64);
+
+    /// Construction: parameter of `x` (on the line/arc) along `a0 → a1`.
+    fn parameter(a0: Self::Point, a1: Self::Point, x: Self::Point) -> f64;
+
+    /// Construction: barycentric coordinates of `x` in the triangle `a b c`.
+    fn barycentric(a: Self::Point, b: Self::Point, c: Self::Point, x: Self::Point) -> [f64; 3];
+
+    /// The point as a 3-D position (plane: z = 0; sphere: the unit direction).
+    fn to_xyz(p: Self::Point) -> Point3;
+}
+
+/// The plane z = 0.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Plane;
+
+/// The unit sphere; points are non-zero directions.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Sphere;
+
+impl Domain for Plane {
+    type Point = Point2;
+    const NAME: &'static str = "plane";
+
+    #[inline]
+    fn orient(a: Point2, b: Point2, c: Point2) -> Sign {
+        kernel::plane::orient2d(a, b, c)
+    }
+
+    #[inline]
+    fn same_point(a: Point2, b: Point2) -> bool {
+        a[0] == b[0] && a[1] == b[1]
+    }
+
+    fn from_input(v: VertexId, p: Point3, which: char) -> Result<Point2, OverlayError> {
+        if !(p[0].is_finite() && p[1].is_finite()) {
+            return Err(OverlayError::BadCoordinate {
+                mesh: which,
+                vertex: v,
+                reason: "non-finite coordinate",
+            });
+        }
+        if p[2] != 0.0 {
+            return Err(OverlayError::BadCoordinate {
+                mesh: which,
+                vertex: v,
+                reason: "z is not 0 in a planar input",
+            });
+        }
+        Ok([p[0], p[1]])
+    }
+
+    fn crossing(a0: Point2, a1: Point2, b0: Point2, b1: Point2) -> (Point2, f64, f64) {
+        let da = [a1[0] - a0[0], a1[1] - a0[1]];
+        let db = [b1[0] - b0[0], b1[1] - b0[1]];
+        let w = [b0[0] - a0[0], b0[1] - a0[1]];
+        let den = da[0] * db[1] - da[1] * db[0];
+        let ta = ((w[0] * db[1] - w[1] * db[0]) / den).clamp(0.0, 1.0);
+        let tb = ((w[0] * da[1] - w[1] * da[0]) / den).clamp(0.0, 1.0);
+        // Interpolate along the shorter-parameter side from its nearer end: more accurate.
+        let x = if ta <= 0.5 {
+            vec::lerp2(a0, a1, ta)
+        } else {
+            vec::lerp2(a1, a0, 1.0 - ta)
+        };
+        (x, ta, tb)
+    }
+
+    fn parameter(a0: Point2, a1: Point2, x: Point2) -> f64 {
+        let d = [a1[0] - a0[0], a1[1] - a0[1]];
+        let len2 = d[0] * d[0] + d[1] * d[1];
+        (((x[0] - a0[0]) * d[0] + (x[1] - a0[1]) * d[1]) / len2).clamp(0.0, 1.0)
+    }
+
+    fn barycentric(a: Point2, b: Point2, c: Point2, x: Point2) -> [f64; 3] {
+        let area =
+            |p: Point2, q: Point2, r: Point2| (q[0] - p[0]) * (r[1] - p[1]) - (q[1] - p[1]) * (r[0] - p[0]);
+        let total = area(a, b, c);
+        let la = area(x, b, c) / total;
+        let lb = area(a, x, c) / total;
+        [la, lb, 1.0 - la - lb]
+    }
+
+    #[inline]
+    fn to_xyz(p: Point2) -> Point3 {
+        [p[0], p[1], 0.0]
+    }
+}
+
+impl Domain for Sphere {
+    type Point = Point3;
+    const NAME: &'static str = "sphere";
+
+    #[inline]
+    fn orient(a: Point3, b: Point3, c: Point3) -> Sign {
+        kernel::sphere::orient(a, b, c)
+    }
+
+    fn same_point(a: Point3, b: Point3) -> bool {
+        // Parallel: all 2×2 minors of [a; b] vanish (each decided exactly by orient2d
+        // against the origin); same way: equal signs on the largest component of a.
+        let o = [0.0, 0.0];
+        let parallel = kernel::plane::orient2d(o, [a[0], a[1]], [b[0], b[1]]).is_zero()
+            && kernel::plane::orient2d(o, [a[1], a[2]], [b[1], b[2]]).is_zero()
+            && kernel::plane::orient2d(o, [a[0], a[2]], [b[0], b[2]]).is_zero();
+        if !parallel {
+            return false;
+        }
+        let i = (0..3)
+            .max_by(|&i, &j| a[i].abs().total_cmp(&a[j].abs()))
+            .unwrap_or(0);
+        (a[i] > 0.0) == (b[i] > 0.0) && b[i] != 0.0
+    }
+
+    fn from_input(v: VertexId, p: Point3, which: char) -> Result<Point3, OverlayError> {
+        if !p.iter().all(|c| c.is_finite()) {
+            return Err(OverlayError::BadCoordinate {
+                mesh: which,
+                vertex: v,
+                reason: "non-finite coordinate",
+            });
+        }
+        if p == [0.0; 3] {
+            return Err(OverlayError::BadCoordinate {
+                mesh: which,
+                vertex: v,
+                reason: "the zero vector is no direction",
+            });
+        }
+        Ok(p)
+    }
+
+    fn crossing(a0: Point3, a1: Point3, b0: Point3, b1: Point3) -> (Point3, f64, f64) {
+        let (ua0, ua1, ub0, ub1) = (
+            vec::normalize(a0),
+            vec::normalize(a1),
+            vec::normalize(b0),
+            vec::normalize(b1),
+        );
+        let na = vec::cross(ua0, ua1);
+        let nb = vec::cross(ub0, ub1);
+        let mut x = vec::normalize(vec::cross(na, nb));
+        if vec::dot(x, vec::add(ua0, ua1)) < 0.0 {
+            x = vec::scale(x, -1.0);
+        }
+        (x, Self::parameter(a0, a1, x), Self::parameter(b0, b1, x))
+    }
+
+    /// Parameter in the central (gnomonic) sense: `x ∝ (1 − t) â0 + t â1` with unit ends,
+    /// consistent with [`Self::barycentric`], so that interpolating 3-D geometry by it
+    /// agrees along shared edges.
+    fn parameter(a0: Point3, a1: Point3, x: Point3) -> f64 {
+        let (u0, u1, ux) = (vec::normalize(a0), vec::normalize(a1), vec::normalize(x));
+        // Solve ux = α u0 + β u1 in least squares (x lies in their plane).
+        let g00 = vec::dot(u0, u0);
+        let g01 = vec::dot(u0, u1);
+        let g11 = vec::dot(u1, u1);
+        let r0 = vec::dot(ux, u0);
+        let r1 = vec::dot(ux, u1);
+        let det = g00 * g11 - g01 * g01;
+        let alpha = (r0 * g11 - r1 * g01) / det;
+        let beta = (r1 * g00 - r0 * g01) / det;
+        (beta / (alpha + beta)).clamp(0.0, 1.0)
+    }
+
+    fn barycentric(a: Point3, b: Point3, c: Point3, x: Point3) -> [f64; 3] {
+        let (ua, ub, uc, ux) = (
+            vec::normalize(a),
+            vec::normalize(b),
+            vec::normalize(c),
+            vec::normalize(x),
+        );
+        // x ∝ λa ua + λb ub + λc uc: Cramer's rule, then normalise the sum to 1.
+        let det = vec::dot(ua, vec::cross(ub, uc));
+        let la = vec::dot(ux, vec::cross(ub, uc)) / det;
+        let lb = vec::dot(ua, vec::cross(ux, uc)) / det;
+        let lc = vec::dot(ua, vec::cross(ub, ux)) / det;
+        let s = la + lb + lc;
+        [la / s, lb / s, lc / s]
+    }
+
+    #[inline]
+    fn to_xyz(p: Point3) -> Point3 {
+        vec::normalize(p)
+    }
+}

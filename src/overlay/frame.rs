@@ -1,0 +1,285 @@
+//! Input preparation: validation of the embeddings, and in the plane, closing each input
+//! to a triangulation of one common frame triangle.
+//!
+//! The traversal wants both inputs to cover the same domain, so that a walk never leaves
+//! the mesh. The sphere is covered already. In the plane, each input is completed by
+//! *fill* triangles between its boundary and a frame triangle far outside both inputs
+//! (a constrained Delaunay triangulation of the boundary and the frame, by `spade`, whose
+//! predicates are exact). The frame's corners are powers of two, identical for both
+//! inputs, so they merge exactly. Fill edges are traced only to locate vertices; fill
+//! pieces and crossings with fill edges are dropped from the result.
+
+use super::domain::{Domain, Plane, Sphere};
+use super::error::OverlayError;
+use super::walk::{Loc, Walker};
+use crate::kernel::{Point2, Point3, Sign};
+use crate::mesh::{FaceId, Mesh, Topology, VertexId};
+use spade::{ConstrainedDelaunayTriangulation, Point2 as SpadePoint, Triangulation};
+
+/// One input, ready for the traversal: a triangulation covering the whole domain, of
+/// which the first `real_*` elements are the input's own (same ids as in the input).
+pub(crate) struct Prepared<D: Domain> {
+    pub topo: Topology,
+    pub pos: Vec<D::Point>,
+    pub real_vertices: usize,
+    pub real_edges: usize,
+    pub real_faces: usize,
+}
+
+impl<D: Domain> Prepared<D> {
+    #[inline]
+    pub fn is_real_edge(&self, e: crate::mesh::EdgeId) -> bool {
+        e.index() < self.real_edges
+    }
+    #[inline]
+    pub fn is_real_face(&self, f: FaceId) -> bool {
+        f.is_some() && f.index() < self.real_faces
+    }
+}
+
+fn read_points<D: Domain>(mesh: &Mesh, name: char) -> Result<Vec<D::Point>, OverlayError> {
+    mesh.positions
+        .iter()
+        .map(|(v, &p)| D::from_input(v, p, name))
+        .collect()
+}
+
+fn check_triangles<D: Domain>(topo: &Topology, pos: &[D::Point], name: char) -> Result<(), OverlayError> {
+    for f in topo.faces() {
+        let h = topo.face_halfedge(f);
+        if topo.next(topo.next(topo.next(h))) != h {
+            return Err(OverlayError::NotTriangles { mesh: name, face: f });
+        }
+        let [a, b, c] = topo.triangle(f);
+        match D::orient(pos[a.index()], pos[b.index()], pos[c.index()]) {
+            Sign::Positive => {}
+            Sign::Zero => {
+                return Err(OverlayError::Flipped {
+                    mesh: name,
+                    domain: D::NAME,
+                    face: f,
+                    what: "degenerate",
+                })
+            }
+            Sign::Negative => {
+                return Err(OverlayError::Flipped {
+                    mesh: name,
+                    domain: D::NAME,
+                    face: f,
+                    what: "flipped",
+                })
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Validates a sphere embedding: closed, every triangle positive, and exactly one face
+/// containing a generic direction (so the triangles cover the sphere once).
+pub(crate) fn prepare_sphere(mesh: &Mesh, name: char) -> Result<Prepared<Sphere>, OverlayError> {
+    let topo = &mesh.topology;
+    let pos = read_points::<Sphere>(mesh, name)?;
+    if !topo.halfedges().all(|h| !topo.is_boundary_halfedge(h)) {
+        return Err(OverlayError::NotClosed { mesh: name });
+    }
+    for e in topo.edges() {
+        let h = e.halfedge();
+        let (a, b) = (pos[topo.origin(h).index()], pos[topo.target(h).index()]);
+        if Sphere::same_point(a, [-b[0], -b[1], -b[2]]) {
+            return Err(OverlayError::AntipodalEdge {
+                mesh: name,
+                from: topo.origin(h),
+                to: topo.target(h),
+            });
+        }
+    }
+    check_triangles::<Sphere>(topo, &pos, name)?;
+    // Cover count at a generic direction: retry a few fixed directions until none lies
+    // on an arc (then every containment is strict and the count is exact).
+    let probes: [Point3; 4] = [
+        [0.318_309_886, 0.577_215_664, 0.741_012_345],
+        [-0.693_147_18, 0.141_421_356, -0.271_828_18],
+        [0.412_310_562, -0.866_025_403, 0.173_205_08],
+        [-0.223_606_797, -0.316_227_766, 0.921_954_445],
+    ];
+    let walker = Walker::<Sphere> {
+        topo,
+        pos: &pos,
+        name,
+    };
+    for probe in probes {
+        let mut count = 0usize;
+        let mut degenerate = false;
+        for f in topo.faces() {
+            match walker.locate_in_face(f, probe) {
+                Some(Loc::Face(_)) => count += 1,
+                Some(_) => {
+                    degenerate = true;
+                    break;
+                }
+                None => {}
+            }
+        }
+        if degenerate {
+            continue;
+        }
+        if count != 1 {
+            return Err(OverlayError::CoverCount { mesh: name, count });
+        }
+        break;
+    }
+    Ok(Prepared {
+        real_vertices: topo.vertex_count(),
+        real_edges: topo.edge_count(),
+        real_faces: topo.face_count(),
+        topo: topo.clone(),
+        pos,
+    })
+}
+
+/// The frame both planar inputs are closed against: corners that are powers of two,
+/// far outside the bounding square of both inputs.
+pub(crate) fn plane_frame(a: &Mesh, b: &Mesh) -> [Point2; 3] {
+    let m = a
+        .positions
+        .values()
+        .iter()
+        .chain(b.positions.values())
+        .flat_map(|p| [p[0].abs(), p[1].abs()])
+        .filter(|x| x.is_finite())
+        .fold(1.0f64, f64::max);
+    // r = 2^k ≥ m; the triangle (−2r, −2r), (6r, −2r), (−2r, 6r) contains [−r, r]² in
+    // its interior (its hypotenuse x + y = 4r stays clear of the corner (r, r)).
+    let r = 2f64.powi(m.log2().ceil() as i32 + 1);
+    [[-2.0 * r, -2.0 * r], [6.0 * r, -2.0 * r], [-2.0 * r, 6.0 * r]]
+}
+
+/// Validates a planar embedding and closes it against `frame`.
+pub(crate) fn prepare_plane(
+    mesh: &Mesh,
+    name: char,
+    frame: [Point2; 3],
+) -> Result<Prepared<Plane>, OverlayError> {
+    let topo = &mesh.topology;
+    let mut pos = read_points::<Plane>(mesh, name)?;
+    check_triangles::<Plane>(topo, &pos, name)?;
+    let n = topo.vertex_count();
+
+    // Constrained triangulation of the boundary vertices and the frame.
+    let mut cdt: ConstrainedDelaunayTriangulation<SpadePoint<f64>> = ConstrainedDelaunayTriangulation::new();
+    let mut handle_of = vec![None; n];
+    let mut vertex_of = Vec::new(); // spade handle index → our vertex id (n.. for frame)
+    let insert = |cdt: &mut ConstrainedDelaunayTriangulation<SpadePoint<f64>>, p: Point2| {
+        cdt.insert(SpadePoint::new(p[0], p[1]))
+            .map_err(|_| OverlayError::BadCoordinate {
+                mesh: name,
+                vertex: VertexId::NONE,
+                reason: "coordinate out of the range exact predicates support",
+            })
+    };
+    for (i, &c) in frame.iter().enumerate() {
+        let h = insert(&mut cdt, c)?;
+        debug_assert_eq!(h.index(), i);
+        vertex_of.push(VertexId((n + i) as u32));
+    }
+    let boundary: Vec<_> = topo
+        .halfedges()
+        .filter(|&h| topo.is_boundary_halfedge(h))
+        .collect();
+    for &h in &boundary {
+        let v = topo.origin(h);
+        let sh = insert(&mut cdt, pos[v.index()])?;
+        if sh.index() != vertex_of.len() {
+            // spade merged it with an earlier point: two boundary vertices coincide.
+            let other = vertex_of[sh.index()];
+            return Err(OverlayError::BoundaryNotSimple {
+                mesh: name,
+                first: v,
+                second: other,
+            });
+        }
+        vertex_of.push(v);
+        handle_of[v.index()] = Some(sh);
+    }
+    for &h in &boundary {
+        let (u, v) = (topo.origin(h), topo.target(h));
+        let (Some(su), Some(sv)) = (handle_of[u.index()], handle_of[v.index()]) else {
+            return Err(OverlayError::BoundaryNotSimple {
+                mesh: name,
+                first: u,
+                second: v,
+            });
+        };
+        let made = cdt.try_add_constraint(su, sv);
+        let direct = made.len() == 1 && {
+            let e = cdt.directed_edge(made[0]);
+            let ends = [e.from().fix(), e.to().fix()];
+            ends.contains(&su) && ends.contains(&sv)
+        };
+        if !direct {
+            return Err(OverlayError::BoundaryNotSimple {
+                mesh: name,
+                first: u,
+                second: v,
+            });
+        }
+    }
+
+    // Fill faces: those left of a boundary half-edge (outside the mesh), and everything
+    // reachable from them without crossing a constraint edge.
+    let mut outside = vec![false; cdt.num_all_faces()];
+    let mut stack = Vec::new();
+    for &h in &boundary {
+        let (u, v) = (topo.origin(h), topo.target(h));
+        let (Some(su), Some(sv)) = (handle_of[u.index()], handle_of[v.index()]) else {
+            continue;
+        };
+        if let Some(e) = cdt.get_edge_from_neighbors(su, sv) {
+            if let Some(f) = e.face().as_inner() {
+                let i = f.fix().index();
+                if !outside[i] {
+                    outside[i] = true;
+                    stack.push(f.fix());
+                }
+            }
+        }
+    }
+    while let Some(fh) = stack.pop() {
+        let f = cdt.face(fh);
+        for e in f.adjacent_edges() {
+            if e.is_constraint_edge() {
+                continue;
+            }
+            if let Some(g) = e.rev().face().as_inner() {
+                let i = g.fix().index();
+                if !outside[i] {
+                    outside[i] = true;
+                    stack.push(g.fix());
+                }
+            }
+        }
+    }
+
+    let mut triangles = topo.triangles();
+    for f in cdt.inner_faces() {
+        if outside[f.fix().index()] {
+            triangles.push(f.vertices().map(|v| vertex_of[v.fix().index()].0));
+        }
+    }
+    pos.extend_from_slice(&frame);
+    let closed = Topology::from_triangles(n + 3, &triangles).map_err(|e| {
+        OverlayError::NonManifoldResult(format!("closing mesh {name} against the frame failed: {e}"))
+    })?;
+    debug_assert!(topo
+        .edges()
+        .all(|e| closed.origin(e.halfedge()) == topo.origin(e.halfedge())
+            && closed.target(e.halfedge()) == topo.target(e.halfedge())));
+    check_triangles::<Plane>(&closed, &pos, name)?;
+    Ok(Prepared {
+        real_vertices: n,
+        real_edges: topo.edge_count(),
+        real_faces: topo.face_count(),
+        topo: closed,
+        pos,
+    })
+}

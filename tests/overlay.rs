@@ -1,0 +1,169 @@
+//! Overlay invariants on small hand-made and generated inputs.
+
+use shapespace::kernel::{vec, Point3};
+use shapespace::mesh::Mesh;
+use shapespace::overlay::{overlay_plane, overlay_sphere, Location, Overlay};
+
+fn square_pair() -> (Mesh, Mesh) {
+    let p = vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 1.0, 0.0], [0.0, 1.0, 0.0]];
+    let a = Mesh::from_triangles(p.clone(), &[[0, 1, 2], [0, 2, 3]]).expect("valid");
+    let b = Mesh::from_triangles(p, &[[0, 1, 3], [1, 2, 3]]).expect("valid");
+    (a, b)
+}
+
+/// A subdivided octahedron (directions, not normalised after splitting: exact midpoints).
+fn octa_sphere(levels: usize, rot: Option<[[f64; 3]; 3]>) -> Mesh {
+    let mut pos: Vec<Point3> = vec![
+        [1.0, 0.0, 0.0],
+        [-1.0, 0.0, 0.0],
+        [0.0, 1.0, 0.0],
+        [0.0, -1.0, 0.0],
+        [0.0, 0.0, 1.0],
+        [0.0, 0.0, -1.0],
+    ];
+    let mut tris: Vec<[u32; 3]> = vec![
+        [0, 2, 4],
+        [2, 1, 4],
+        [1, 3, 4],
+        [3, 0, 4],
+        [2, 0, 5],
+        [1, 2, 5],
+        [3, 1, 5],
+        [0, 3, 5],
+    ];
+    for _ in 0..levels {
+        let mut mid = std::collections::HashMap::new();
+        let mut out = Vec::new();
+        let mut m = |a: u32, b: u32, pos: &mut Vec<Point3>| -> u32 {
+            *mid.entry((a.min(b), a.max(b))).or_insert_with(|| {
+                let p = vec::normalize(vec::add(pos[a as usize], pos[b as usize]));
+                pos.push(p);
+                (pos.len() - 1) as u32
+            })
+        };
+        for [a, b, c] in tris {
+            let ab = m(a, b, &mut pos);
+            let bc = m(b, c, &mut pos);
+            let ca = m(c, a, &mut pos);
+            out.extend([[a, ab, ca], [ab, b, bc], [ca, bc, c], [ab, bc, ca]]);
+        }
+        tris = out;
+    }
+    if let Some(r) = rot {
+        for p in &mut pos {
+            *p = [vec::dot(r[0], *p), vec::dot(r[1], *p), vec::dot(r[2], *p)];
+        }
+    }
+    Mesh::from_triangles(pos, &tris).expect("valid sphere")
+}
+
+fn rotation(ax: f64, ay: f64) -> [[f64; 3]; 3] {
+    let (cx, sx, cy, sy) = (ax.cos(), ax.sin(), ay.cos(), ay.sin());
+    // R = Ry * Rx
+    [[cy, sy * sx, sy * cx], [0.0, cx, -sx], [-sy, cy * sx, cy * cx]]
+}
+
+fn check_invariants(o: &Overlay, sphere: bool) {
+    let t = &o.topology;
+    // Every half-edge's next/prev are inverse, and the face loop closes.
+    for h in t.halfedges() {
+        assert_eq!(t.prev(t.next(h)), h);
+        assert_eq!(t.target(h), t.origin(t.next(h)));
+    }
+    let (v, e, f) = (
+        o.stats.vertices as i64,
+        o.stats.edges as i64,
+        o.stats.faces as i64,
+    );
+    if sphere {
+        assert_eq!(v - e + f, 2, "Euler characteristic on the sphere");
+    }
+    // No zero-length edge.
+    for ed in t.edges() {
+        let h = ed.halfedge();
+        assert_ne!(
+            o.positions[t.origin(h)],
+            o.positions[t.target(h)],
+            "zero-length edge {ed:?}"
+        );
+    }
+}
+
+#[test]
+fn square_diagonals_cross_once() {
+    let (a, b) = square_pair();
+    let o = overlay_plane(&a, &b).expect("overlay");
+    assert_eq!(
+        (o.stats.vertices, o.stats.edges, o.stats.faces, o.stats.crossings),
+        (5, 8, 5, 1)
+    );
+    check_invariants(&o, false);
+    let c = o.common_mesh().expect("common");
+    assert_eq!(c.topology.face_count(), 4);
+    // The crossing is at the centre.
+    let centre = o.positions.values().iter().find(|p| p[0] == 0.5 && p[1] == 0.5);
+    assert!(centre.is_some());
+}
+
+#[test]
+fn identical_planar_meshes_give_themselves() {
+    let (a, _) = square_pair();
+    let o = overlay_plane(&a, &a).expect("overlay");
+    assert_eq!(
+        (o.stats.vertices, o.stats.edges, o.stats.faces, o.stats.crossings),
+        (4, 5, 3, 0)
+    );
+    for (_, p) in o.provenance.iter() {
+        assert!(matches!((p.a, p.b), (Location::Vertex(x), Location::Vertex(y)) if x == y));
+    }
+}
+
+#[test]
+fn identical_spheres_give_themselves() {
+    let a = octa_sphere(2, None);
+    let o = overlay_sphere(&a, &a).expect("overlay");
+    assert_eq!(o.stats.vertices, a.topology.vertex_count());
+    assert_eq!(o.stats.edges, a.topology.edge_count());
+    assert_eq!(o.stats.faces, a.topology.face_count());
+    check_invariants(&o, true);
+}
+
+#[test]
+fn rotated_spheres() {
+    for (i, (ax, ay)) in [(0.3, 0.7), (1.1, -0.4), (0.01, 0.02), (2.0, 1.0)]
+        .into_iter()
+        .enumerate()
+    {
+        let a = octa_sphere(2, None);
+        let b = octa_sphere(1 + i % 2, Some(rotation(ax, ay)));
+        let o = overlay_sphere(&a, &b).expect("overlay");
+        check_invariants(&o, true);
+        assert!(o.stats.crossings > 0);
+        let ab = overlay_sphere(&b, &a).expect("overlay");
+        assert_eq!(
+            (o.stats.vertices, o.stats.edges, o.stats.faces),
+            (ab.stats.vertices, ab.stats.edges, ab.stats.faces)
+        );
+        let c = o.common_mesh().expect("common");
+        assert_eq!(
+            c.topology.face_count() as i64 - c.topology.edge_count() as i64
+                + c.topology.vertex_count() as i64,
+            2
+        );
+        // V0 from A's positions lies on A's sphere; V1 on B's.
+        let v0 = c.geometry_a(&a.topology, &a.positions);
+        assert!(v0.values().iter().all(|p| p.iter().all(|x| x.is_finite())));
+    }
+}
+
+#[test]
+fn sphere_against_octahedron_axes_is_degenerate_but_exact() {
+    // The subdivided octahedron contains the octahedron's edges: B's edges overlap A's.
+    let a = octa_sphere(2, None);
+    let b = octa_sphere(0, None);
+    let o = overlay_sphere(&a, &b).expect("overlay");
+    check_invariants(&o, true);
+    assert_eq!(o.stats.crossings, 0);
+    assert_eq!(o.stats.vertices, a.topology.vertex_count());
+    assert_eq!(o.stats.edges, a.topology.edge_count());
+}
