@@ -12,6 +12,7 @@
 
 pub mod align;
 pub mod cli;
+pub mod gen;
 pub mod kernel;
 pub mod mesh;
 pub mod overlay;
