@@ -27,6 +27,33 @@ pub enum MeshError {
         /// Number of vertices.
         vertex_count: usize,
     },
+    /// The polygon offsets of [`Topology::from_polygons`](super::Topology::from_polygons)
+    /// do not start at 0, decrease, or do not end at the corner count.
+    #[error("malformed face offsets at face {face}: offset {offset} (there are {corner_count} corners)")]
+    MalformedOffsets {
+        /// The face whose corner range is malformed.
+        face: FaceId,
+        /// The offending offset.
+        offset: usize,
+        /// Number of corners.
+        corner_count: usize,
+    },
+    /// A vertex handle passed to a query or surgery is past the vertex count.
+    #[error("vertex {vertex} does not exist: there are {vertex_count} vertices")]
+    VertexOutOfRange {
+        /// The handle.
+        vertex: VertexId,
+        /// Number of vertices.
+        vertex_count: usize,
+    },
+    /// A face handle passed to a query or surgery is past the face count.
+    #[error("face {face} does not exist: there are {face_count} faces")]
+    FaceOutOfRange {
+        /// The handle.
+        face: FaceId,
+        /// Number of faces.
+        face_count: usize,
+    },
     /// A face with fewer than three corners.
     #[error("face {face} has {corners} corners; a face needs at least 3")]
     TooFewCorners {

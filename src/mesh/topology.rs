@@ -59,6 +59,7 @@ impl Topology {
         if face_count == 0 {
             return Err(MeshError::Empty);
         }
+        check_offsets(offsets, corners.len())?;
         check_size("vertices", vertex_count)?;
         check_size("faces", face_count)?;
         // Every directed corner edge, plus at most as many boundary half-edges.
@@ -103,19 +104,15 @@ impl Topology {
             }
         }
 
-        // 3. Directed edges grouped by origin (CSR by counting sort).
+        // 3. Directed edges grouped by origin (CSR by counting sort), each group sorted by
+        //    head so that the edges u→v are found by binary search: O(log degree) per
+        //    lookup, so one vertex of huge degree (a fan) does not make the build quadratic.
         let mut start = vec![0u32; vertex_count + 1];
         for &v in corners {
             start[v as usize + 1] += 1;
         }
         for v in 0..vertex_count {
             start[v + 1] += start[v];
-        }
-        let mut fill = start.clone();
-        let mut by_origin = vec![0u32; n_dir];
-        for (d, &v) in corners.iter().enumerate() {
-            by_origin[fill[v as usize] as usize] = d as u32;
-            fill[v as usize] += 1;
         }
         for v in 0..vertex_count {
             if start[v] == start[v + 1] {
@@ -124,74 +121,84 @@ impl Topology {
                 });
             }
         }
+        let mut fill = start.clone();
+        let mut by_origin = vec![0u32; n_dir];
+        for (d, &v) in corners.iter().enumerate() {
+            by_origin[fill[v as usize] as usize] = d as u32;
+            fill[v as usize] += 1;
+        }
+        drop(fill);
+        for v in 0..vertex_count {
+            by_origin[start[v] as usize..start[v + 1] as usize]
+                .sort_unstable_by_key(|&d| dir_head[d as usize]);
+        }
         let out = |v: u32| &by_origin[start[v as usize] as usize..start[v as usize + 1] as usize];
+        // The directed edges u→v, as a sub-slice of `out(u)`.
+        let edges_between = |u: u32, v: u32| {
+            let o = out(u);
+            let lo = o.partition_point(|&d| dir_head[d as usize] < v);
+            let hi = lo + o[lo..].partition_point(|&d| dir_head[d as usize] == v);
+            &o[lo..hi]
+        };
 
-        // 4. Pair each directed edge with its opposite; check edge manifoldness and orientation.
+        // 4. Pair each directed edge with its opposite; check edge manifoldness and
+        //    orientation. Half-edges are numbered in face order: edge e gets the first
+        //    directed edge that uses it as half-edge 2e.
         const UNSET: u32 = u32::MAX;
         let mut dir_he = vec![UNSET; n_dir];
         let mut he_origin: Vec<VertexId> = Vec::with_capacity(2 * n_dir);
         let mut he_face: Vec<FaceId> = Vec::with_capacity(2 * n_dir);
-        let mut he_dir: Vec<u32> = Vec::with_capacity(2 * n_dir); // UNSET for boundary
         for d in 0..n_dir {
             if dir_he[d] != UNSET {
                 continue;
             }
             let (u, v) = (corners[d], dir_head[d]);
-            let mut same = None;
-            for &d2 in out(u) {
-                if d2 as usize != d && dir_head[d2 as usize] == v {
-                    same = Some(d2);
-                }
-            }
-            let opposite: Vec<u32> = out(v)
-                .iter()
-                .copied()
-                .filter(|&d2| dir_head[d2 as usize] == u)
-                .collect();
-            let uses = 1 + usize::from(same.is_some()) + opposite.len();
-            if uses > 2 || opposite.len() > 1 {
+            let same = edges_between(u, v);
+            let opposite = edges_between(v, u);
+            let uses = same.len() + opposite.len();
+            if uses > 2 {
                 return Err(MeshError::NonManifoldEdge {
                     from: VertexId(u),
                     to: VertexId(v),
-                    faces: uses.max(opposite.len() + 1),
+                    faces: uses,
                 });
             }
-            if let Some(d2) = same {
+            if let Some(&d2) = same.iter().find(|&&d2| d2 as usize != d) {
+                let (a, b) = (
+                    dir_face[d].min(dir_face[d2 as usize]),
+                    dir_face[d].max(dir_face[d2 as usize]),
+                );
                 return Err(MeshError::InconsistentOrientation {
                     from: VertexId(u),
                     to: VertexId(v),
-                    first: FaceId(dir_face[d]),
-                    second: FaceId(dir_face[d2 as usize]),
+                    first: FaceId(a),
+                    second: FaceId(b),
                 });
             }
             let h = he_origin.len() as u32;
             dir_he[d] = h;
             he_origin.push(VertexId(u));
             he_face.push(FaceId(dir_face[d]));
-            he_dir.push(d as u32);
+            he_origin.push(VertexId(v));
             match opposite.first() {
                 Some(&d2) => {
                     dir_he[d2 as usize] = h + 1;
-                    he_origin.push(VertexId(v));
                     he_face.push(FaceId(dir_face[d2 as usize]));
-                    he_dir.push(d2);
                 }
-                None => {
-                    he_origin.push(VertexId(v));
-                    he_face.push(FaceId::NONE);
-                    he_dir.push(UNSET);
-                }
+                None => he_face.push(FaceId::NONE),
             }
         }
         let n_he = he_origin.len();
 
         // 5. `next` inside faces, and one outgoing boundary half-edge per boundary vertex.
         let mut he_next = vec![HalfedgeId::NONE; n_he];
+        let mut he_prev = vec![HalfedgeId::NONE; n_he];
         for f in 0..face_count {
             let (s, e) = (offsets[f], offsets[f + 1]);
             for d in s..e {
                 let dn = if d + 1 == e { s } else { d + 1 };
                 he_next[dir_he[d] as usize] = HalfedgeId(dir_he[dn]);
+                he_prev[dir_he[dn] as usize] = HalfedgeId(dir_he[d]);
             }
         }
         let mut boundary_out = vec![HalfedgeId::NONE; vertex_count];
@@ -199,25 +206,26 @@ impl Topology {
             if he_face[h].is_none() {
                 let v = he_origin[h].index();
                 if boundary_out[v].is_some() {
-                    // Two boundary half-edges leave v: two fans touch at v.
+                    // Two boundary half-edges leave v: at least two fans touch at v.
                     return Err(MeshError::NonManifoldVertex {
                         vertex: VertexId::new(v),
-                        fans: 2,
+                        fans: count_fans(VertexId::new(v), &he_origin, &he_prev),
                     });
                 }
                 boundary_out[v] = HalfedgeId::new(h);
             }
         }
+        // Every vertex has as many boundary half-edges in as out (each face corner at v
+        // has one edge in and one out, and paired edges cancel), so with at most one out
+        // the boundary `next` is well defined.
         for h in 0..n_he {
             if he_face[h].is_none() {
                 // h runs v → u along the boundary; the next boundary half-edge leaves u.
                 let u = he_origin[h ^ 1].index();
-                he_next[h] = boundary_out[u];
+                let hn = boundary_out[u];
+                he_next[h] = hn;
+                he_prev[hn.index()] = HalfedgeId::new(h);
             }
-        }
-        let mut he_prev = vec![HalfedgeId::NONE; n_he];
-        for h in 0..n_he {
-            he_prev[he_next[h].index()] = HalfedgeId::new(h);
         }
 
         // 6. Vertex half-edges: the boundary one if any (so rotations start at the
@@ -228,7 +236,6 @@ impl Topology {
                 v_halfedge[v] = HalfedgeId(dir_he[out(v as u32)[0] as usize]);
             }
         }
-        let topo_probe = |h: HalfedgeId| HalfedgeId(he_prev[h.index()].0 ^ 1);
         for v in 0..vertex_count {
             let degree =
                 (start[v + 1] - start[v]) as usize + usize::from(he_face[v_halfedge[v].index()].is_none());
@@ -237,20 +244,18 @@ impl Topology {
             let mut orbit = 0usize;
             loop {
                 orbit += 1;
-                h = topo_probe(h);
+                h = HalfedgeId(he_prev[h.index()].0 ^ 1);
                 if h == h0 || orbit > degree {
                     break;
                 }
             }
             if orbit != degree {
-                let fans = degree.div_ceil(orbit.max(1)).max(2);
                 return Err(MeshError::NonManifoldVertex {
                     vertex: VertexId::new(v),
-                    fans,
+                    fans: count_fans(VertexId::new(v), &he_origin, &he_prev),
                 });
             }
         }
-        drop(he_dir);
 
         let mut f_halfedge = vec![HalfedgeId::NONE; face_count];
         for f in 0..face_count {
@@ -458,6 +463,51 @@ fn check_size(what: &'static str, count: usize) -> Result<(), MeshError> {
     } else {
         Ok(())
     }
+}
+
+/// Face `f` owns `corners[offsets[f]..offsets[f + 1]]`: the offsets must start at 0, never
+/// decrease and end at the corner count, or slicing would panic or skip corners.
+fn check_offsets(offsets: &[usize], corner_count: usize) -> Result<(), MeshError> {
+    let mut prev = 0usize;
+    for (i, &o) in offsets.iter().enumerate() {
+        let last = i + 1 == offsets.len();
+        if (i == 0 && o != 0) || o < prev || o > corner_count || (last && o != corner_count) {
+            return Err(MeshError::MalformedOffsets {
+                face: FaceId::try_from_index(i.saturating_sub(1)).unwrap_or(FaceId::NONE),
+                offset: o,
+                corner_count,
+            });
+        }
+        prev = o;
+    }
+    Ok(())
+}
+
+/// The number of fans at `v` (error path only): outgoing half-edges of `v` grouped by
+/// "h and `twin(prev(h))` are adjacent around v", where `prev` is known so far. Faces are
+/// complete when this runs; boundary half-edges may lack `prev`. O(half-edges).
+fn count_fans(v: VertexId, he_origin: &[VertexId], he_prev: &[HalfedgeId]) -> usize {
+    let out: Vec<usize> = (0..he_origin.len()).filter(|&h| he_origin[h] == v).collect();
+    let local = |h: usize| out.binary_search(&h).ok();
+    let mut parent: Vec<usize> = (0..out.len()).collect();
+    fn root(parent: &mut [usize], mut i: usize) -> usize {
+        while parent[i] != i {
+            parent[i] = parent[parent[i]];
+            i = parent[i];
+        }
+        i
+    }
+    for (i, &h) in out.iter().enumerate() {
+        let p = he_prev[h];
+        if p.is_none() {
+            continue;
+        }
+        if let Some(j) = local(p.index() ^ 1) {
+            let (a, b) = (root(&mut parent, i), root(&mut parent, j));
+            parent[a] = b;
+        }
+    }
+    (0..out.len()).filter(|&i| root(&mut parent, i) == i).count()
 }
 
 /// Iterator over the outgoing half-edges of a vertex; see [`Topology::outgoing`].

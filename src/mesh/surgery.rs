@@ -1,0 +1,298 @@
+//! Topology surgery: operations that change connectivity return a **new** [`Topology`]
+//! plus explicit remap tables between old and new handles (no tombstones, no handle
+//! invalidation surprises). Per-element data follows with [`VertexRemap::pull_back`].
+//!
+//! The new topology goes through the validating builder, so it is a valid oriented
+//! 2-manifold or the operation fails with the builder's error (with handles translated
+//! back to the old topology).
+
+use super::data::{FaceData, VertexData};
+use super::error::MeshError;
+use super::handles::{FaceId, VertexId};
+use super::topology::Topology;
+
+/// Vertex correspondence between an old topology and a new one made from it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct VertexRemap {
+    /// For each old vertex, its new handle, or [`VertexId::NONE`] if it was removed.
+    pub old_to_new: VertexData<VertexId>,
+    /// For each new vertex, the old vertex it came from.
+    pub new_to_old: VertexData<VertexId>,
+}
+
+/// Face correspondence between an old topology and a new one made from it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FaceRemap {
+    /// For each old face, its new handle, or [`FaceId::NONE`] if it was removed.
+    pub old_to_new: FaceData<FaceId>,
+    /// For each new face, the old face it came from.
+    pub new_to_old: FaceData<FaceId>,
+}
+
+impl VertexRemap {
+    /// The new handle of old vertex `v`, if it survived (and is in range).
+    pub fn to_new(&self, v: VertexId) -> Option<VertexId> {
+        self.old_to_new.get(v).copied().filter(|n| n.is_some())
+    }
+
+    /// The old vertex of new vertex `v`, if `v` is in range.
+    pub fn to_old(&self, v: VertexId) -> Option<VertexId> {
+        self.new_to_old.get(v).copied()
+    }
+
+    /// Carries per-vertex data of the old topology over to the new one (e.g. positions).
+    /// `old` must have one entry per old vertex; `None` if it is too short.
+    pub fn pull_back<T: Clone>(&self, old: &VertexData<T>) -> Option<VertexData<T>> {
+        self.new_to_old
+            .values()
+            .iter()
+            .map(|&o| old.get(o).cloned())
+            .collect::<Option<Vec<T>>>()
+            .map(VertexData::from_vec)
+    }
+}
+
+impl FaceRemap {
+    /// The new handle of old face `f`, if it survived (and is in range).
+    pub fn to_new(&self, f: FaceId) -> Option<FaceId> {
+        self.old_to_new.get(f).copied().filter(|n| n.is_some())
+    }
+
+    /// The old face of new face `f`, if `f` is in range.
+    pub fn to_old(&self, f: FaceId) -> Option<FaceId> {
+        self.new_to_old.get(f).copied()
+    }
+
+    /// Carries per-face data of the old topology over to the new one; `None` if `old`
+    /// is too short.
+    pub fn pull_back<T: Clone>(&self, old: &FaceData<T>) -> Option<FaceData<T>> {
+        self.new_to_old
+            .values()
+            .iter()
+            .map(|&o| old.get(o).cloned())
+            .collect::<Option<Vec<T>>>()
+            .map(FaceData::from_vec)
+    }
+}
+
+/// The result of [`Topology::submesh`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct Submesh {
+    /// The new topology.
+    pub topology: Topology,
+    /// Old ↔ new vertices (vertices used by no selected face are removed).
+    pub vertices: VertexRemap,
+    /// Old ↔ new faces.
+    pub faces: FaceRemap,
+}
+
+impl Topology {
+    /// The sub-surface made of the selected faces. New faces are the selected ones in
+    /// increasing old order (duplicates in `faces` are ignored); new vertices are the old
+    /// vertices they use, in increasing old order. Both remaps are therefore monotone.
+    ///
+    /// # Errors
+    /// [`MeshError::FaceOutOfRange`] for a face handle past the face count;
+    /// [`MeshError::Empty`] for an empty selection; [`MeshError::NonManifoldVertex`]
+    /// (naming the *old* vertex) when the selection touches itself at a vertex, e.g. two
+    /// faces sharing only a corner.
+    ///
+    /// # Complexity
+    /// O(V + H + k log k) for k selected faces.
+    pub fn submesh(&self, faces: &[FaceId]) -> Result<Submesh, MeshError> {
+        let mut selected: Vec<FaceId> = faces.to_vec();
+        selected.sort_unstable();
+        selected.dedup();
+        if let Some(&f) = selected.iter().find(|f| f.index() >= self.face_count()) {
+            return Err(MeshError::FaceOutOfRange {
+                face: f,
+                face_count: self.face_count(),
+            });
+        }
+        let mut keep = vec![false; self.face_count()];
+        for &f in &selected {
+            keep[f.index()] = true;
+        }
+        self.rebuild(&keep)
+    }
+
+    /// Removes vertex `v` and every face incident to it. For an interior vertex this
+    /// leaves a hole bounded by `v`'s link (the sphere minus a vertex star is a disk,
+    /// which is how a sphere is cut open for the stereographic embedding); for a boundary
+    /// vertex the hole joins the boundary. Neighbours left with no face are removed too.
+    ///
+    /// New vertices are the surviving old ones in increasing order; new faces are the
+    /// old faces not incident to `v`, in increasing order.
+    ///
+    /// # Errors
+    /// [`MeshError::VertexOutOfRange`] for a handle past the vertex count;
+    /// [`MeshError::Empty`] when every face touches `v`; [`MeshError::NonManifoldVertex`]
+    /// (old handle) if the remainder touches itself at a vertex.
+    ///
+    /// # Complexity
+    /// O(V + H).
+    pub fn remove_vertex_star(&self, v: VertexId) -> Result<(Topology, VertexRemap), MeshError> {
+        if v.index() >= self.vertex_count() {
+            return Err(MeshError::VertexOutOfRange {
+                vertex: v,
+                vertex_count: self.vertex_count(),
+            });
+        }
+        let mut keep = vec![true; self.face_count()];
+        for f in self.faces_around(v) {
+            keep[f.index()] = false;
+        }
+        self.rebuild(&keep).map(|s| (s.topology, s.vertices))
+    }
+
+    /// Builds the topology of the faces with `keep[f]`, compacting vertices.
+    fn rebuild(&self, keep: &[bool]) -> Result<Submesh, MeshError> {
+        let mut v_old_to_new = vec![VertexId::NONE; self.vertex_count()];
+        let mut f_old_to_new = vec![FaceId::NONE; self.face_count()];
+        let mut f_new_to_old = Vec::new();
+        for f in self.faces().filter(|f| keep[f.index()]) {
+            f_old_to_new[f.index()] = FaceId::new(f_new_to_old.len());
+            f_new_to_old.push(f);
+            for w in self.face_vertices(f) {
+                // Marked now, numbered below in old order.
+                v_old_to_new[w.index()] = VertexId(0);
+            }
+        }
+        let mut v_new_to_old = Vec::new();
+        for (i, slot) in v_old_to_new.iter_mut().enumerate() {
+            if slot.is_some() {
+                *slot = VertexId::new(v_new_to_old.len());
+                v_new_to_old.push(VertexId::new(i));
+            }
+        }
+        let mut offsets = Vec::with_capacity(f_new_to_old.len() + 1);
+        let mut corners = Vec::new();
+        offsets.push(0);
+        for &f in &f_new_to_old {
+            corners.extend(self.face_vertices(f).map(|w| v_old_to_new[w.index()].0));
+            offsets.push(corners.len());
+        }
+        let topology = Topology::from_polygons(v_new_to_old.len(), &offsets, &corners)
+            .map_err(|e| to_old_handles(e, &v_new_to_old, &f_new_to_old))?;
+        Ok(Submesh {
+            topology,
+            vertices: VertexRemap {
+                old_to_new: VertexData::from_vec(v_old_to_new),
+                new_to_old: VertexData::from_vec(v_new_to_old),
+            },
+            faces: FaceRemap {
+                old_to_new: FaceData::from_vec(f_old_to_new),
+                new_to_old: FaceData::from_vec(f_new_to_old),
+            },
+        })
+    }
+}
+
+/// Rewrites the handles in a builder error on the new topology as old handles.
+fn to_old_handles(e: MeshError, vertices: &[VertexId], faces: &[FaceId]) -> MeshError {
+    let v = |x: VertexId| vertices.get(x.index()).copied().unwrap_or(x);
+    let f = |x: FaceId| faces.get(x.index()).copied().unwrap_or(x);
+    match e {
+        MeshError::NonManifoldVertex { vertex, fans } => MeshError::NonManifoldVertex {
+            vertex: v(vertex),
+            fans,
+        },
+        MeshError::NonManifoldEdge { from, to, faces } => MeshError::NonManifoldEdge {
+            from: v(from),
+            to: v(to),
+            faces,
+        },
+        MeshError::InconsistentOrientation {
+            from,
+            to,
+            first,
+            second,
+        } => MeshError::InconsistentOrientation {
+            from: v(from),
+            to: v(to),
+            first: f(first),
+            second: f(second),
+        },
+        MeshError::IsolatedVertex { vertex } => MeshError::IsolatedVertex { vertex: v(vertex) },
+        other => other,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn octahedron() -> Topology {
+        // Poles 0 (top) and 5 (bottom), equator 1..=4 counterclockwise seen from above.
+        Topology::from_triangles(
+            6,
+            &[
+                [0, 1, 2],
+                [0, 2, 3],
+                [0, 3, 4],
+                [0, 4, 1],
+                [5, 2, 1],
+                [5, 3, 2],
+                [5, 4, 3],
+                [5, 1, 4],
+            ],
+        )
+        .expect("valid")
+    }
+
+    #[test]
+    fn sphere_minus_star_is_disk() {
+        let t = octahedron();
+        let (d, remap) = t.remove_vertex_star(VertexId(0)).expect("disk");
+        assert_eq!(d.validate(), Ok(()));
+        assert!(d.is_disk());
+        assert_eq!((d.vertex_count(), d.face_count()), (5, 4));
+        assert_eq!(remap.to_new(VertexId(0)), None);
+        assert_eq!(remap.to_new(VertexId(5)), Some(VertexId(4)));
+        assert_eq!(remap.to_old(VertexId(0)), Some(VertexId(1)));
+        let loops = d.boundary_loops();
+        assert_eq!(loops.len(), 1);
+        let mut ring: Vec<VertexId> = loops[0].vertices(&d).filter_map(|w| remap.to_old(w)).collect();
+        ring.sort_unstable();
+        assert_eq!(ring, vec![VertexId(1), VertexId(2), VertexId(3), VertexId(4)]);
+        let pos = VertexData::from_vec((0..6).map(|i| i * 10).collect());
+        assert_eq!(
+            remap.pull_back(&pos).expect("long enough").values(),
+            &[10, 20, 30, 40, 50]
+        );
+    }
+
+    #[test]
+    fn corner_touching_selection_names_old_vertex() {
+        let t = octahedron();
+        // Faces 0 = (0,1,2) and 6 = (5,4,3) share no vertex; faces 0 and 5 = (5,3,2) share 2 only.
+        let e = t.submesh(&[FaceId(0), FaceId(5)]).expect_err("bow-tie");
+        assert_eq!(
+            e,
+            MeshError::NonManifoldVertex {
+                vertex: VertexId(2),
+                fans: 2
+            }
+        );
+        let s = t
+            .submesh(&[FaceId(6), FaceId(0), FaceId(0)])
+            .expect("two triangles");
+        assert_eq!(s.faces.new_to_old.values(), &[FaceId(0), FaceId(6)]);
+        assert_eq!(s.topology.component_count(), 2);
+        assert_eq!(t.submesh(&[]), Err(MeshError::Empty));
+        assert_eq!(
+            t.submesh(&[FaceId(8)]),
+            Err(MeshError::FaceOutOfRange {
+                face: FaceId(8),
+                face_count: 8
+            })
+        );
+        assert_eq!(
+            t.remove_vertex_star(VertexId(6)).map(|_| ()),
+            Err(MeshError::VertexOutOfRange {
+                vertex: VertexId(6),
+                vertex_count: 6
+            })
+        );
+    }
+}
