@@ -6,10 +6,17 @@ pub mod data;
 pub mod error;
 pub mod geometry;
 pub mod handles;
+pub mod info;
+pub mod query;
+pub mod surgery;
 pub mod topology;
+mod validate;
 
 pub use data::{EdgeData, FaceData, HalfedgeData, VertexData};
 pub use error::MeshError;
 pub use geometry::Mesh;
 pub use handles::{EdgeId, FaceId, HalfedgeId, VertexId};
+pub use info::MeshInfo;
+pub use query::{BoundaryLoop, Components};
+pub use surgery::{FaceRemap, Submesh, VertexRemap};
 pub use topology::Topology;
