@@ -6,6 +6,15 @@
 
 use clap::{Parser, Subcommand};
 
+// One module per subcommand (keep one line each, sorted).
+pub mod align;
+pub mod check_embedding;
+pub mod demo;
+pub mod gen;
+pub mod info;
+pub mod overlay;
+pub mod param;
+
 /// A failure of a subcommand: one line for the user and an exit code.
 #[derive(Debug)]
 pub struct CliError {
@@ -43,13 +52,38 @@ pub struct Cli {
 }
 
 /// Subcommands. Each variant's arguments live in the file of the same name.
+/// To add one: a variant `Name(name::NameArgs)` here, an arm `Command::Name(a) =>
+/// name::run(a),` in [`run`], and `pub mod name;` above.
 #[derive(Debug, Subcommand)]
-pub enum Command {}
+pub enum Command {
+    /// The main job on built-in input: build a mesh, write it (OFF, PLY), check, report.
+    Demo(demo::DemoArgs),
+    /// Topology of a mesh file: vertices, edges, faces, boundary loops, components, genus.
+    Info(info::InfoArgs),
+    /// Embed a mesh on the unit disk or the unit sphere.
+    Param(param::ParamArgs),
+    /// Decide exactly whether an embedding file is an embedding.
+    CheckEmbedding(check_embedding::CheckEmbeddingArgs),
+    /// Generate a seeded random triangulation of the unit square or the sphere.
+    Gen(gen::GenArgs),
+    /// Exact map overlay of two embeddings (plane or sphere).
+    Overlay(overlay::OverlayArgs),
+    /// Rotate and warp B's sphere embedding so that its features land exactly on A's.
+    Align(align::AlignArgs),
+}
 
 /// Runs a parsed command line.
 ///
 /// # Errors
 /// The subcommand's [`CliError`].
 pub fn run(cli: &Cli) -> Result<(), CliError> {
-    match cli.command {}
+    match &cli.command {
+        Command::Demo(a) => demo::run(a),
+        Command::Info(a) => info::run(a),
+        Command::Param(a) => param::run(a),
+        Command::CheckEmbedding(a) => check_embedding::run(a),
+        Command::Gen(a) => gen::run(a),
+        Command::Overlay(a) => overlay::run(a),
+        Command::Align(a) => align::run(a),
+    }
 }

@@ -222,7 +222,7 @@ int main(int argc, char** argv) {
 
     bool manifold = declared_vertices < 0 || nv == declared_vertices;
     for (auto v : mesh.vertices()) manifold = manifold && mesh.is_manifold(v);
-    const bool closed = boundary_loops == 0 && nf > 0;
+    const bool closed = boundary_loops == 0;  // vacuously true without faces, as shapespace
 
     std::cout << "{\"vertices\":" << nv << ",\"edges\":" << ne << ",\"faces\":" << nf
               << ",\"boundary_loops\":" << boundary_loops << ",\"components\":" << components

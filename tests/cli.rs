@@ -1,0 +1,351 @@
+//! The `shapespace` binary as a user meets it: `info` on good, odd and broken files, and
+//! `demo`. Every failure must be exactly one line on stderr starting with `shapespace:`,
+//! with exit code 2 and no panic, even with `RUST_BACKTRACE=1` set.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use serde_json::Value;
+
+const KEYS: [&str; 8] = [
+    "vertices",
+    "edges",
+    "faces",
+    "boundary_loops",
+    "components",
+    "genus",
+    "closed",
+    "manifold",
+];
+
+/// An octahedron: 6 vertices, 12 edges, 8 faces, counterclockwise from outside.
+const OCTAHEDRON_OFF: &str = "OFF\n6 8 0\n1 0 0\n-1 0 0\n0 1 0\n0 -1 0\n0 0 1\n0 0 -1\n\
+3 0 2 4\n3 2 1 4\n3 1 3 4\n3 3 0 4\n3 2 0 5\n3 1 2 5\n3 3 1 5\n3 0 3 5\n";
+
+fn shapespace(args: &[&std::ffi::OsStr]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_shapespace"))
+        .args(args)
+        .env("RUST_BACKTRACE", "1")
+        .output()
+        .expect("run shapespace")
+}
+
+fn info(path: &Path, json: bool) -> Output {
+    let mut args = vec![std::ffi::OsStr::new("info"), path.as_os_str()];
+    if json {
+        args.push(std::ffi::OsStr::new("--json"));
+    }
+    shapespace(&args)
+}
+
+fn write(dir: &Path, name: &str, bytes: &[u8]) -> PathBuf {
+    let path = dir.join(name);
+    std::fs::write(&path, bytes).expect("write test file");
+    path
+}
+
+fn stderr(out: &Output) -> String {
+    String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
+/// Exit code 2 and exactly one stderr line `shapespace: <path>: …` containing `needle`.
+fn assert_input_error(out: &Output, path: &Path, needle: &str) {
+    let err = stderr(out);
+    assert_eq!(out.status.code(), Some(2), "exit code; stderr: {err}");
+    assert!(
+        out.stdout.is_empty(),
+        "no output on stdout: {:?}",
+        String::from_utf8_lossy(&out.stdout)
+    );
+    assert_eq!(err.lines().count(), 1, "one stderr line: {err:?}");
+    assert!(err.ends_with('\n'), "{err:?}");
+    let prefix = format!("shapespace: {}: ", path.display());
+    assert!(err.starts_with(&prefix), "{err:?} should start with {prefix:?}");
+    assert!(!err.contains("panicked") && !err.contains("backtrace"), "{err:?}");
+    assert!(err.contains(needle), "{err:?} should mention {needle:?}");
+}
+
+fn parse_json(out: &Output) -> serde_json::Map<String, Value> {
+    assert_eq!(out.status.code(), Some(0), "stderr: {}", stderr(out));
+    let text = String::from_utf8(out.stdout.clone()).expect("utf-8");
+    assert_eq!(text.lines().count(), 1, "one JSON line: {text:?}");
+    let Value::Object(map) = serde_json::from_str::<Value>(&text).expect("valid JSON") else {
+        panic!("not a JSON object: {text}");
+    };
+    let keys: Vec<&str> = map.keys().map(String::as_str).collect();
+    let mut expected = KEYS.to_vec();
+    expected.sort_unstable();
+    let mut got = keys.clone();
+    got.sort_unstable();
+    assert_eq!(got, expected, "exactly the documented keys");
+    // The keys also appear in the documented order on the line.
+    let positions: Vec<usize> = KEYS
+        .iter()
+        .map(|k| text.find(&format!("\"{k}\"")).unwrap_or(usize::MAX))
+        .collect();
+    assert!(positions.windows(2).all(|w| w[0] < w[1]), "key order in {text}");
+    map
+}
+
+#[test]
+fn info_json_of_an_octahedron() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let path = write(dir.path(), "octa.off", OCTAHEDRON_OFF.as_bytes());
+    let m = parse_json(&info(&path, true));
+    let expect = [
+        ("vertices", Value::from(6)),
+        ("edges", Value::from(12)),
+        ("faces", Value::from(8)),
+        ("boundary_loops", Value::from(0)),
+        ("components", Value::from(1)),
+        ("genus", Value::from(0)),
+        ("closed", Value::from(true)),
+        ("manifold", Value::from(true)),
+    ];
+    for (k, v) in expect {
+        assert_eq!(m[k], v, "{k}");
+    }
+}
+
+#[test]
+fn info_human_form_is_aligned() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let path = write(dir.path(), "octa.off", OCTAHEDRON_OFF.as_bytes());
+    let out = info(&path, false);
+    assert_eq!(out.status.code(), Some(0), "stderr: {}", stderr(&out));
+    assert!(out.stderr.is_empty());
+    let text = String::from_utf8(out.stdout).expect("utf-8");
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines.len(), KEYS.len(), "{text}");
+    let column = lines[0].len() - "6".len();
+    for (line, key) in lines.iter().zip(KEYS) {
+        assert!(line.starts_with(&format!("{key}:")), "{line:?}");
+        assert!(
+            line[..column].trim_end().len() == key.len() + 1,
+            "{line:?} value not aligned"
+        );
+        assert!(!line[column..].starts_with(' '), "{line:?} value not aligned");
+    }
+    assert_eq!(lines[1][column..].trim(), "12");
+    assert_eq!(lines[5][column..].trim(), "0");
+}
+
+#[test]
+fn info_on_a_shared_mesh_with_genus() {
+    let Some(path) = common::shared_meshes()
+        .into_iter()
+        .find(|p| p.file_name().is_some_and(|n| n == "fertility.off"))
+    else {
+        eprintln!("skipped: fertility.off not found");
+        return;
+    };
+    let m = parse_json(&info(&path, true));
+    // Figures from ../shared/data/README.md.
+    assert_eq!(m["vertices"], Value::from(4494));
+    assert_eq!(m["faces"], Value::from(9000));
+    assert_eq!(m["genus"], Value::from(4));
+    assert_eq!(m["closed"], Value::from(true));
+}
+
+#[test]
+fn info_reports_non_manifold_input_without_failing() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    // Three triangles on the edge 0–1.
+    let path = write(
+        dir.path(),
+        "fin.off",
+        b"OFF\n5 3 0\n0 0 0\n1 0 0\n0 1 0\n0 -1 0\n0 0 1\n3 0 1 2\n3 1 0 3\n3 0 1 4\n",
+    );
+    let m = parse_json(&info(&path, true));
+    assert_eq!(m["manifold"], Value::from(false));
+    assert_eq!(m["faces"], Value::from(3));
+    assert_eq!(m["edges"], Value::from(7));
+    assert_eq!(m["components"], Value::from(1));
+    assert_eq!(m["genus"], Value::Null);
+    assert_eq!(m["boundary_loops"], Value::Null);
+    // The human form says so too.
+    let out = info(&path, false);
+    assert_eq!(out.status.code(), Some(0));
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        text.lines()
+            .any(|l| l.starts_with("manifold:") && l.ends_with("false")),
+        "{text}"
+    );
+}
+
+#[test]
+fn info_reports_a_bow_tie_as_non_manifold() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    // Two triangles sharing only vertex 0.
+    let path = write(
+        dir.path(),
+        "bowtie.obj",
+        b"v 0 0 0\nv 1 0 0\nv 0 1 0\nv -1 0 0\nv 0 -1 0\nf 1 2 3\nf 1 4 5\n",
+    );
+    let m = parse_json(&info(&path, true));
+    assert_eq!(m["manifold"], Value::from(false));
+    assert_eq!(m["components"], Value::from(1));
+    assert_eq!(m["closed"], Value::from(false));
+}
+
+#[test]
+fn missing_file_is_an_input_error() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let path = dir.path().join("does-not-exist.off");
+    assert_input_error(&info(&path, true), &path, "No such file");
+    assert_input_error(&info(&path, false), &path, "No such file");
+}
+
+#[test]
+fn directory_is_an_input_error() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let path = dir.path().join("meshes.off");
+    std::fs::create_dir(&path).expect("mkdir");
+    assert_input_error(&info(&path, true), &path, "");
+}
+
+#[test]
+fn malformed_file_is_an_input_error_with_a_line_number() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let path = write(
+        dir.path(),
+        "bad.off",
+        b"OFF\n3 1 0\n0 0 0\n1 zero 0\n0 1 0\n3 0 1 2\n",
+    );
+    assert_input_error(&info(&path, true), &path, "line 4");
+    let path = write(dir.path(), "truncated.off", b"OFF\n3 1 0\n0 0 0\n1 0 0\n");
+    assert_input_error(&info(&path, true), &path, "end of file");
+    let path = write(dir.path(), "empty.obj", b"");
+    let out = info(&path, true);
+    // An empty OBJ is a valid file with nothing in it, or an error; never a panic.
+    if out.status.code() != Some(0) {
+        assert_input_error(&out, &path, "");
+    }
+    let path = write(dir.path(), "garbage.ply", b"\x00\xffnot a ply header\n");
+    assert_input_error(&info(&path, true), &path, "");
+    let path = write(
+        dir.path(),
+        "short.ply",
+        b"ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\nproperty float y\n\
+property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n\x00\x00",
+    );
+    assert_input_error(&info(&path, true), &path, "byte");
+}
+
+#[test]
+fn unknown_extension_is_an_input_error() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let path = write(dir.path(), "mesh.stl", OCTAHEDRON_OFF.as_bytes());
+    assert_input_error(&info(&path, true), &path, "stl");
+    let path = write(dir.path(), "mesh", OCTAHEDRON_OFF.as_bytes());
+    assert_input_error(&info(&path, false), &path, "");
+}
+
+#[test]
+fn nan_and_infinite_coordinates_are_input_errors() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let nan = OCTAHEDRON_OFF.replacen("0 0 1\n", "0 nan 1\n", 1);
+    let path = write(dir.path(), "nan.off", nan.as_bytes());
+    assert_input_error(&info(&path, true), &path, "non-finite");
+    let inf = "v 0 0 0\nv 1 0 0\nv 0 inf 0\nf 1 2 3\n";
+    let path = write(dir.path(), "inf.obj", inf.as_bytes());
+    assert_input_error(&info(&path, false), &path, "non-finite");
+}
+
+#[test]
+fn out_of_range_index_is_an_input_error() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let path = write(
+        dir.path(),
+        "range.off",
+        b"OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 3\n",
+    );
+    assert_input_error(&info(&path, true), &path, "vertex 3");
+}
+
+#[test]
+fn usage_errors_exit_2_without_panic() {
+    for args in [
+        vec![],
+        vec!["info"],
+        vec!["info", "a.off", "--no-such-flag"],
+        vec!["frobnicate"],
+    ] {
+        let args: Vec<&std::ffi::OsStr> = args.iter().map(std::ffi::OsStr::new).collect();
+        let out = shapespace(&args);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {}", stderr(&out));
+        assert!(!stderr(&out).contains("panicked"));
+    }
+    let out = shapespace(&[std::ffi::OsStr::new("--help")]);
+    assert_eq!(out.status.code(), Some(0));
+    let help = String::from_utf8_lossy(&out.stdout);
+    assert!(help.contains("info") && help.contains("demo"), "{help}");
+}
+
+#[test]
+fn demo_writes_meshes_whose_info_matches_what_it_printed() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let out_dir = dir.path().join("out");
+    let out = Command::new(env!("CARGO_BIN_EXE_shapespace"))
+        .args(["demo", "--subdivisions", "3", "-o"])
+        .arg(&out_dir)
+        .output()
+        .expect("run demo");
+    let text = String::from_utf8_lossy(&out.stdout).into_owned();
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "stdout: {text}\nstderr: {}",
+        stderr(&out)
+    );
+    assert!(
+        text.lines().any(|l| l.starts_with("[1/")),
+        "progress lines: {text}"
+    );
+    let printed: Vec<&str> = text.lines().filter(|l| !l.starts_with('[')).collect();
+    for name in ["icosphere.off", "icosphere.ply"] {
+        let path = out_dir.join(name);
+        let m = parse_json(&info(&path, true));
+        assert_eq!(m["vertices"], Value::from(642), "{name}");
+        assert_eq!(m["faces"], Value::from(1280), "{name}");
+        assert_eq!(m["genus"], Value::from(0));
+        assert_eq!(m["closed"], Value::from(true));
+        assert_eq!(m["manifold"], Value::from(true));
+        let human = info(&path, false);
+        let human = String::from_utf8_lossy(&human.stdout).into_owned();
+        assert_eq!(
+            human.lines().collect::<Vec<_>>(),
+            printed,
+            "demo printed the info of {name}"
+        );
+    }
+    // No temporary files are left beside the results.
+    let names: Vec<String> = std::fs::read_dir(&out_dir)
+        .expect("read out dir")
+        .filter_map(|e| e.ok().map(|e| e.file_name().to_string_lossy().into_owned()))
+        .collect();
+    assert_eq!(names.len(), 2, "{names:?}");
+}
+
+#[test]
+fn demo_into_an_unwritable_place_is_an_input_error() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let blocker = write(dir.path(), "file", b"x");
+    let target = blocker.join("sub");
+    let out = Command::new(env!("CARGO_BIN_EXE_shapespace"))
+        .args(["demo", "-o"])
+        .arg(&target)
+        .output()
+        .expect("run demo");
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    let last: Vec<&str> = err.lines().collect();
+    assert_eq!(last.len(), 1, "{err:?}");
+    assert!(
+        last[0].starts_with("shapespace: ") && !err.contains("panicked"),
+        "{err:?}"
+    );
+}
