@@ -131,6 +131,7 @@ pub(crate) fn overlay<D: Domain>(
     let before = stats::snapshot();
     let ta = trace_all(a, b, 'B', seed_a)?;
     let tb = trace_all(b, a, 'A', seed_b)?;
+    phase("traces", &clock);
 
     // ---- vertices --------------------------------------------------------------------
     let na = a.real_vertices;
@@ -273,6 +274,7 @@ pub(crate) fn overlay<D: Domain>(
         }
     }
     drop(shared);
+    phase("pieces", &clock);
     let nh = he_origin.len();
     let nv = kinds.len();
 
@@ -292,10 +294,11 @@ pub(crate) fn overlay<D: Domain>(
             at[o as usize] += 1;
         }
     }
+    let mut keyed = Vec::new();
     for v in 0..nv {
         let slots = &mut ring[start[v] as usize..start[v + 1] as usize];
         match kinds[v] {
-            Kind::Input(p) => sort_around::<D>(p, slots, &he_wit),
+            Kind::Input(p) => sort_around::<D>(p, slots, &he_wit, &mut keyed),
             Kind::Crossing { a: ea, b: eb } => {
                 let ah = ea.halfedge();
                 let bh = eb.halfedge();
@@ -330,6 +333,7 @@ pub(crate) fn overlay<D: Domain>(
         }
     }
     let mut rank = vec![0u32; nh];
+    phase("rotation", &clock);
     for v in 0..nv {
         let (s, t) = (start[v] as usize, start[v + 1] as usize);
         for (i, &h) in ring[s..t].iter().enumerate() {
@@ -414,7 +418,9 @@ pub(crate) fn overlay<D: Domain>(
         lab
     };
     let lab_a = label(&he_a, a);
+    phase("cycles", &clock);
     let lab_b = label(&he_b, b);
+    phase("labels", &clock);
 
     // ---- the subdivision as a Topology ------------------------------------------------------
     let mut face_of_cycle = vec![FaceId::NONE; nc];
@@ -458,6 +464,7 @@ pub(crate) fn overlay<D: Domain>(
         f_halfedge,
     };
 
+    phase("topology", &clock);
     // ---- coordinates and provenance (floating point, after all decisions) ------------------
     let locate = |prep: &Prepared<D>, l: Loc, x: D::Point| -> Location {
         match l {
@@ -535,6 +542,7 @@ pub(crate) fn overlay<D: Domain>(
         }
     }
 
+    phase("provenance", &clock);
     // ---- counts -------------------------------------------------------------------------------
     let edges = nh / 2;
     let faces = if D::NAME == "plane" {
@@ -598,55 +606,56 @@ fn components(nv: usize, t: &Topology) -> usize {
 
 /// Sorts the half-edges leaving point `p` counterclockwise by their witnesses, exactly.
 ///
-/// The order starts at the first half-edge's direction `r`; a direction is in the
-/// upper half if `orient(p, r, w) > 0` or it is `r` itself, in the lower half if
-/// `orient(p, r, w) < 0` or it is opposite to `r` (told apart by the side of a direction
-/// `s` off the line of `r`). Within a half, `orient(p, w1, w2)` is a strict order.
-fn sort_around<D: Domain>(p: D::Point, slots: &mut [u32], wit: &[D::Point]) {
+/// The order starts at the first half-edge's direction `r`. Every other direction `w`
+/// falls in one of four classes: the ray of `r`, the open half-plane left of it
+/// (`orient(p, r, w) > 0`), the opposite ray, the open half-plane right of it; the two
+/// rays are told apart by the side of a direction `s` off the line of `r`. Within an
+/// open half-plane `orient(p, w1, w2)` is a strict order. All tests are on input points.
+fn sort_around<D: Domain>(p: D::Point, slots: &mut [u32], wit: &[D::Point], keyed: &mut Vec<(u8, u32)>) {
     if slots.len() < 3 {
         return;
     }
     let r = wit[slots[0] as usize];
-    let s = slots
+    // The reference itself is classified without a predicate call: orient(p, r, r) is
+    // exactly degenerate and would cost an exact evaluation.
+    let s = slots[1..]
         .iter()
         .map(|&h| wit[h as usize])
         .find(|&w| !D::orient(p, r, w).is_zero());
     let Some(s) = s else { return };
     let sr = D::orient(p, s, r);
-    // (half, on the half's starting ray)
-    let class = |w: D::Point| -> (u8, bool) {
-        match D::orient(p, r, w) {
-            Sign::Positive => (0, false),
-            Sign::Negative => (1, false),
-            Sign::Zero => {
-                if D::orient(p, s, w) == sr {
-                    (0, true)
-                } else {
-                    (1, true)
-                }
-            }
-        }
-    };
-    let mut keyed: Vec<(u8, bool, u32)> = slots
-        .iter()
-        .map(|&h| {
-            let (half, start) = class(wit[h as usize]);
-            (half, start, h)
-        })
-        .collect();
+    // Class 0: the ray of r; 1: the open upper half; 2: the ray opposite r; 3: the lower half.
+    keyed.clear();
+    keyed.push((0, slots[0]));
+    for &h in &slots[1..] {
+        let w = wit[h as usize];
+        let class = match D::orient(p, r, w) {
+            Sign::Positive => 1,
+            Sign::Negative => 3,
+            Sign::Zero if D::orient(p, s, w) == sr => 0,
+            Sign::Zero => 2,
+        };
+        keyed.push((class, h));
+    }
     keyed.sort_by(|x, y| {
-        x.0.cmp(&y.0).then_with(|| match (x.1, y.1) {
-            (true, true) => Ordering::Equal,
-            (true, false) => Ordering::Less,
-            (false, true) => Ordering::Greater,
-            (false, false) => match D::orient(p, wit[x.2 as usize], wit[y.2 as usize]) {
+        x.0.cmp(&y.0).then_with(|| {
+            if x.0 % 2 == 0 {
+                return Ordering::Equal;
+            }
+            match D::orient(p, wit[x.1 as usize], wit[y.1 as usize]) {
                 Sign::Positive => Ordering::Less,
                 Sign::Negative => Ordering::Greater,
                 Sign::Zero => Ordering::Equal,
-            },
+            }
         })
     });
-    for (slot, k) in slots.iter_mut().zip(keyed) {
-        *slot = k.2;
+    for (slot, k) in slots.iter_mut().zip(keyed.iter()) {
+        *slot = k.1;
+    }
+}
+
+fn phase(name: &str, clock: &std::time::Instant) {
+    if std::env::var_os("SHAPESPACE_PHASES").is_some() {
+        eprintln!("{name}: {:.3}", clock.elapsed().as_secs_f64());
     }
 }

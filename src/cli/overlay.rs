@@ -1,0 +1,82 @@
+//! `shapespace overlay --domain sphere|plane A B [-o OVERLAY.off] [--common COMMON.off]
+//! [--stats]`: the exact map overlay of two embeddings (see [`crate::overlay`]).
+
+use std::io::Write;
+use std::path::PathBuf;
+
+use crate::cli::CliError;
+use crate::mesh::io::{load, write_off};
+use crate::overlay::{overlay_plane, overlay_sphere};
+
+/// The domain both inputs are embedded in.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum OverlayDomain {
+    /// The plane: every z coordinate is 0.
+    Plane,
+    /// The sphere: vertex coordinates are directions (any non-zero length).
+    Sphere,
+}
+
+/// Arguments of `shapespace overlay`.
+#[derive(Debug, clap::Args)]
+pub struct OverlayArgs {
+    /// The domain of both embeddings.
+    #[arg(long, value_enum)]
+    pub domain: OverlayDomain,
+    /// First embedding (A).
+    pub a: PathBuf,
+    /// Second embedding (B).
+    pub b: PathBuf,
+    /// Write the overlay subdivision (polygonal faces) as OFF.
+    #[arg(short = 'o', long = "output", value_name = "OVERLAY.off")]
+    pub output: Option<PathBuf>,
+    /// Write the triangulated common mesh (faces inside both inputs) as OFF, with its
+    /// positions in the domain.
+    #[arg(long, value_name = "COMMON.off")]
+    pub common: Option<PathBuf>,
+    /// Print one JSON line: vertices, edges, faces (the unbounded face counts in the
+    /// plane), crossings, exact_fallbacks, seconds (overlay only, no I/O).
+    #[arg(long)]
+    pub stats: bool,
+}
+
+/// Runs `shapespace overlay`.
+///
+/// # Errors
+/// [`CliError::input`] for unreadable files, invalid meshes, or inputs that are not
+/// embeddings in the domain; also when an output cannot be written.
+pub fn run(args: &OverlayArgs) -> Result<(), CliError> {
+    let a = load(&args.a).map_err(CliError::input)?;
+    let b = load(&args.b).map_err(CliError::input)?;
+    let result = match args.domain {
+        OverlayDomain::Plane => overlay_plane(&a, &b),
+        OverlayDomain::Sphere => overlay_sphere(&a, &b),
+    };
+    let o = result.map_err(CliError::input)?;
+    if let Some(path) = &args.output {
+        write_off(path, &o.topology, &o.positions).map_err(CliError::input)?;
+    }
+    if let Some(path) = &args.common {
+        let c = o.common_mesh().map_err(CliError::input)?;
+        write_off(path, &c.topology, &c.domain_positions).map_err(CliError::input)?;
+    }
+    let s = o.stats;
+    let line = if args.stats {
+        serde_json::json!({
+            "vertices": s.vertices,
+            "edges": s.edges,
+            "faces": s.faces,
+            "crossings": s.crossings,
+            "exact_fallbacks": s.exact_fallbacks,
+            "seconds": s.seconds,
+        })
+        .to_string()
+    } else {
+        format!(
+            "overlay: {} vertices, {} edges, {} faces, {} crossings ({:.3} s)",
+            s.vertices, s.edges, s.faces, s.crossings, s.seconds
+        )
+    };
+    let mut out = std::io::stdout().lock();
+    writeln!(out, "{line}").map_err(|e| CliError::input(format!("cannot write to standard output: {e}")))
+}
