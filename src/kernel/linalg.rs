@@ -17,7 +17,11 @@
 //! Entries are pre-scaled by a power of two (exact) so that huge or tiny matrices do not
 //! overflow inside the SVD.
 
-use nalgebra::{DMatrix, Matrix2, Matrix3, Rotation3, SMatrix, Unit, Vector3, SVD};
+use nalgebra::{DMatrix, Rotation3, SMatrix, Unit, Vector3, SVD};
+
+/// The matrix types of this module's API, re-exported so callers need no direct
+/// `nalgebra` dependency.
+pub use nalgebra::{Matrix2, Matrix3};
 
 use super::error::KernelError;
 use super::Point3;

@@ -1,12 +1,41 @@
 //! Counters of predicate evaluations and of exact fallbacks (filter failures).
 //!
-//! Cheap relaxed atomics, readable from tests and benches: the design rule is that the
-//! exact path must be rare on random input, and these counters are how we show it.
+//! Readable from tests and benches: the design rule is that the exact path must be rare
+//! on random input, and these counters are how we show it.
+//!
+//! Each thread counts into its own cache-line-sized slot with plain (uncontended) atomic
+//! stores, so counting costs no locked instruction and no cache-line ping-pong between
+//! threads running predicates in parallel; [`snapshot`] sums the slots of all threads.
 
 use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::{Arc, Mutex};
 
-static CALLS: AtomicU64 = AtomicU64::new(0);
-static EXACT: AtomicU64 = AtomicU64::new(0);
+/// One thread's counters, alone on a cache line.
+#[repr(align(64))]
+#[derive(Default)]
+struct Slot {
+    calls: AtomicU64,
+    exact: AtomicU64,
+}
+
+static SLOTS: Mutex<Vec<Arc<Slot>>> = Mutex::new(Vec::new());
+
+thread_local! {
+    static MINE: Arc<Slot> = {
+        let slot = Arc::new(Slot::default());
+        SLOTS.lock().unwrap_or_else(|e| e.into_inner()).push(Arc::clone(&slot));
+        slot
+    };
+}
+
+#[inline]
+fn bump(counter: fn(&Slot) -> &AtomicU64) {
+    MINE.with(|s| {
+        let c = counter(s);
+        // Only this thread writes its slot: load + store is exact and needs no lock.
+        c.store(c.load(Ordering::Relaxed) + 1, Ordering::Relaxed);
+    });
+}
 
 /// A reading of the counters.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
@@ -38,18 +67,21 @@ impl PredicateStats {
 
 /// Current totals (process-wide, all threads).
 pub fn snapshot() -> PredicateStats {
-    PredicateStats {
-        calls: CALLS.load(Ordering::Relaxed),
-        exact_fallbacks: EXACT.load(Ordering::Relaxed),
+    let slots = SLOTS.lock().unwrap_or_else(|e| e.into_inner());
+    let mut total = PredicateStats::default();
+    for s in slots.iter() {
+        total.calls += s.calls.load(Ordering::Relaxed);
+        total.exact_fallbacks += s.exact.load(Ordering::Relaxed);
     }
+    total
 }
 
 #[inline]
 pub(crate) fn count_call() {
-    CALLS.fetch_add(1, Ordering::Relaxed);
+    bump(|s| &s.calls);
 }
 
 #[inline]
 pub(crate) fn count_exact() {
-    EXACT.fetch_add(1, Ordering::Relaxed);
+    bump(|s| &s.exact);
 }
