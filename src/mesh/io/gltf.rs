@@ -1,0 +1,274 @@
+//! glTF 2.0 writer: one triangle mesh with optional normals and morph targets.
+//!
+//! The container follows the extension: `.glb` writes the binary container (JSON chunk +
+//! BIN chunk, the compact choice for large morph-target sets), anything else (`.gltf`)
+//! writes JSON with the buffer embedded as a base64 `data:` URI, so one file is always
+//! self-contained. glTF stores `FLOAT` (f32) attributes, so positions are rounded to f32
+//! here (the only lossy writer; use OFF/OBJ/PLY for exact geometry).
+//!
+//! Layout: one buffer, one tightly packed buffer view per accessor: indices
+//! (`UNSIGNED_INT`), `POSITION`, optional `NORMAL`, then one `POSITION` accessor per morph
+//! target. Every `POSITION` accessor (base and targets) carries `min`/`max`, as the
+//! specification requires. Target names go to `mesh.extras.targetNames` (the convention
+//! Blender and three.js read), default weights to `mesh.weights` (all zero).
+
+use super::write::{atomically, WriteError};
+use crate::kernel::Point3;
+use crate::mesh::{Topology, VertexData};
+use serde_json::{json, Value};
+use std::path::Path;
+
+/// A mesh to write as glTF.
+#[derive(Clone, Copy, Debug)]
+pub struct GltfMesh<'a> {
+    /// Connectivity; must be a triangle mesh.
+    pub topology: &'a Topology,
+    /// Base (rest) positions.
+    pub positions: &'a VertexData<Point3>,
+    /// Optional unit normals, one per vertex.
+    pub normals: Option<&'a VertexData<Point3>>,
+    /// Morph targets as **displacements** from the base (glTF semantics: the rendered
+    /// position is `base + Σ weight_k · target_k`), e.g. PCA basis vectors.
+    pub targets: &'a [VertexData<Point3>],
+    /// One name per target, or empty for unnamed targets.
+    pub target_names: &'a [&'a str],
+}
+
+/// Writes `topology` with `base` positions and the displacement morph `targets` (named by
+/// `names`, which is empty or has one name per target) as glTF 2.0; see [`GltfMesh`] and
+/// the module documentation for the container chosen by the extension.
+///
+/// # Errors
+/// [`WriteError::Invalid`] for a non-triangle topology, a count mismatch, or a value that
+/// is not finite as f32; [`WriteError::Io`].
+pub fn write_gltf<S: AsRef<str>>(
+    path: impl AsRef<Path>,
+    topology: &Topology,
+    base: &VertexData<Point3>,
+    targets: &[VertexData<Point3>],
+    names: &[S],
+) -> Result<(), WriteError> {
+    let names: Vec<&str> = names.iter().map(AsRef::as_ref).collect();
+    write_gltf_with(
+        path,
+        &GltfMesh {
+            topology,
+            positions: base,
+            normals: None,
+            targets,
+            target_names: &names,
+        },
+    )
+}
+
+/// Writes `mesh` as glTF 2.0 (`.glb`: binary container; otherwise embedded JSON).
+///
+/// # Errors
+/// As [`write_gltf`].
+pub fn write_gltf_with(path: impl AsRef<Path>, mesh: &GltfMesh<'_>) -> Result<(), WriteError> {
+    let path = path.as_ref();
+    let binary = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("glb"));
+    let (json, bin) = encode(path, mesh, binary)?;
+    atomically(path, |w| {
+        use std::io::Write;
+        if binary {
+            let json_pad = (4 - json.len() % 4) % 4;
+            let bin_pad = (4 - bin.len() % 4) % 4;
+            let json_len = (json.len() + json_pad) as u32;
+            let bin_len = (bin.len() + bin_pad) as u32;
+            let total = 12 + 8 + json_len + 8 + bin_len;
+            w.write_all(&0x4654_6C67u32.to_le_bytes())?; // "glTF"
+            w.write_all(&2u32.to_le_bytes())?;
+            w.write_all(&total.to_le_bytes())?;
+            w.write_all(&json_len.to_le_bytes())?;
+            w.write_all(&0x4E4F_534Au32.to_le_bytes())?; // "JSON"
+            w.write_all(&json)?;
+            w.write_all(&b"   "[..json_pad])?;
+            w.write_all(&bin_len.to_le_bytes())?;
+            w.write_all(&0x004E_4942u32.to_le_bytes())?; // "BIN\0"
+            w.write_all(&bin)?;
+            w.write_all(&[0u8; 3][..bin_pad])?;
+        } else {
+            w.write_all(&json)?;
+        }
+        Ok(())
+    })
+}
+
+const FLOAT: u32 = 5126;
+const UNSIGNED_INT: u32 = 5125;
+const ARRAY_BUFFER: u32 = 34962;
+const ELEMENT_ARRAY_BUFFER: u32 = 34963;
+const TRIANGLES: u32 = 4;
+
+/// Builds the JSON document and the binary buffer (embedded in the JSON unless `binary`).
+fn encode(path: &Path, mesh: &GltfMesh<'_>, binary: bool) -> Result<(Vec<u8>, Vec<u8>), WriteError> {
+    let t = mesh.topology;
+    let n = t.vertex_count();
+    if !t.is_triangle_mesh() {
+        return Err(WriteError::invalid(path, "glTF output needs a triangle mesh"));
+    }
+    let check = |what: &str, data: &VertexData<Point3>| {
+        if data.len() == n {
+            Ok(())
+        } else {
+            Err(WriteError::invalid(
+                path,
+                format!("{what} has {} values for {n} vertices", data.len()),
+            ))
+        }
+    };
+    check("positions", mesh.positions)?;
+    if let Some(normals) = mesh.normals {
+        check("normals", normals)?;
+    }
+    for (k, target) in mesh.targets.iter().enumerate() {
+        check(&format!("morph target {k}"), target)?;
+    }
+    if !mesh.target_names.is_empty() && mesh.target_names.len() != mesh.targets.len() {
+        return Err(WriteError::invalid(
+            path,
+            format!(
+                "{} target names for {} targets",
+                mesh.target_names.len(),
+                mesh.targets.len()
+            ),
+        ));
+    }
+
+    let mut bin: Vec<u8> = Vec::new();
+    let mut views: Vec<Value> = Vec::new();
+    let mut accessors: Vec<Value> = Vec::new();
+
+    // Indices.
+    let tris = t.triangles();
+    let start = bin.len();
+    for c in tris.as_flattened() {
+        bin.extend_from_slice(&c.to_le_bytes());
+    }
+    views.push(
+        json!({"buffer": 0, "byteOffset": start, "byteLength": bin.len() - start,
+                      "target": ELEMENT_ARRAY_BUFFER}),
+    );
+    accessors.push(
+        json!({"bufferView": 0, "componentType": UNSIGNED_INT, "count": 3 * tris.len(),
+                          "type": "SCALAR"}),
+    );
+
+    // One VEC3 float accessor; returns its index.
+    let mut vec3 = |what: &str, data: &VertexData<Point3>, bounds: bool| -> Result<usize, WriteError> {
+        let start = bin.len();
+        let mut lo = [f32::INFINITY; 3];
+        let mut hi = [f32::NEG_INFINITY; 3];
+        for (v, p) in data.iter() {
+            for axis in 0..3 {
+                let x = p[axis] as f32;
+                if !x.is_finite() {
+                    return Err(WriteError::invalid(
+                        path,
+                        format!(
+                            "{what}: vertex {v} has value {} on axis {axis}, not a finite f32",
+                            p[axis]
+                        ),
+                    ));
+                }
+                lo[axis] = lo[axis].min(x);
+                hi[axis] = hi[axis].max(x);
+                bin.extend_from_slice(&x.to_le_bytes());
+            }
+        }
+        views.push(
+            json!({"buffer": 0, "byteOffset": start, "byteLength": bin.len() - start,
+                          "target": ARRAY_BUFFER}),
+        );
+        let mut acc = json!({"bufferView": views.len() - 1, "componentType": FLOAT, "count": data.len(),
+                             "type": "VEC3"});
+        if bounds {
+            acc["min"] = json!(lo);
+            acc["max"] = json!(hi);
+        }
+        accessors.push(acc);
+        Ok(accessors.len() - 1)
+    };
+
+    let position = vec3("positions", mesh.positions, true)?;
+    let mut attributes = json!({ "POSITION": position });
+    if let Some(normals) = mesh.normals {
+        attributes["NORMAL"] = json!(vec3("normals", normals, false)?);
+    }
+    let mut targets = Vec::with_capacity(mesh.targets.len());
+    for (k, target) in mesh.targets.iter().enumerate() {
+        targets.push(json!({ "POSITION": vec3(&format!("morph target {k}"), target, true)? }));
+    }
+
+    let mut primitive = json!({"attributes": attributes, "indices": 0, "mode": TRIANGLES});
+    let mut gmesh = json!({"primitives": []});
+    if !targets.is_empty() {
+        gmesh["weights"] = json!(vec![0.0f32; targets.len()]);
+        primitive["targets"] = Value::Array(targets);
+        if !mesh.target_names.is_empty() {
+            gmesh["extras"] = json!({ "targetNames": mesh.target_names });
+        }
+    }
+    gmesh["primitives"] = json!([primitive]);
+    let mut buffer = json!({ "byteLength": bin.len() });
+    if !binary {
+        let mut uri = String::from("data:application/octet-stream;base64,");
+        base64_into(&bin, &mut uri);
+        buffer["uri"] = Value::String(uri);
+    }
+    let doc = json!({
+        "asset": {"version": "2.0", "generator": "shapespace"},
+        "scene": 0,
+        "scenes": [{"nodes": [0]}],
+        "nodes": [{"mesh": 0}],
+        "meshes": [gmesh],
+        "buffers": [buffer],
+        "bufferViews": views,
+        "accessors": accessors,
+    });
+    let json = serde_json::to_vec(&doc).map_err(|e| WriteError::invalid(path, e.to_string()))?;
+    Ok((json, if binary { bin } else { Vec::new() }))
+}
+
+/// Standard base64 (RFC 4648, with padding), appended to `out`.
+fn base64_into(data: &[u8], out: &mut String) {
+    const ALPHABET: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    out.reserve(data.len().div_ceil(3) * 4);
+    for chunk in data.chunks(3) {
+        let b = [chunk[0], *chunk.get(1).unwrap_or(&0), *chunk.get(2).unwrap_or(&0)];
+        let n = (u32::from(b[0]) << 16) | (u32::from(b[1]) << 8) | u32::from(b[2]);
+        for (i, shift) in [18u32, 12, 6, 0].into_iter().enumerate() {
+            if i <= chunk.len() {
+                out.push(char::from(ALPHABET[((n >> shift) & 63) as usize]));
+            } else {
+                out.push('=');
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn base64_matches_rfc4648_vectors() {
+        for (input, expected) in [
+            ("", ""),
+            ("f", "Zg=="),
+            ("fo", "Zm8="),
+            ("foo", "Zm9v"),
+            ("foob", "Zm9vYg=="),
+            ("fooba", "Zm9vYmE="),
+            ("foobar", "Zm9vYmFy"),
+        ] {
+            let mut s = String::new();
+            base64_into(input.as_bytes(), &mut s);
+            assert_eq!(s, expected, "input {input:?}");
+        }
+    }
+}

@@ -1,0 +1,270 @@
+//! Mesh file I/O: streaming readers for OFF, OBJ and PLY (ASCII and binary, both byte
+//! orders), and atomic writers for OFF, OBJ, binary PLY and glTF 2.0 (with morph targets).
+//!
+//! # Reading
+//! Every reader produces a [`Soup`] (positions and triangles, not yet validated as a
+//! manifold); [`load`] then builds a [`Mesh`] with [`Mesh::from_triangles`], whose
+//! validation is the single place that judges topology (index out of range, degenerate
+//! faces, non-manifold edges, NaN coordinates, …). The readers only judge syntax, so each
+//! error has one owner: a [`IoError`] carries a line number (text) or a byte offset
+//! (binary PLY), a [`MeshError`] names the offending face or vertex.
+//!
+//! Readers work line by line (or record by record) on any [`BufRead`], so memory is the
+//! size of the result, not of the file. A header that announces more elements than the
+//! file can hold never causes a large allocation: preallocation is capped by the input
+//! size (or by a small constant when the size is unknown) and vectors grow only with data
+//! actually read.
+//!
+//! Polygons with more than three corners are triangulated by a fan from their first
+//! corner. That is only correct for convex planar polygons, so after all positions are
+//! known each such polygon is checked with the exact kernel (planarity by
+//! [`orient3d`](crate::kernel::space::orient3d), convexity by
+//! [`orient2d`](crate::kernel::plane::orient2d) on an axis projection chosen so that the
+//! polygon's plane projects bijectively); any other polygon is refused with
+//! [`IoError::Polygon`], naming the face and its line.
+//!
+//! # Writing
+//! Writers go through a temporary file in the target's directory that is renamed over the
+//! target only after everything was written and synced, so a failed write never leaves a
+//! partial file behind (see [`write`]).
+
+pub mod gltf;
+mod lex;
+pub mod obj;
+pub mod off;
+pub mod ply;
+mod polygon;
+pub mod write;
+
+use crate::kernel::Point3;
+use crate::mesh::{Mesh, MeshError};
+use std::fmt;
+use std::io::BufRead;
+use std::path::{Path, PathBuf};
+
+pub use gltf::{write_gltf, write_gltf_with, GltfMesh};
+pub use polygon::PolygonDefect;
+pub use write::{save, write_obj, write_off, write_ply, WriteError};
+
+/// Positions and triangles as read from a file, before topological validation.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Soup {
+    /// One position per vertex, in file order. Values are exactly as parsed (NaN and
+    /// infinities included; [`Mesh::from_triangles`] rejects them).
+    pub positions: Vec<Point3>,
+    /// Triangles with 0-based vertex indices (not checked against `positions`). A
+    /// polygon of `n` corners `c0 … c(n−1)` becomes the `n − 2` triangles
+    /// `(c0, ci, ci+1)`, in place of the polygon in file order.
+    pub triangles: Vec<[u32; 3]>,
+}
+
+/// Where in the input something was found: a line of a text file, or a byte offset into
+/// a binary one.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Location {
+    /// 1-based line number.
+    Line(usize),
+    /// 0-based byte offset from the start of the input.
+    Byte(u64),
+}
+
+impl fmt::Display for Location {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Location::Line(l) => write!(f, "line {l}"),
+            Location::Byte(b) => write!(f, "byte {b}"),
+        }
+    }
+}
+
+/// Why a mesh file could not be parsed.
+#[derive(Debug, thiserror::Error)]
+pub enum IoError {
+    /// The operating system failed to read.
+    #[error(transparent)]
+    Io(#[from] std::io::Error),
+    /// A text file (or the text header of a PLY file) is malformed at `line`.
+    #[error("line {line}: {message}")]
+    Parse {
+        /// 1-based line number (for an unexpected end of file: the number of lines read).
+        line: usize,
+        /// What is wrong.
+        message: String,
+    },
+    /// A binary PLY body is malformed.
+    #[error("{element} {index} at byte {offset}: {message}")]
+    Binary {
+        /// The PLY element being read (e.g. `face`).
+        element: String,
+        /// 0-based index of the record within its element.
+        index: u64,
+        /// Byte offset from the start of the file where the problem was found.
+        offset: u64,
+        /// What is wrong.
+        message: String,
+    },
+    /// A polygon that fan triangulation cannot represent faithfully.
+    #[error(
+        "{at}: face {face} ({corners} corners) is {defect}; only convex planar polygons are \
+         triangulated (by a fan from their first corner)"
+    )]
+    Polygon {
+        /// 0-based face index in the file.
+        face: usize,
+        /// Where the face is.
+        at: Location,
+        /// Its number of corners.
+        corners: usize,
+        /// What is wrong with it.
+        defect: PolygonDefect,
+    },
+    /// The file name has no extension that names a supported format.
+    #[error("unknown mesh format {extension:?}: expected .off, .obj or .ply")]
+    UnknownFormat {
+        /// The extension found (empty if none).
+        extension: String,
+    },
+}
+
+/// Why [`load`] failed: reading (with the path) or building the mesh (with the path).
+#[derive(Debug, thiserror::Error)]
+pub enum LoadError {
+    /// The file could not be read or parsed.
+    #[error("{}: {source}", path.display())]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The cause.
+        #[source]
+        source: IoError,
+    },
+    /// The file parsed, but its faces do not form a valid mesh.
+    #[error("{}: {source}", path.display())]
+    Mesh {
+        /// The file.
+        path: PathBuf,
+        /// The cause.
+        #[source]
+        source: MeshError,
+    },
+}
+
+/// A readable mesh file format.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Format {
+    /// Object File Format (`.off`), including the `C`/`N`/`ST` variants.
+    Off,
+    /// Wavefront OBJ (`.obj`).
+    Obj,
+    /// Stanford PLY (`.ply`), ASCII or binary.
+    Ply,
+}
+
+impl Format {
+    /// The format named by the extension of `path` (case-insensitive).
+    ///
+    /// # Errors
+    /// [`IoError::UnknownFormat`] for any other extension.
+    pub fn from_path(path: &Path) -> Result<Format, IoError> {
+        let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("");
+        match ext.to_ascii_lowercase().as_str() {
+            "off" => Ok(Format::Off),
+            "obj" => Ok(Format::Obj),
+            "ply" => Ok(Format::Ply),
+            _ => Err(IoError::UnknownFormat {
+                extension: ext.to_string(),
+            }),
+        }
+    }
+}
+
+/// Reads a mesh file of `format` from a buffered reader.
+///
+/// # Errors
+/// [`IoError`] for malformed input or a failed read.
+pub fn read_from<R: BufRead>(format: Format, reader: R) -> Result<Soup, IoError> {
+    read_hinted(format, reader, None)
+}
+
+/// Reads a mesh file of `format` held in memory (used by the fuzz targets).
+///
+/// # Errors
+/// [`IoError`] for malformed input.
+pub fn from_bytes(format: Format, bytes: &[u8]) -> Result<Soup, IoError> {
+    read_hinted(format, bytes, Some(bytes.len() as u64))
+}
+
+/// Reads an OFF file from a buffered reader; see [`off`].
+///
+/// # Errors
+/// [`IoError`] for malformed input or a failed read.
+pub fn read_off_from<R: BufRead>(reader: R) -> Result<Soup, IoError> {
+    off::read(reader, None)
+}
+
+/// Reads an OBJ file from a buffered reader; see [`obj`].
+///
+/// # Errors
+/// [`IoError`] for malformed input or a failed read.
+pub fn read_obj_from<R: BufRead>(reader: R) -> Result<Soup, IoError> {
+    obj::read(reader, None)
+}
+
+/// Reads a PLY file (ASCII or binary) from a buffered reader; see [`ply`].
+///
+/// # Errors
+/// [`IoError`] for malformed input or a failed read.
+pub fn read_ply_from<R: BufRead>(reader: R) -> Result<Soup, IoError> {
+    ply::read(reader, None)
+}
+
+fn read_hinted<R: BufRead>(format: Format, reader: R, size: Option<u64>) -> Result<Soup, IoError> {
+    match format {
+        Format::Off => off::read(reader, size),
+        Format::Obj => obj::read(reader, size),
+        Format::Ply => ply::read(reader, size),
+    }
+}
+
+/// Reads the mesh file at `path` (format by extension, case-insensitive) into a soup.
+///
+/// # Errors
+/// [`LoadError::Io`] with the path.
+pub fn read_soup(path: impl AsRef<Path>) -> Result<Soup, LoadError> {
+    let path = path.as_ref();
+    let wrap = |source: IoError| LoadError::Io {
+        path: path.to_path_buf(),
+        source,
+    };
+    let format = Format::from_path(path).map_err(wrap)?;
+    let file = std::fs::File::open(path).map_err(|e| wrap(e.into()))?;
+    let size = file.metadata().ok().map(|m| m.len());
+    let reader = std::io::BufReader::with_capacity(1 << 16, file);
+    read_hinted(format, reader, size).map_err(wrap)
+}
+
+/// Reads the mesh file at `path` and builds a validated [`Mesh`] from it.
+///
+/// # Errors
+/// [`LoadError::Io`] when the file cannot be read or parsed, [`LoadError::Mesh`] when its
+/// faces do not form a valid oriented manifold (both name the path).
+pub fn load(path: impl AsRef<Path>) -> Result<Mesh, LoadError> {
+    let path = path.as_ref();
+    let soup = read_soup(path)?;
+    Mesh::from_triangles(soup.positions, &soup.triangles).map_err(|source| LoadError::Mesh {
+        path: path.to_path_buf(),
+        source,
+    })
+}
+
+/// How many elements to reserve for `count` announced items of at least `min_bytes`
+/// each: never more than the input could hold, and a small constant when the input size
+/// is unknown, so that a lying header cannot force a huge allocation.
+pub(crate) fn capped_capacity(count: u64, min_bytes: u64, size: Option<u64>) -> usize {
+    const UNKNOWN_SIZE_CAP: u64 = 1 << 16;
+    let limit = match size {
+        Some(s) => s / min_bytes.max(1),
+        None => UNKNOWN_SIZE_CAP,
+    };
+    usize::try_from(count.min(limit)).unwrap_or(0)
+}

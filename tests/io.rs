@@ -1,0 +1,1016 @@
+//! Mesh file I/O: round trips through every writer, the shared meshes, every class of
+//! malformed input with its specific error and line, fan triangulation, and the glTF
+//! document structure.
+
+mod common;
+
+use shapespace::kernel::Point3;
+use shapespace::mesh::io::{self, Format, IoError, LoadError, Location, PolygonDefect, Soup};
+use shapespace::mesh::{Mesh, MeshError, Topology, VertexData};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+/// A torus grid of `n × m` quads split into triangles, with coordinates that are not
+/// short decimals (so text round trips are a real test of the number formatting).
+fn torus(n: usize, m: usize) -> Mesh {
+    let mut positions = Vec::with_capacity(n * m);
+    for i in 0..n {
+        for j in 0..m {
+            let u = std::f64::consts::TAU * i as f64 / n as f64;
+            let v = std::f64::consts::TAU * j as f64 / m as f64;
+            positions.push([
+                (2.0 + v.cos()) * u.cos(),
+                (2.0 + v.cos()) * u.sin(),
+                v.sin() * 1e-3,
+            ]);
+        }
+    }
+    let id = |i: usize, j: usize| ((i % n) * m + (j % m)) as u32;
+    let mut tris = Vec::with_capacity(2 * n * m);
+    for i in 0..n {
+        for j in 0..m {
+            tris.push([id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
+            tris.push([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
+        }
+    }
+    Mesh::from_triangles(positions, &tris).expect("torus is a valid mesh")
+}
+
+/// An open grid of `n × n` planar quads (z = 0) as a polygon topology.
+fn quad_grid(n: usize) -> (Topology, VertexData<Point3>) {
+    let k = n + 1;
+    let positions: Vec<Point3> = (0..k * k)
+        .map(|i| [(i % k) as f64 * 0.1, (i / k) as f64 * 0.3, 0.0])
+        .collect();
+    let mut offsets = vec![0];
+    let mut corners = Vec::new();
+    for r in 0..n {
+        for c in 0..n {
+            let v = (r * k + c) as u32;
+            corners.extend_from_slice(&[v, v + 1, v + 1 + k as u32, v + k as u32]);
+            offsets.push(corners.len());
+        }
+    }
+    let topo = Topology::from_polygons(k * k, &offsets, &corners).expect("grid is a valid mesh");
+    (topo, VertexData::from_vec(positions))
+}
+
+fn bits(p: &[Point3]) -> Vec<[u64; 3]> {
+    p.iter().map(|q| q.map(f64::to_bits)).collect()
+}
+
+fn dir() -> tempfile::TempDir {
+    tempfile::tempdir().expect("temp dir")
+}
+
+fn write_file(dir: &Path, name: &str, bytes: &[u8]) -> PathBuf {
+    let p = dir.join(name);
+    std::fs::write(&p, bytes).expect("write test file");
+    p
+}
+
+/// A PLY file of `mesh` in the given encoding ("ascii", "binary_big_endian",
+/// "binary_little_endian"), written independently of the library's writer: float64
+/// coordinates, `int` indices with a `uchar` count, and extra properties and an extra
+/// element around them to exercise skipping.
+fn ply_bytes(mesh: &Mesh, format: &str) -> Vec<u8> {
+    let t = &mesh.topology;
+    let mut out = Vec::new();
+    write!(
+        out,
+        "ply\r\nformat {format} 1.0\ncomment test\nelement vertex {}\nproperty uchar flag\nproperty double z\n\
+         property double x\nproperty float quality\nproperty double y\nelement face {}\n\
+         property list uchar int vertex_indices\nproperty list uchar float texcoord\nelement material 2\n\
+         property list ushort uchar name\nproperty int id\nend_header\n",
+        t.vertex_count(),
+        t.face_count()
+    )
+    .unwrap();
+    let big = format == "binary_big_endian";
+    let f64b = |x: f64| if big { x.to_be_bytes() } else { x.to_le_bytes() };
+    let i32b = |x: i32| if big { x.to_be_bytes() } else { x.to_le_bytes() };
+    let f32b = |x: f32| if big { x.to_be_bytes() } else { x.to_le_bytes() };
+    for p in mesh.positions.values() {
+        if format == "ascii" {
+            writeln!(out, "7 {:?} {:?} 0.5 {:?}", p[2], p[0], p[1]).unwrap();
+        } else {
+            out.push(7);
+            out.extend_from_slice(&f64b(p[2]));
+            out.extend_from_slice(&f64b(p[0]));
+            out.extend_from_slice(&f32b(0.5));
+            out.extend_from_slice(&f64b(p[1]));
+        }
+    }
+    for f in t.faces() {
+        let vs: Vec<u32> = t.face_vertices(f).map(|v| v.0).collect();
+        if format == "ascii" {
+            write!(out, "{}", vs.len()).unwrap();
+            for v in &vs {
+                write!(out, " {v}").unwrap();
+            }
+            writeln!(out, " 2 0.25 0.75").unwrap();
+        } else {
+            out.push(vs.len() as u8);
+            for &v in &vs {
+                out.extend_from_slice(&i32b(v as i32));
+            }
+            out.push(2);
+            out.extend_from_slice(&f32b(0.25));
+            out.extend_from_slice(&f32b(0.75));
+        }
+    }
+    for id in 0..2 {
+        if format == "ascii" {
+            writeln!(out, "3 65 66 67 {id}").unwrap();
+        } else {
+            let n: u16 = 3;
+            out.extend_from_slice(&if big { n.to_be_bytes() } else { n.to_le_bytes() });
+            out.extend_from_slice(b"ABC");
+            out.extend_from_slice(&i32b(id));
+        }
+    }
+    out
+}
+
+fn parse_err(format: Format, text: &str) -> IoError {
+    match io::from_bytes(format, text.as_bytes()) {
+        Ok(s) => panic!(
+            "expected an error for {text:?}, got {} triangles",
+            s.triangles.len()
+        ),
+        Err(e) => e,
+    }
+}
+
+#[track_caller]
+fn assert_parse(format: Format, text: &str, want_line: usize, fragment: &str) {
+    match parse_err(format, text) {
+        IoError::Parse { line, message } => {
+            assert_eq!(line, want_line, "line of {message:?} for {text:?}");
+            assert!(
+                message.contains(fragment),
+                "message {message:?} lacks {fragment:?}"
+            );
+        }
+        other => panic!("expected a parse error for {text:?}, got {other}"),
+    }
+}
+
+// ---------------------------------------------------------------- round trips
+
+#[test]
+fn every_writer_round_trips_bit_identically() {
+    let mesh = torus(12, 7);
+    let d = dir();
+    let want = bits(mesh.positions.values());
+    let want_tris = mesh.topology.triangles();
+    for name in ["t.off", "t.obj", "t.ply", "T.PLY", "t.OFF"] {
+        let path = d.path().join(name);
+        io::save(&path, &mesh).unwrap();
+        let soup = io::read_soup(&path).unwrap();
+        assert_eq!(bits(&soup.positions), want, "{name}");
+        assert_eq!(soup.triangles, want_tris, "{name}");
+        let back = io::load(&path).unwrap();
+        assert_eq!(back.topology, mesh.topology, "{name}");
+    }
+}
+
+#[test]
+fn independently_written_ply_reads_in_every_encoding() {
+    let mesh = torus(9, 5);
+    let d = dir();
+    let want = bits(mesh.positions.values());
+    for format in ["ascii", "binary_little_endian", "binary_big_endian"] {
+        let path = write_file(d.path(), &format!("{format}.ply"), &ply_bytes(&mesh, format));
+        let soup = io::read_soup(&path).unwrap();
+        assert_eq!(bits(&soup.positions), want, "{format}");
+        assert_eq!(soup.triangles, mesh.topology.triangles(), "{format}");
+    }
+}
+
+#[test]
+fn polygon_meshes_round_trip_as_fans() {
+    let (topo, pos) = quad_grid(4);
+    let d = dir();
+    for name in ["q.off", "q.obj", "q.ply"] {
+        let path = d.path().join(name);
+        match name {
+            "q.off" => io::write_off(&path, &topo, &pos),
+            "q.obj" => io::write_obj(&path, &topo, &pos),
+            _ => io::write_ply(&path, &topo, &pos),
+        }
+        .unwrap();
+        let soup = io::read_soup(&path).unwrap();
+        assert_eq!(bits(&soup.positions), bits(pos.values()), "{name}");
+        let mut want = Vec::new();
+        for f in topo.faces() {
+            let c: Vec<u32> = topo.face_vertices(f).map(|v| v.0).collect();
+            want.push([c[0], c[1], c[2]]);
+            want.push([c[0], c[2], c[3]]);
+        }
+        assert_eq!(soup.triangles, want, "{name}");
+        io::load(&path).unwrap();
+    }
+}
+
+#[test]
+fn special_values_round_trip_through_text() {
+    // Negative zero, subnormals, extremes: the writer's notation must read back exactly.
+    let values = [
+        -0.0,
+        5e-324,
+        f64::MAX,
+        f64::MIN_POSITIVE,
+        0.1 + 0.2,
+        -1e-300,
+        123456789.0,
+    ];
+    let positions: Vec<Point3> = (0..4)
+        .map(|i| [values[i], values[i + 1], values[i + 3]])
+        .collect();
+    let topo = Topology::from_triangles(4, &[[0, 1, 2], [0, 2, 3], [0, 3, 1], [1, 3, 2]]).unwrap();
+    let pos = VertexData::from_vec(positions.clone());
+    let d = dir();
+    for name in ["s.off", "s.obj", "s.ply"] {
+        let path = d.path().join(name);
+        match name {
+            "s.off" => io::write_off(&path, &topo, &pos),
+            "s.obj" => io::write_obj(&path, &topo, &pos),
+            _ => io::write_ply(&path, &topo, &pos),
+        }
+        .unwrap();
+        assert_eq!(
+            bits(&io::read_soup(&path).unwrap().positions),
+            bits(&positions),
+            "{name}"
+        );
+    }
+}
+
+#[test]
+fn failed_write_leaves_no_file_and_keeps_the_old_one() {
+    let mesh = torus(4, 3);
+    let d = dir();
+    let path = d.path().join("m.off");
+    io::save(&path, &mesh).unwrap();
+    let before = std::fs::read(&path).unwrap();
+    // Wrong position count: refused before anything is written.
+    let short = VertexData::from_vec(vec![[0.0; 3]; 3]);
+    let err = io::write_off(&path, &mesh.topology, &short).unwrap_err();
+    assert!(matches!(err, io::WriteError::Invalid { .. }), "{err}");
+    // A non-finite f32 in glTF is found while encoding, also before the rename.
+    let mut huge = mesh.positions.clone();
+    huge.values_mut()[2][1] = 1e300;
+    let gpath = d.path().join("m.glb");
+    let err = io::write_gltf::<&str>(&gpath, &mesh.topology, &huge, &[], &[]).unwrap_err();
+    assert!(err.to_string().contains("not a finite f32"), "{err}");
+    assert_eq!(std::fs::read(&path).unwrap(), before);
+    let names: Vec<String> = std::fs::read_dir(d.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .collect();
+    assert_eq!(
+        names,
+        vec!["m.off".to_string()],
+        "no temporary or partial file left"
+    );
+    // A directory that does not exist: an I/O error naming the path.
+    let err = io::save(d.path().join("nope").join("m.obj"), &mesh).unwrap_err();
+    assert!(
+        matches!(err, io::WriteError::Io { .. }) && err.to_string().contains("nope"),
+        "{err}"
+    );
+    let err = io::save(d.path().join("m.stl"), &mesh).unwrap_err();
+    assert!(err.to_string().contains("unknown mesh format"), "{err}");
+}
+
+// ---------------------------------------------------------------- shared meshes
+
+/// Vertex and face counts from `../shared/data/meshes/README.md`.
+const SHARED: &[(&str, usize, usize)] = &[
+    ("alligator.obj", 3208, 5981),
+    ("armadillo.obj", 43243, 86482),
+    ("bob_tri.obj", 5344, 10688),
+    ("bumpy-cube.obj", 19970, 39936),
+    ("bumpy.off", 1250, 2496),
+    ("bunny.off", 3485, 6966),
+    ("camelhead.off", 11381, 22704),
+    ("cheburashka.off", 6669, 13334),
+    ("cow.off", 2762, 5520),
+    ("decimated-max.obj", 5272, 10540),
+    ("fandisk.off", 7229, 14454),
+    ("fertility.off", 4494, 9000),
+    ("horse.obj", 48485, 96966),
+    ("spot.obj", 2930, 5856),
+];
+
+#[test]
+fn every_shared_mesh_loads_with_its_documented_counts() {
+    let files = common::shared_meshes();
+    if files.is_empty() {
+        return;
+    }
+    let names: Vec<String> = files
+        .iter()
+        .map(|p| p.file_name().unwrap().to_string_lossy().into())
+        .collect();
+    for (name, _, _) in SHARED {
+        assert!(
+            names.iter().any(|n| n == name),
+            "{name} missing from the shared meshes"
+        );
+    }
+    for path in &files {
+        let name = path.file_name().unwrap().to_string_lossy();
+        let Some(&(_, v, f)) = SHARED.iter().find(|(n, _, _)| *n == name) else {
+            panic!("{name} is not in the README table of this test");
+        };
+        let mesh = io::load(path).unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(mesh.topology.vertex_count(), v, "{name} vertices");
+        assert_eq!(mesh.topology.face_count(), f, "{name} faces");
+    }
+}
+
+#[test]
+fn animation_frames_share_one_face_list() {
+    let dir = common::shared_meshes_dir()
+        .join("..")
+        .join("anim")
+        .join("horse-gallop");
+    let (Ok(a), Ok(b)) = (
+        io::read_soup(dir.join("0001.obj")),
+        io::read_soup(dir.join("0024.obj")),
+    ) else {
+        eprintln!("skipped: animation frames not found at {}", dir.display());
+        return;
+    };
+    assert_eq!(a.positions.len(), 8431);
+    assert_eq!(a.triangles.len(), 16843);
+    assert_eq!(a.triangles, b.triangles);
+    assert_ne!(bits(&a.positions), bits(&b.positions));
+    io::load(dir.join("0001.obj")).unwrap();
+}
+
+// ---------------------------------------------------------------- format features
+
+#[test]
+fn off_variants_comments_and_crlf() {
+    let text = "# leading comment\r\nCNOFF\r\n\r\n4 2 0 # counts\r\n\
+                0 0 0  0 0 1  255 0 0\r\n1 0 0 0 0 1 0 255 0\r\n1 1 0 0 0 1 1 1 1\r\n0 1 0 0 0 1 9 9 9\r\n\
+                3 0 1 2 200 10 10\r\n# between faces\r\n3 0 2 3\r\n";
+    let s = io::from_bytes(Format::Off, text.as_bytes()).unwrap();
+    assert_eq!(
+        s.positions,
+        vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 1.0, 0.0], [0.0, 1.0, 0.0]]
+    );
+    assert_eq!(s.triangles, vec![[0, 1, 2], [0, 2, 3]]);
+    // Counts on the keyword line, STOFF, exponent notation.
+    let s = io::from_bytes(
+        Format::Off,
+        b"STOFF 3 1 0\n1e0 0 0 0.5 0.5\n0 1E0 0 0 0\n0 0 -0 0 0\n3 0 1 2\n",
+    )
+    .unwrap();
+    assert_eq!(s.positions[0], [1.0, 0.0, 0.0]);
+    assert_eq!(s.positions[2][2].to_bits(), (-0.0f64).to_bits());
+}
+
+#[test]
+fn obj_ignores_attributes_and_resolves_relative_indices() {
+    let text = "mtllib x.mtl\no thing\ng group\ns 1\nusemtl red\n\
+                v 0 0 0\nv 1 0 0 1.0\nv 1 1 0 0.5 0.5 0.5\nvt 0 0\nvt 1 0\nvn 0 0 1\nvp 0.5\n\
+                f 1/1/1 2/2/1 3/1/1\nv 0 1 0\nf -4//1 -2//1 -1//1\nf 1/1 3/2 4/1 # v/vt\nl 1 2\n";
+    let s = io::from_bytes(Format::Obj, text.as_bytes()).unwrap();
+    assert_eq!(s.positions.len(), 4);
+    assert_eq!(s.triangles, vec![[0, 1, 2], [0, 2, 3], [0, 2, 3]]);
+}
+
+#[test]
+fn quads_and_pentagons_are_fanned_in_file_order() {
+    // A house: square 0 1 2 3 below, pentagon 3 2 4 5 6 above it (planar, convex).
+    let text = "OFF\n7 3 0\n0 0 0\n2 0 0\n2 2 0\n0 2 0\n3 3 0\n1 4 0\n-1 3 0\n\
+                4 0 1 2 3\n3 1 4 2\n5 3 2 4 5 6\n";
+    let s = io::from_bytes(Format::Off, text.as_bytes()).unwrap();
+    assert_eq!(
+        s.triangles,
+        vec![[0, 1, 2], [0, 2, 3], [1, 4, 2], [3, 2, 4], [3, 4, 5], [3, 5, 6]]
+    );
+    let mesh = Mesh::from_triangles(s.positions, &s.triangles).unwrap();
+    assert_eq!(mesh.topology.face_count(), 6);
+    // The same in OBJ, on a tilted plane (z = x + y), exercising the projection.
+    let obj =
+        "v 0 0 0\nv 2 0 2\nv 2 2 4\nv 0 2 2\nv 3 3 6\nv 1 4 5\nv -1 3 2\nf 1 2 3 4\nf 2 5 3\nf 4 3 5 6 7\n";
+    let s = io::from_bytes(Format::Obj, obj.as_bytes()).unwrap();
+    assert_eq!(
+        s.triangles,
+        vec![[0, 1, 2], [0, 2, 3], [1, 4, 2], [3, 2, 4], [3, 4, 5], [3, 5, 6]]
+    );
+}
+
+#[test]
+fn ply_faces_before_vertices_and_vertex_index_name() {
+    let text = "ply\nformat ascii 1.0\nelement face 1\nproperty list uint short vertex_index\n\
+                element vertex 4\nproperty float y\nproperty float x\nproperty float z\nend_header\n\
+                4 0 1 2 3\n0 0 0\n0 1 0\n1 1 0\n1 0 0\n";
+    let s = io::from_bytes(Format::Ply, text.as_bytes()).unwrap();
+    assert_eq!(
+        s.positions,
+        vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 1.0, 0.0], [0.0, 1.0, 0.0]]
+    );
+    assert_eq!(s.triangles, vec![[0, 1, 2], [0, 2, 3]]);
+    // A float property keeps float precision in ASCII, as in binary.
+    let t =
+        "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\nproperty double z\n\
+             end_header\n0.1 0.1 0.1\n";
+    let s = io::from_bytes(Format::Ply, t.as_bytes()).unwrap();
+    assert_eq!(s.positions[0], [f64::from(0.1f32), f64::from(0.1f32), 0.1]);
+}
+
+#[test]
+fn nan_coordinates_are_read_and_rejected_by_the_mesh_builder() {
+    let d = dir();
+    let p = write_file(
+        d.path(),
+        "n.off",
+        b"OFF\n3 1 0\n0 0 0\n1 nan 0\n0 1 inf\n3 0 1 2\n",
+    );
+    let s = io::read_soup(&p).unwrap();
+    assert!(s.positions[1][1].is_nan() && s.positions[2][2] == f64::INFINITY);
+    match io::load(&p) {
+        Err(LoadError::Mesh {
+            source: MeshError::NonFiniteCoordinate { axis: 1, .. },
+            ..
+        }) => {}
+        other => panic!("expected NonFiniteCoordinate, got {other:?}"),
+    }
+}
+
+// ---------------------------------------------------------------- malformed input
+
+#[test]
+fn truncated_files_name_the_last_line() {
+    assert_parse(
+        Format::Off,
+        "OFF\n3 1 0\n0 0 0\n1 0 0\n",
+        4,
+        "expected 3 vertices, found 2",
+    );
+    assert_parse(
+        Format::Off,
+        "OFF\n3 2 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n",
+        6,
+        "expected 2 faces, found 1",
+    );
+    assert_parse(Format::Off, "OFF\n", 1, "counts");
+    assert_parse(
+        Format::Ply,
+        "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\n",
+        4,
+        "end_header",
+    );
+    assert_parse(
+        Format::Ply,
+        "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\nproperty float z\n\
+         end_header\n0 0 0\n",
+        8,
+        "expected 2 vertex records, found 1",
+    );
+}
+
+#[test]
+fn bad_numbers_name_their_line() {
+    assert_parse(
+        Format::Off,
+        "OFF\n3 1 0\n0 0 0\n1 0x 0\n0 1 0\n3 0 1 2\n",
+        4,
+        "bad coordinate \"0x\"",
+    );
+    assert_parse(
+        Format::Off,
+        "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 -1 2\n",
+        6,
+        "bad vertex index \"-1\"",
+    );
+    assert_parse(Format::Off, "OFF\nthree 1 0\n", 2, "bad count");
+    assert_parse(
+        Format::Obj,
+        "v 0 0 0\nv 1 0 0\nv 0 1 zero\n",
+        3,
+        "bad coordinate \"zero\"",
+    );
+    assert_parse(
+        Format::Obj,
+        "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3.5\n",
+        4,
+        "bad vertex index",
+    );
+    assert_parse(Format::Obj, "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 0\n", 4, "index 0");
+    assert_parse(
+        Format::Obj,
+        "v 0 0 0\nv 1 0 0\nf 1 2 -3\n",
+        3,
+        "before the first vertex",
+    );
+    assert_parse(
+        Format::Obj,
+        "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 99999999999\n",
+        4,
+        "too large",
+    );
+    assert_parse(
+        Format::Ply,
+        "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\nproperty float z\n\
+         end_header\n0 1,5 0\n",
+        8,
+        "bad number \"1,5\"",
+    );
+}
+
+#[test]
+fn too_few_vertices_or_corners() {
+    assert_parse(
+        Format::Off,
+        "OFF\n3 1 0\n0 0 0\n1 0\n",
+        4,
+        "expected 3 coordinates, found 2",
+    );
+    assert_parse(
+        Format::Off,
+        "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n4 0 1 2\n",
+        6,
+        "declares 4 corners but lists 3",
+    );
+    assert_parse(
+        Format::Off,
+        "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n2 0 1\n",
+        6,
+        "a face needs at least 3",
+    );
+    assert_parse(Format::Obj, "v 0 0\n", 1, "expected 3 coordinates, found 2");
+    assert_parse(
+        Format::Obj,
+        "v 0 0 0\nv 1 0 0\n\nf 1 2\n",
+        4,
+        "a face needs at least 3",
+    );
+    assert_parse(
+        Format::Ply,
+        "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\nproperty float z\n\
+         end_header\n0 1\n",
+        8,
+        "missing the value of property \"z\"",
+    );
+}
+
+#[test]
+fn index_out_of_range_is_the_mesh_builders_error() {
+    let d = dir();
+    let p = write_file(d.path(), "o.obj", b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4\n");
+    match io::load(&p) {
+        Err(
+            e @ LoadError::Mesh {
+                source: MeshError::IndexOutOfRange { index: 3, .. },
+                ..
+            },
+        ) => assert!(e.to_string().contains("o.obj"), "{e}"),
+        other => panic!("expected IndexOutOfRange, got {other:?}"),
+    }
+}
+
+#[test]
+fn wrong_headers() {
+    assert_parse(Format::Off, "OFX\n3 1 0\n", 1, "expected the OFF keyword");
+    assert_parse(Format::Off, "4OFF\n3 1 0\n", 1, "unsupported OFF variant");
+    assert_parse(Format::Off, "OFF BINARY\n", 1, "binary OFF");
+    assert_parse(Format::Off, "OFF\n3\n", 2, "found 1 numbers");
+    assert_parse(
+        Format::Ply,
+        "PLY\nformat ascii 1.0\n",
+        1,
+        "first line must be 'ply'",
+    );
+    assert_parse(
+        Format::Ply,
+        "ply\nformat binary_middle_endian 1.0\n",
+        2,
+        "unknown PLY format",
+    );
+    assert_parse(Format::Ply, "ply\nformat ascii 2.0\n", 2, "version");
+    assert_parse(
+        Format::Ply,
+        "ply\nelement vertex 0\nend_header\n",
+        3,
+        "no 'format' line",
+    );
+    assert_parse(
+        Format::Ply,
+        "ply\nformat ascii 1.0\nproperty float x\n",
+        3,
+        "before any element",
+    );
+    assert_parse(
+        Format::Ply,
+        "ply\nformat ascii 1.0\nelemnt vertex 1\n",
+        3,
+        "unknown PLY header statement",
+    );
+    assert_parse(
+        Format::Ply,
+        "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\nend_header\n",
+        3,
+        "no scalar property \"z\"",
+    );
+    assert_parse(
+        Format::Ply,
+        "ply\nformat ascii 1.0\nelement face 1\nproperty list uchar int corners\nend_header\n",
+        3,
+        "no list property \"vertex_indices\"",
+    );
+    assert_parse(
+        Format::Obj,
+        "v 0 0 0\nvx 1 2\n",
+        2,
+        "unknown OBJ statement \"vx\"",
+    );
+    let d = dir();
+    for name in ["m.stl", "m"] {
+        let p = write_file(d.path(), name, b"solid\n");
+        match io::load(&p) {
+            Err(LoadError::Io {
+                source: IoError::UnknownFormat { .. },
+                ..
+            }) => {}
+            other => panic!("{name}: expected UnknownFormat, got {other:?}"),
+        }
+    }
+}
+
+#[test]
+fn bad_ply_types() {
+    let head = "ply\nformat ascii 1.0\nelement vertex 1\n";
+    assert_parse(
+        Format::Ply,
+        &format!("{head}property real x\n"),
+        4,
+        "unknown PLY property type \"real\"",
+    );
+    assert_parse(
+        Format::Ply,
+        &format!("{head}property list float int x\n"),
+        4,
+        "not an integer type",
+    );
+    assert_parse(
+        Format::Ply,
+        &format!("{head}property list uchar big x\n"),
+        4,
+        "unknown PLY list item type",
+    );
+    assert_parse(
+        Format::Ply,
+        "ply\nformat ascii 1.0\nelement face 1\nproperty list uchar float vertex_indices\n",
+        4,
+        "not an integer type",
+    );
+}
+
+#[test]
+fn non_convex_and_non_planar_polygons_are_refused_with_face_and_line() {
+    // Face 1 (line 10) is an arrow head: reflex at corner 2.
+    let text = "OFF\n# c\n5 2 0\n0 0 0\n2 1 0\n0.5 1 0\n2 3 0\n9 9 9\n3 0 1 4\n4 0 1 2 3\n";
+    match parse_err(Format::Off, text) {
+        IoError::Polygon {
+            face: 1,
+            at: Location::Line(10),
+            corners: 4,
+            defect: PolygonDefect::NonConvex,
+        } => {}
+        other => panic!("expected a non-convex polygon error, got {other}"),
+    }
+    // A quad with one corner lifted off the plane (OBJ, face 0 on line 5).
+    let obj = "v 0 0 0\nv 1 0 0\nv 1 1 0.001\nv 0 1 0\nf 1 2 3 4\n";
+    let e = parse_err(Format::Obj, obj);
+    assert!(
+        matches!(
+            e,
+            IoError::Polygon {
+                face: 0,
+                at: Location::Line(5),
+                defect: PolygonDefect::NonPlanar,
+                ..
+            }
+        ),
+        "{e}"
+    );
+    assert!(
+        e.to_string().contains("line 5: face 0 (4 corners) is non-planar"),
+        "{e}"
+    );
+    // Binary PLY: located by the face record's byte offset.
+    let mesh_text =
+        "ply\nformat binary_little_endian 1.0\nelement vertex 4\nproperty float x\nproperty float y\n\
+                     property float z\nelement face 1\nproperty list uchar uint vertex_indices\nend_header\n";
+    let mut b = mesh_text.as_bytes().to_vec();
+    let header = b.len() as u64;
+    for p in [
+        [0.0f32, 0.0, 0.0],
+        [2.0, 1.0, 0.0],
+        [0.5, 1.0, 0.0],
+        [2.0, 3.0, 0.0],
+    ] {
+        for c in p {
+            b.extend_from_slice(&c.to_le_bytes());
+        }
+    }
+    b.push(4);
+    for i in 0u32..4 {
+        b.extend_from_slice(&i.to_le_bytes());
+    }
+    match io::from_bytes(Format::Ply, &b) {
+        Err(IoError::Polygon {
+            face: 0,
+            at: Location::Byte(off),
+            ..
+        }) => assert_eq!(off, header + 48),
+        other => panic!("expected a polygon error, got {other:?}"),
+    }
+}
+
+#[test]
+fn binary_ply_errors_give_element_index_and_offset() {
+    let mesh = torus(3, 3);
+    let full = ply_bytes(&mesh, "binary_little_endian");
+    let header = full.windows(11).position(|w| w == b"end_header\n").unwrap() as u64 + 11;
+    // Truncated inside vertex 4 (records are 1 + 8 + 8 + 4 + 8 = 29 bytes).
+    let cut = &full[..(header + 4 * 29 + 10) as usize];
+    match io::from_bytes(Format::Ply, cut) {
+        Err(IoError::Binary {
+            element,
+            index,
+            offset,
+            message,
+        }) => {
+            assert_eq!((element.as_str(), index, offset), ("vertex", 4, header + 4 * 29));
+            assert!(message.contains("end of file"), "{message}");
+        }
+        other => panic!("expected a binary error, got {other:?}"),
+    }
+    // A negative index in face 2 (big endian; face records are 1 + 12 + 1 + 8 = 22 bytes).
+    let mut be = ply_bytes(&mesh, "binary_big_endian");
+    let header = be.windows(11).position(|w| w == b"end_header\n").unwrap() as u64 + 11;
+    let faces = header + 9 * 29;
+    let at = (faces + 2 * 22 + 1 + 4) as usize;
+    be[at..at + 4].copy_from_slice(&(-5i32).to_be_bytes());
+    match io::from_bytes(Format::Ply, &be) {
+        Err(IoError::Binary {
+            element,
+            index: 2,
+            offset,
+            message,
+        }) => {
+            assert_eq!((element.as_str(), offset), ("face", at as u64));
+            assert!(message.contains("-5"), "{message}");
+        }
+        other => panic!("expected a binary error, got {other:?}"),
+    }
+}
+
+#[test]
+fn lying_counts_fail_fast_without_huge_allocations() {
+    // Billions announced, a few bytes present: each must fail at the end of input quickly.
+    assert_parse(Format::Off, "OFF\n5000000000 1 0\n", 2, "at most");
+    assert_parse(
+        Format::Off,
+        "OFF\n3999999999 3999999999 0\n0 0 0\n",
+        3,
+        "expected 3999999999 vertices, found 1",
+    );
+    let ply = "ply\nformat binary_little_endian 1.0\nelement vertex 3000000000\nproperty double x\n\
+               property double y\nproperty double z\nend_header\n\0\0\0";
+    assert!(matches!(
+        io::from_bytes(Format::Ply, ply.as_bytes()),
+        Err(IoError::Binary { index: 0, .. })
+    ));
+    // A face list announcing 4 billion indices.
+    let mut b = b"ply\nformat binary_little_endian 1.0\nelement face 1\n\
+                  property list uint uint vertex_indices\nend_header\n"
+        .to_vec();
+    b.extend_from_slice(&u32::MAX.to_le_bytes());
+    b.extend_from_slice(&[0; 12]);
+    assert!(matches!(
+        io::from_bytes(Format::Ply, &b),
+        Err(IoError::Binary { .. })
+    ));
+    // A skipped element of zero-size records and a huge count is no work at all, and a
+    // skipped fixed-size element whose byte count overflows is an error, not a wrap.
+    let z = "ply\nformat binary_little_endian 1.0\nelement nothing 18446744073709551615\nend_header\n";
+    assert_eq!(
+        io::from_bytes(Format::Ply, z.as_bytes()).unwrap(),
+        Soup::default()
+    );
+    let o = "ply\nformat binary_big_endian 1.0\nelement blob 18446744073709551615\nproperty double v\nend_header\n";
+    assert!(matches!(
+        io::from_bytes(Format::Ply, o.as_bytes()),
+        Err(IoError::Binary { .. })
+    ));
+    // Readers without a size hint cap preallocation too.
+    let r = io::read_off_from(&b"OFF\n3999999999 1 0\n"[..]);
+    assert!(matches!(r, Err(IoError::Parse { line: 2, .. })));
+}
+
+// ---------------------------------------------------------------- glTF
+
+/// Decodes standard base64 (test-side, independent of the writer's encoder).
+fn unbase64(s: &str) -> Vec<u8> {
+    let val = |c: u8| match c {
+        b'A'..=b'Z' => c - b'A',
+        b'a'..=b'z' => c - b'a' + 26,
+        b'0'..=b'9' => c - b'0' + 52,
+        b'+' => 62,
+        b'/' => 63,
+        _ => panic!("bad base64 byte {c}"),
+    };
+    let mut out = Vec::new();
+    for chunk in s.as_bytes().chunks(4) {
+        let digits: Vec<u8> = chunk.iter().copied().filter(|&c| c != b'=').map(val).collect();
+        let n = digits.iter().fold(0u32, |n, &d| (n << 6) | u32::from(d)) << (6 * (4 - digits.len()));
+        out.extend_from_slice(&n.to_be_bytes()[1..digits.len()]);
+    }
+    out
+}
+
+fn f32s(bin: &[u8], view: &serde_json::Value) -> Vec<f32> {
+    let off = view["byteOffset"].as_u64().unwrap() as usize;
+    let len = view["byteLength"].as_u64().unwrap() as usize;
+    bin[off..off + len]
+        .chunks_exact(4)
+        .map(|c| f32::from_le_bytes(c.try_into().unwrap()))
+        .collect()
+}
+
+/// Checks the document against the data that went in; returns nothing, panics on error.
+fn check_gltf(
+    doc: &serde_json::Value,
+    bin: &[u8],
+    mesh: &Mesh,
+    targets: &[VertexData<Point3>],
+    names: &[&str],
+) {
+    assert_eq!(doc["asset"]["version"], "2.0");
+    assert_eq!(
+        doc["buffers"][0]["byteLength"].as_u64().unwrap() as usize,
+        bin.len()
+    );
+    let views = doc["bufferViews"].as_array().unwrap();
+    let accessors = doc["accessors"].as_array().unwrap();
+    let mut end = 0;
+    for v in views {
+        let off = v["byteOffset"].as_u64().unwrap() as usize;
+        assert_eq!(off, end, "views are packed in order");
+        assert_eq!(off % 4, 0);
+        end = off + v["byteLength"].as_u64().unwrap() as usize;
+    }
+    assert_eq!(end, bin.len());
+    let prim = &doc["meshes"][0]["primitives"][0];
+    assert_eq!(prim["mode"], 4);
+    // Indices.
+    let idx = &accessors[prim["indices"].as_u64().unwrap() as usize];
+    let tris = mesh.topology.triangles();
+    assert_eq!(idx["count"].as_u64().unwrap() as usize, 3 * tris.len());
+    assert_eq!(idx["componentType"], 5125);
+    let iv = &views[idx["bufferView"].as_u64().unwrap() as usize];
+    assert_eq!(iv["byteLength"].as_u64().unwrap() as usize, 12 * tris.len());
+    let got: Vec<u32> = f32s(bin, iv).iter().map(|x| x.to_bits()).collect();
+    assert_eq!(got, tris.as_flattened());
+    // POSITION accessors: base and every target, with exact min/max of the stored floats.
+    let n = mesh.topology.vertex_count();
+    let check_vec3 = |acc_index: &serde_json::Value, want: &VertexData<Point3>| {
+        let acc = &accessors[acc_index.as_u64().unwrap() as usize];
+        assert_eq!(acc["type"], "VEC3");
+        assert_eq!(acc["componentType"], 5126);
+        assert_eq!(acc["count"].as_u64().unwrap() as usize, n);
+        let view = &views[acc["bufferView"].as_u64().unwrap() as usize];
+        assert_eq!(view["byteLength"].as_u64().unwrap() as usize, 12 * n);
+        let data = f32s(bin, view);
+        let want: Vec<f32> = want.values().as_flattened().iter().map(|&x| x as f32).collect();
+        assert_eq!(data, want);
+        for axis in 0..3 {
+            let col = data.iter().skip(axis).step_by(3);
+            let lo = col.clone().fold(f32::INFINITY, |a, &b| a.min(b));
+            let hi = col.fold(f32::NEG_INFINITY, |a, &b| a.max(b));
+            assert_eq!(acc["min"][axis].as_f64().unwrap() as f32, lo);
+            assert_eq!(acc["max"][axis].as_f64().unwrap() as f32, hi);
+        }
+    };
+    check_vec3(&prim["attributes"]["POSITION"], &mesh.positions);
+    let gt = prim["targets"].as_array().map_or(&[][..], |v| v.as_slice());
+    assert_eq!(gt.len(), targets.len());
+    for (t, want) in gt.iter().zip(targets) {
+        check_vec3(&t["POSITION"], want);
+    }
+    if !targets.is_empty() {
+        assert_eq!(
+            doc["meshes"][0]["weights"].as_array().unwrap().len(),
+            targets.len()
+        );
+    }
+    let got_names: Vec<&str> = doc["meshes"][0]["extras"]["targetNames"]
+        .as_array()
+        .map(|a| a.iter().map(|v| v.as_str().unwrap()).collect())
+        .unwrap_or_default();
+    assert_eq!(got_names, names);
+}
+
+#[test]
+fn gltf_and_glb_documents_are_consistent() {
+    let mesh = torus(6, 4);
+    let n = mesh.topology.vertex_count();
+    let targets: Vec<VertexData<Point3>> = (0..3)
+        .map(|k| {
+            VertexData::from_vec(
+                (0..n)
+                    .map(|i| [0.01 * k as f64, -(i as f64) * 1e-3, 0.5])
+                    .collect(),
+            )
+        })
+        .collect();
+    let names = ["pc1", "pc2", "pc3"];
+    let d = dir();
+
+    let path = d.path().join("m.gltf");
+    io::write_gltf(&path, &mesh.topology, &mesh.positions, &targets, &names).unwrap();
+    let doc: serde_json::Value = serde_json::from_slice(&std::fs::read(&path).unwrap()).unwrap();
+    let uri = doc["buffers"][0]["uri"].as_str().unwrap();
+    let bin = unbase64(uri.strip_prefix("data:application/octet-stream;base64,").unwrap());
+    check_gltf(&doc, &bin, &mesh, &targets, &names);
+
+    let path = d.path().join("m.GLB");
+    io::write_gltf(&path, &mesh.topology, &mesh.positions, &targets, &names).unwrap();
+    let glb = std::fs::read(&path).unwrap();
+    let u32_at = |i: usize| u32::from_le_bytes(glb[i..i + 4].try_into().unwrap()) as usize;
+    assert_eq!(&glb[0..4], b"glTF");
+    assert_eq!(u32_at(4), 2);
+    assert_eq!(u32_at(8), glb.len());
+    let json_len = u32_at(12);
+    assert_eq!(&glb[16..20], b"JSON");
+    assert_eq!(json_len % 4, 0);
+    let doc: serde_json::Value = serde_json::from_slice(&glb[20..20 + json_len]).unwrap();
+    assert!(doc["buffers"][0].get("uri").is_none());
+    let bin_at = 20 + json_len;
+    assert_eq!(&glb[bin_at + 4..bin_at + 8], b"BIN\0");
+    let bin = &glb[bin_at + 8..bin_at + 8 + u32_at(bin_at)];
+    assert_eq!(bin_at + 8 + bin.len(), glb.len());
+    check_gltf(&doc, bin, &mesh, &targets, &names);
+
+    // Without targets, with normals.
+    let normals = mesh.positions.map(|p| {
+        let l = (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt();
+        [p[0] / l, p[1] / l, p[2] / l]
+    });
+    let path = d.path().join("plain.gltf");
+    let gm = io::GltfMesh {
+        topology: &mesh.topology,
+        positions: &mesh.positions,
+        normals: Some(&normals),
+        targets: &[],
+        target_names: &[],
+    };
+    io::write_gltf_with(&path, &gm).unwrap();
+    let doc: serde_json::Value = serde_json::from_slice(&std::fs::read(&path).unwrap()).unwrap();
+    let uri = doc["buffers"][0]["uri"].as_str().unwrap();
+    let bin = unbase64(uri.strip_prefix("data:application/octet-stream;base64,").unwrap());
+    check_gltf(&doc, &bin, &mesh, &[], &[]);
+    let normal = &doc["accessors"][doc["meshes"][0]["primitives"][0]["attributes"]["NORMAL"]
+        .as_u64()
+        .unwrap() as usize];
+    assert_eq!(normal["count"].as_u64().unwrap() as usize, n);
+}
+
+#[test]
+fn gltf_refuses_polygons_and_mismatched_targets() {
+    let d = dir();
+    let (topo, pos) = quad_grid(2);
+    let err = io::write_gltf::<&str>(d.path().join("q.glb"), &topo, &pos, &[], &[]).unwrap_err();
+    assert!(err.to_string().contains("triangle mesh"), "{err}");
+    let mesh = torus(3, 3);
+    let bad = VertexData::from_vec(vec![[0.0; 3]; 2]);
+    let err = io::write_gltf(
+        d.path().join("t.glb"),
+        &mesh.topology,
+        &mesh.positions,
+        &[bad],
+        &["x"],
+    )
+    .unwrap_err();
+    assert!(err.to_string().contains("morph target 0 has 2 values"), "{err}");
+    let ok = mesh.positions.clone();
+    let err = io::write_gltf(
+        d.path().join("t.glb"),
+        &mesh.topology,
+        &mesh.positions,
+        &[ok],
+        &["a", "b"],
+    )
+    .unwrap_err();
+    assert!(err.to_string().contains("2 target names for 1 targets"), "{err}");
+    assert_eq!(std::fs::read_dir(d.path()).unwrap().count(), 0);
+}
