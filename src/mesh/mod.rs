@@ -6,6 +6,7 @@ pub mod data;
 pub mod error;
 pub mod geometry;
 pub mod handles;
+pub mod io;
 pub mod info;
 pub mod query;
 pub mod surgery;
