@@ -8,6 +8,9 @@
 //! input points: each piece leaves its vertex towards an input endpoint of the edge it
 //! lies on (its *witness*), and at a crossing the two signs of the edges decide the
 //! order. Faces then fall out of the `next` pointers. Coordinates are computed last.
+//!
+//! The two traces are independent and run in parallel; pieces are created in trace
+//! order, so that consecutive overlay elements are near each other in the domain.
 
 use super::domain::Domain;
 use super::error::OverlayError;
@@ -17,6 +20,7 @@ use super::walk::{Event, Loc, Walker};
 use super::{Overlay, OverlayStats};
 use crate::kernel::{stats, Sign};
 use crate::mesh::{EdgeId, FaceData, FaceId, HalfedgeId, Topology, VertexData, VertexId};
+use rayon::prelude::*;
 use rustc_hash::FxHashMap;
 use std::cmp::Ordering;
 
@@ -27,6 +31,8 @@ struct Traced {
     /// Events of each real edge, in the direction of its half-edge `2e`.
     range: Vec<(u32, u32)>,
     events: Vec<Event>,
+    /// Real edges in the order they were traced (a breadth-first, spatially coherent order).
+    order: Vec<u32>,
 }
 
 fn same_loc(a: Loc, b: Loc) -> bool {
@@ -39,8 +45,8 @@ fn same_loc(a: Loc, b: Loc) -> bool {
 /// Traces every real edge of `x` through `y`, visiting `x`'s vertices breadth-first from
 /// `seed` so that each walk starts at a location already known: no search structure.
 fn trace_all<D: Domain>(
-    x: &Prepared<D>,
-    y: &Prepared<D>,
+    x: &Prepared<'_, D>,
+    y: &Prepared<'_, D>,
     yname: char,
     seed: (VertexId, Loc),
 ) -> Result<Traced, OverlayError> {
@@ -53,6 +59,7 @@ fn trace_all<D: Domain>(
     let mut loc: Vec<Option<Loc>> = vec![None; nv];
     let mut traced = vec![false; x.topo.edge_count()];
     let mut range = vec![(0u32, 0u32); x.real_edges];
+    let mut order = Vec::with_capacity(x.real_edges);
     let mut events = Vec::with_capacity(2 * x.topo.edge_count());
     let mut queue = Vec::with_capacity(nv);
     loc[seed.0.index()] = Some(seed.1);
@@ -80,6 +87,7 @@ fn trace_all<D: Domain>(
                     events[start..].reverse();
                 }
                 range[e.index()] = (start as u32, events.len() as u32);
+                order.push(e.0);
             } else {
                 events.truncate(start);
             }
@@ -107,38 +115,51 @@ fn trace_all<D: Domain>(
             ))
         })
         .collect::<Result<Vec<_>, _>>()?;
-    Ok(Traced { loc, range, events })
+    Ok(Traced {
+        loc,
+        range,
+        events,
+        order,
+    })
 }
 
 /// How an overlay vertex is placed, for the angular sort around it.
 #[derive(Clone, Copy)]
-enum Kind<P> {
-    /// At an input point.
-    Input(P),
-    /// Proper crossing of A's half-edge `2e` and B's half-edge `2e'`.
+enum Kind {
+    /// At input vertex `v` of A (`b == false`) or B.
+    Input { b: bool, v: u32 },
+    /// Proper crossing of A's edge and B's edge.
     Crossing { a: EdgeId, b: EdgeId },
 }
+
+/// A witness: an input vertex, A's or B's (high bit set).
+const B_BIT: u32 = 1 << 31;
 
 /// Computes the overlay of two prepared inputs, seeded with one location of each in
 /// the other.
 pub(crate) fn overlay<D: Domain>(
-    a: &Prepared<D>,
-    b: &Prepared<D>,
+    a: &Prepared<'_, D>,
+    b: &Prepared<'_, D>,
     seed_a: (VertexId, Loc),
     seed_b: (VertexId, Loc),
 ) -> Result<Overlay, OverlayError> {
     let clock = std::time::Instant::now();
     let before = stats::snapshot();
-    let ta = trace_all(a, b, 'B', seed_a)?;
-    let tb = trace_all(b, a, 'A', seed_b)?;
-    phase("traces", &clock);
+    let (ta, tb) = rayon::join(|| trace_all(a, b, 'B', seed_a), || trace_all(b, a, 'A', seed_b));
+    let (ta, tb) = (ta?, tb?);
+    let point = |w: u32| -> D::Point {
+        if w & B_BIT == 0 {
+            a.pos[w as usize]
+        } else {
+            b.pos[(w & !B_BIT) as usize]
+        }
+    };
 
     // ---- vertices --------------------------------------------------------------------
     let na = a.real_vertices;
     let nb = b.real_vertices;
-    let mut kinds: Vec<Kind<D::Point>> = Vec::with_capacity(na + nb);
-    let ov_a: Vec<u32> = (0..na as u32).collect();
-    kinds.extend(a.pos[..na].iter().map(|&p| Kind::Input(p)));
+    let mut kinds: Vec<Kind> = Vec::with_capacity(na + nb + ta.events.len());
+    kinds.extend((0..na as u32).map(|v| Kind::Input { b: false, v }));
     let mut ov_b = vec![u32::MAX; nb];
     for (u, l) in ta.loc[..na].iter().enumerate() {
         if let Loc::Vertex(v) = *l {
@@ -150,56 +171,57 @@ pub(crate) fn overlay<D: Domain>(
     for (v, id) in ov_b.iter_mut().enumerate() {
         if *id == u32::MAX {
             *id = kinds.len() as u32;
-            kinds.push(Kind::Input(b.pos[v]));
+            kinds.push(Kind::Input { b: true, v: v as u32 });
         }
     }
 
-    // Crossings, created along A's edges; grouped by B-edge for lookup from B's traces.
-    let mut cross_count = vec![0u32; b.real_edges + 1];
-    for e in 0..a.real_edges {
-        let (s, t) = ta.range[e];
-        for ev in &ta.events[s as usize..t as usize] {
-            if let Event::Cross(bh) = *ev {
-                if b.is_real_edge(bh.edge()) {
-                    cross_count[bh.edge().index() + 1] += 1;
-                }
+    // Crossings are created along A's edges, grouped by B-edge for B's traces to find.
+    let mut cross_start = vec![0u32; b.real_edges + 1];
+    for ev in &ta.events {
+        if let Event::Cross(bh) = *ev {
+            if b.is_real_edge(bh.edge()) {
+                cross_start[bh.edge().index() + 1] += 1;
             }
         }
     }
+    // (Fill edges of A only record events when traced as tree edges, and those events
+    // were dropped, so every event left belongs to a real A-edge.)
     for i in 0..b.real_edges {
-        cross_count[i + 1] += cross_count[i];
+        cross_start[i + 1] += cross_start[i];
     }
-    let crossings = cross_count[b.real_edges] as usize;
-    let mut by_b: Vec<(u32, u32)> = vec![(0, 0); crossings]; // (a-edge, overlay vertex)
-    let mut fill = cross_count.clone();
+    let crossings = cross_start[b.real_edges] as usize;
+    let mut by_b: Vec<(u32, u32)> = vec![(0, 0); crossings]; // (A-edge, overlay vertex)
+    let mut fill = cross_start.clone();
 
     // ---- pieces ------------------------------------------------------------------------
     // Half-edge 2i runs u → v of piece i; per half-edge: witness, A- and B-half-edge.
-    let mut he_origin: Vec<u32> = Vec::with_capacity(2 * (a.real_edges + b.real_edges + 2 * crossings));
-    let mut he_wit: Vec<D::Point> = Vec::with_capacity(he_origin.capacity());
-    let mut he_a: Vec<HalfedgeId> = Vec::with_capacity(he_origin.capacity());
-    let mut he_b: Vec<HalfedgeId> = Vec::with_capacity(he_origin.capacity());
+    let cap = 2 * (a.real_edges + b.real_edges + 2 * crossings);
+    let mut he_origin: Vec<u32> = Vec::with_capacity(cap);
+    let mut he_wit: Vec<u32> = Vec::with_capacity(cap);
+    let mut he_a: Vec<HalfedgeId> = Vec::with_capacity(cap);
+    let mut he_b: Vec<HalfedgeId> = Vec::with_capacity(cap);
     let mut shared: FxHashMap<u64, u32> = FxHashMap::default();
     let key = |u: u32, v: u32| (u64::from(u.min(v)) << 32) | u64::from(u.max(v));
+    let is_input = |kinds: &[Kind], v: u32| matches!(kinds[v as usize], Kind::Input { .. });
     let mut seq: Vec<u32> = Vec::new();
 
-    for e in 0..a.real_edges {
-        let h = EdgeId(e as u32).halfedge();
+    for &e in &ta.order {
+        let h = EdgeId(e).halfedge();
         let (a0, a1) = (a.topo.origin(h), a.topo.target(h));
         seq.clear();
-        seq.push(ov_a[a0.index()]);
-        let (s, t) = ta.range[e];
+        seq.push(a0.0);
+        let (s, t) = ta.range[e as usize];
         for ev in &ta.events[s as usize..t as usize] {
             match *ev {
                 Event::Cross(bh) => {
                     if b.is_real_edge(bh.edge()) {
                         let id = kinds.len() as u32;
                         kinds.push(Kind::Crossing {
-                            a: EdgeId(e as u32),
+                            a: EdgeId(e),
                             b: bh.edge(),
                         });
                         let slot = &mut fill[bh.edge().index()];
-                        by_b[*slot as usize] = (e as u32, id);
+                        by_b[*slot as usize] = (e, id);
                         *slot += 1;
                         seq.push(id);
                     }
@@ -207,74 +229,65 @@ pub(crate) fn overlay<D: Domain>(
                 Event::Vertex(bv) => seq.push(ov_b[bv.index()]),
             }
         }
-        seq.push(ov_a[a1.index()]);
-        let (w1, w0) = (a.pos[a1.index()], a.pos[a0.index()]);
+        seq.push(a1.0);
         for pair in seq.windows(2) {
             let (u, v) = (pair[0], pair[1]);
-            let i = he_origin.len() as u32 / 2;
             if is_input(&kinds, u) && is_input(&kinds, v) {
-                shared.insert(key(u, v), i);
+                shared.insert(key(u, v), he_origin.len() as u32 / 2);
             }
             he_origin.extend([u, v]);
-            he_wit.extend([w1, w0]);
+            he_wit.extend([a1.0, a0.0]);
             he_a.extend([h, h.twin()]);
             he_b.extend([HalfedgeId::NONE, HalfedgeId::NONE]);
         }
     }
     for e in 0..b.real_edges {
-        let (s, t) = (cross_count[e] as usize, cross_count[e + 1] as usize);
-        by_b[s..t].sort_unstable();
+        by_b[cross_start[e] as usize..cross_start[e + 1] as usize].sort_unstable();
     }
-    for e in 0..b.real_edges {
-        let h = EdgeId(e as u32).halfedge();
+    for &e in &tb.order {
+        let h = EdgeId(e).halfedge();
         let (b0, b1) = (b.topo.origin(h), b.topo.target(h));
         seq.clear();
         seq.push(ov_b[b0.index()]);
-        let group = &by_b[cross_count[e] as usize..cross_count[e + 1] as usize];
-        let (s, t) = tb.range[e];
+        let group = &by_b[cross_start[e as usize] as usize..cross_start[e as usize + 1] as usize];
+        let (s, t) = tb.range[e as usize];
         for ev in &tb.events[s as usize..t as usize] {
             match *ev {
                 Event::Cross(ah) => {
                     if a.is_real_edge(ah.edge()) {
-                        let ae = ah.edge().0;
-                        let at =
-                            group
-                                .binary_search_by_key(&ae, |&(x, _)| x)
-                                .map_err(|_| OverlayError::Lost {
-                                    mesh: 'A',
-                                    face: a.topo.face(ah),
-                                })?;
+                        let at = group
+                            .binary_search_by_key(&ah.edge().0, |&(x, _)| x)
+                            .map_err(|_| OverlayError::Lost {
+                                mesh: 'A',
+                                face: a.topo.face(ah),
+                            })?;
                         seq.push(group[at].1);
                     }
                 }
-                Event::Vertex(av) => seq.push(ov_a[av.index()]),
+                Event::Vertex(av) => seq.push(av.0),
             }
         }
         seq.push(ov_b[b1.index()]);
-        let (w1, w0) = (b.pos[b1.index()], b.pos[b0.index()]);
         for pair in seq.windows(2) {
             let (u, v) = (pair[0], pair[1]);
             if is_input(&kinds, u) && is_input(&kinds, v) {
                 if let Some(&i) = shared.get(&key(u, v)) {
+                    // The same segment as a piece of an A-edge: one edge, on both.
                     let i = i as usize;
-                    if he_origin[2 * i] == u {
-                        he_b[2 * i] = h;
-                        he_b[2 * i + 1] = h.twin();
-                    } else {
-                        he_b[2 * i] = h.twin();
-                        he_b[2 * i + 1] = h;
-                    }
+                    let forward = he_origin[2 * i] == u;
+                    he_b[2 * i] = if forward { h } else { h.twin() };
+                    he_b[2 * i + 1] = if forward { h.twin() } else { h };
                     continue;
                 }
             }
             he_origin.extend([u, v]);
-            he_wit.extend([w1, w0]);
+            he_wit.extend([b1.0 | B_BIT, b0.0 | B_BIT]);
             he_a.extend([HalfedgeId::NONE, HalfedgeId::NONE]);
             he_b.extend([h, h.twin()]);
         }
     }
     drop(shared);
-    phase("pieces", &clock);
+    drop(by_b);
     let nh = he_origin.len();
     let nv = kinds.len();
 
@@ -298,10 +311,16 @@ pub(crate) fn overlay<D: Domain>(
     for v in 0..nv {
         let slots = &mut ring[start[v] as usize..start[v + 1] as usize];
         match kinds[v] {
-            Kind::Input(p) => sort_around::<D>(p, slots, &he_wit, &mut keyed),
+            Kind::Input { b: in_b, v: iv } => {
+                let p = if in_b {
+                    b.pos[iv as usize]
+                } else {
+                    a.pos[iv as usize]
+                };
+                sort_around::<D>(p, slots, &he_wit, &point, &mut keyed);
+            }
             Kind::Crossing { a: ea, b: eb } => {
-                let ah = ea.halfedge();
-                let bh = eb.halfedge();
+                let (ah, bh) = (ea.halfedge(), eb.halfedge());
                 let mut ord = [u32::MAX; 4];
                 for &h in slots.iter() {
                     let hi = h as usize;
@@ -316,24 +335,23 @@ pub(crate) fn overlay<D: Domain>(
                     };
                     ord[idx] = h;
                 }
-                let (p0, p1) = (a.pos[a.topo.origin(ah).index()], a.pos[a.topo.target(ah).index()]);
-                let q1 = b.pos[b.topo.target(bh).index()];
-                // Counterclockwise from "towards a1": B's forward half first when b1 is left.
-                if D::orient(p0, p1, q1) == Sign::Negative {
-                    ord.swap(1, 3);
-                }
                 if ord.contains(&u32::MAX) || slots.len() != 4 {
                     return Err(OverlayError::Lost {
                         mesh: 'B',
                         face: FaceId::NONE,
                     });
                 }
+                let (p0, p1) = (a.pos[a.topo.origin(ah).index()], a.pos[a.topo.target(ah).index()]);
+                let q1 = b.pos[b.topo.target(bh).index()];
+                // Counterclockwise from "towards a1": B's forward half first when b1 is left.
+                if D::orient(p0, p1, q1) == Sign::Negative {
+                    ord.swap(1, 3);
+                }
                 slots.copy_from_slice(&ord);
             }
         }
     }
     let mut rank = vec![0u32; nh];
-    phase("rotation", &clock);
     for v in 0..nv {
         let (s, t) = (start[v] as usize, start[v + 1] as usize);
         for (i, &h) in ring[s..t].iter().enumerate() {
@@ -341,15 +359,17 @@ pub(crate) fn overlay<D: Domain>(
         }
     }
     // next(h) = the half-edge clockwise after twin(h) around h's target.
-    let mut he_next = vec![HalfedgeId::NONE; nh];
-    for h in 0..nh {
-        let t = h ^ 1;
-        let v = he_origin[t] as usize;
-        let (s, len) = (start[v], start[v + 1] - start[v]);
-        let r = rank[t];
-        let prev = if r == 0 { len - 1 } else { r - 1 };
-        he_next[h] = HalfedgeId(ring[(s + prev) as usize]);
-    }
+    let he_next: Vec<HalfedgeId> = (0..nh)
+        .into_par_iter()
+        .map(|h| {
+            let t = h ^ 1;
+            let v = he_origin[t] as usize;
+            let (s, len) = (start[v], start[v + 1] - start[v]);
+            let r = rank[t];
+            HalfedgeId(ring[(s + if r == 0 { len - 1 } else { r - 1 }) as usize])
+        })
+        .collect();
+    drop((ring, rank));
 
     // ---- faces and their labels ------------------------------------------------------------
     let mut he_cycle = vec![u32::MAX; nh];
@@ -372,55 +392,11 @@ pub(crate) fn overlay<D: Domain>(
             }
         }
     }
+    let (lab_a, lab_b) = rayon::join(
+        || label(&he_a, a, &he_cycle, &cycles, &he_next),
+        || label(&he_b, b, &he_cycle, &cycles, &he_next),
+    );
     let nc = cycles.len();
-    let label = |he: &[HalfedgeId], prep: &Prepared<D>| -> Vec<FaceId> {
-        let mut lab = vec![FaceId::NONE; nc];
-        let mut known = vec![false; nc];
-        let mut stack = Vec::new();
-        for h in 0..nh {
-            let src = he[h];
-            if src.is_some() {
-                let c = he_cycle[h] as usize;
-                if !known[c] {
-                    let f = prep.topo.face(src);
-                    lab[c] = if prep.is_real_face(f) { f } else { FaceId::NONE };
-                    known[c] = true;
-                    stack.push(c);
-                }
-            }
-        }
-        // Crossing a piece that is not on this input's edges keeps the face of it.
-        let mut members: Vec<u32> = vec![0; nc + 1];
-        for &c in &he_cycle {
-            members[c as usize + 1] += 1;
-        }
-        for i in 0..nc {
-            members[i + 1] += members[i];
-        }
-        let mut list = vec![0u32; nh];
-        let mut at = members.clone();
-        for (h, &c) in he_cycle.iter().enumerate() {
-            list[at[c as usize] as usize] = h as u32;
-            at[c as usize] += 1;
-        }
-        while let Some(c) = stack.pop() {
-            for &h in &list[members[c] as usize..members[c + 1] as usize] {
-                if he[h as usize].is_none() {
-                    let d = he_cycle[(h ^ 1) as usize] as usize;
-                    if !known[d] {
-                        known[d] = true;
-                        lab[d] = lab[c];
-                        stack.push(d);
-                    }
-                }
-            }
-        }
-        lab
-    };
-    let lab_a = label(&he_a, a);
-    phase("cycles", &clock);
-    let lab_b = label(&he_b, b);
-    phase("labels", &clock);
 
     // ---- the subdivision as a Topology ------------------------------------------------------
     let mut face_of_cycle = vec![FaceId::NONE; nc];
@@ -436,9 +412,10 @@ pub(crate) fn overlay<D: Domain>(
         }
     }
     let he_face: Vec<FaceId> = he_cycle.iter().map(|&c| face_of_cycle[c as usize]).collect();
+    drop(he_cycle);
     let mut he_prev = vec![HalfedgeId::NONE; nh];
-    for h in 0..nh {
-        he_prev[he_next[h].index()] = HalfedgeId(h as u32);
+    for (h, n) in he_next.iter().enumerate() {
+        he_prev[n.index()] = HalfedgeId(h as u32);
     }
     let mut v_halfedge = vec![HalfedgeId::NONE; nv];
     for h in 0..nh {
@@ -446,7 +423,7 @@ pub(crate) fn overlay<D: Domain>(
         if he_face[h].is_none() {
             if v_halfedge[v].is_some() && he_face[v_halfedge[v].index()].is_none() {
                 return Err(OverlayError::NonManifoldResult(format!(
-                    "the uncovered region touches itself at an overlay vertex ({} in the plane)",
+                    "the uncovered part of the {} touches itself at an overlay vertex",
                     D::NAME
                 )));
             }
@@ -458,15 +435,14 @@ pub(crate) fn overlay<D: Domain>(
     let topology = Topology {
         he_next,
         he_prev,
-        he_origin: he_origin.iter().map(|&o| VertexId(o)).collect(),
+        he_origin: he_origin.into_iter().map(VertexId).collect(),
         he_face,
         v_halfedge,
         f_halfedge,
     };
 
-    phase("topology", &clock);
     // ---- coordinates and provenance (floating point, after all decisions) ------------------
-    let locate = |prep: &Prepared<D>, l: Loc, x: D::Point| -> Location {
+    let located = |prep: &Prepared<'_, D>, l: Loc, x: D::Point| -> Location {
         match l {
             Loc::Vertex(v) if v.index() < prep.real_vertices => Location::Vertex(v),
             Loc::Edge(h) if prep.is_real_edge(h.edge()) => {
@@ -488,24 +464,31 @@ pub(crate) fn overlay<D: Domain>(
             _ => Location::Outside,
         }
     };
-    let mut positions = Vec::with_capacity(nv);
-    let mut provenance = Vec::with_capacity(nv);
-    for (i, k) in kinds.iter().enumerate() {
-        let (p, prov) = match *k {
-            Kind::Input(p) if i < na => (
-                p,
-                Provenance {
-                    a: Location::Vertex(VertexId(i as u32)),
-                    b: locate(b, ta.loc[i], p),
-                },
-            ),
-            Kind::Input(p) => {
-                // A B-vertex of its own: find which (ov_b is injective on these).
+    let placed: Vec<(crate::kernel::Point3, Provenance)> = kinds
+        .par_iter()
+        .map(|k| match *k {
+            Kind::Input { b: false, v } => {
+                let p = a.pos[v as usize];
+                let at_b = match ta.loc[v as usize] {
+                    Loc::Vertex(w) if w.index() < nb => Location::Vertex(w),
+                    l => located(b, l, p),
+                };
                 (
-                    p,
+                    D::to_xyz(p),
                     Provenance {
-                        a: Location::Outside,
-                        b: Location::Outside,
+                        a: Location::Vertex(VertexId(v)),
+                        b: at_b,
+                    },
+                )
+            }
+            Kind::Input { b: true, v } => {
+                let p = b.pos[v as usize];
+                let at_a = located(a, tb.loc[v as usize], p);
+                (
+                    D::to_xyz(p),
+                    Provenance {
+                        a: at_a,
+                        b: Location::Vertex(VertexId(v)),
                     },
                 )
             }
@@ -517,41 +500,24 @@ pub(crate) fn overlay<D: Domain>(
                     b.pos[b.topo.origin(bh).index()],
                     b.pos[b.topo.target(bh).index()],
                 );
-                (
-                    x,
-                    Provenance {
-                        a: Location::Edge { halfedge: ah, t: s },
-                        b: Location::Edge { halfedge: bh, t },
-                    },
-                )
+                let prov = Provenance {
+                    a: Location::Edge { halfedge: ah, t: s },
+                    b: Location::Edge { halfedge: bh, t },
+                };
+                (D::to_xyz(x), prov)
             }
-        };
-        positions.push(D::to_xyz(p));
-        provenance.push(prov);
-    }
-    for (v, &id) in ov_b.iter().enumerate() {
-        let p = b.pos[v];
-        let bl = Location::Vertex(VertexId(v as u32));
-        if (id as usize) < na {
-            provenance[id as usize].b = bl;
-        } else {
-            provenance[id as usize] = Provenance {
-                a: locate(a, tb.loc[v], p),
-                b: bl,
-            };
-        }
-    }
+        })
+        .collect();
+    let (positions, provenance): (Vec<_>, Vec<_>) = placed.into_iter().unzip();
 
-    phase("provenance", &clock);
     // ---- counts -------------------------------------------------------------------------------
     let edges = nh / 2;
-    let faces = if D::NAME == "plane" {
+    let faces = if D::CLOSED {
+        topology.face_count()
+    } else {
         // Euler for a planar graph with C components: V − E + F = 1 + C (F counts the
         // unbounded face once, as an arrangement does).
-        let c = components(nv, &topology);
-        (edges + 1 + c) - nv
-    } else {
-        f_halfedge_len(&topology)
+        (edges + 1 + components(nv, &topology)) - nv
     };
     let pred = stats::snapshot().since(before);
     let stats = OverlayStats {
@@ -573,13 +539,61 @@ pub(crate) fn overlay<D: Domain>(
     })
 }
 
-fn f_halfedge_len(t: &Topology) -> usize {
-    t.face_count()
-}
-
-#[inline]
-fn is_input<P>(kinds: &[Kind<P>], v: u32) -> bool {
-    matches!(kinds[v as usize], Kind::Input(_))
+/// The face of one input each cycle lies in. A cycle with a piece of that input's edges
+/// on its boundary takes the face left of that piece; the others inherit across the
+/// pieces that are not on that input's edges (which do not change the face).
+fn label<D: Domain>(
+    src: &[HalfedgeId],
+    prep: &Prepared<'_, D>,
+    he_cycle: &[u32],
+    cycles: &[u32],
+    he_next: &[HalfedgeId],
+) -> Vec<FaceId> {
+    let nc = cycles.len();
+    let mut lab = vec![FaceId::NONE; nc];
+    let mut known = vec![false; nc];
+    for (h, s) in src.iter().enumerate() {
+        if s.is_some() {
+            let c = he_cycle[h] as usize;
+            if !known[c] {
+                let f = prep.topo.face(*s);
+                lab[c] = if prep.is_real_face(f) { f } else { FaceId::NONE };
+                known[c] = true;
+            }
+        }
+    }
+    let mut stack = Vec::new();
+    for h in 0..src.len() {
+        if src[h].is_some() {
+            continue;
+        }
+        let (c, d) = (he_cycle[h] as usize, he_cycle[h ^ 1] as usize);
+        if known[c] && !known[d] {
+            known[d] = true;
+            lab[d] = lab[c];
+            stack.push(d);
+            // Spread from the newly labelled cycle by walking it.
+            while let Some(c) = stack.pop() {
+                let h0 = cycles[c] as usize;
+                let mut g = h0;
+                loop {
+                    if src[g].is_none() {
+                        let d = he_cycle[g ^ 1] as usize;
+                        if !known[d] {
+                            known[d] = true;
+                            lab[d] = lab[c];
+                            stack.push(d);
+                        }
+                    }
+                    g = he_next[g].index();
+                    if g == h0 {
+                        break;
+                    }
+                }
+            }
+        }
+    }
+    lab
 }
 
 /// Connected components of the subdivision's graph (union-find over edges).
@@ -611,38 +625,43 @@ fn components(nv: usize, t: &Topology) -> usize {
 /// (`orient(p, r, w) > 0`), the opposite ray, the open half-plane right of it; the two
 /// rays are told apart by the side of a direction `s` off the line of `r`. Within an
 /// open half-plane `orient(p, w1, w2)` is a strict order. All tests are on input points.
-fn sort_around<D: Domain>(p: D::Point, slots: &mut [u32], wit: &[D::Point], keyed: &mut Vec<(u8, u32)>) {
+fn sort_around<D: Domain>(
+    p: D::Point,
+    slots: &mut [u32],
+    wit: &[u32],
+    point: &impl Fn(u32) -> D::Point,
+    keyed: &mut Vec<(u8, u32, D::Point)>,
+) {
     if slots.len() < 3 {
         return;
     }
-    let r = wit[slots[0] as usize];
+    let r = point(wit[slots[0] as usize]);
     // The reference itself is classified without a predicate call: orient(p, r, r) is
     // exactly degenerate and would cost an exact evaluation.
     let s = slots[1..]
         .iter()
-        .map(|&h| wit[h as usize])
+        .map(|&h| point(wit[h as usize]))
         .find(|&w| !D::orient(p, r, w).is_zero());
     let Some(s) = s else { return };
     let sr = D::orient(p, s, r);
-    // Class 0: the ray of r; 1: the open upper half; 2: the ray opposite r; 3: the lower half.
     keyed.clear();
-    keyed.push((0, slots[0]));
+    keyed.push((0, slots[0], r));
     for &h in &slots[1..] {
-        let w = wit[h as usize];
+        let w = point(wit[h as usize]);
         let class = match D::orient(p, r, w) {
             Sign::Positive => 1,
             Sign::Negative => 3,
             Sign::Zero if D::orient(p, s, w) == sr => 0,
             Sign::Zero => 2,
         };
-        keyed.push((class, h));
+        keyed.push((class, h, w));
     }
     keyed.sort_by(|x, y| {
         x.0.cmp(&y.0).then_with(|| {
             if x.0 % 2 == 0 {
                 return Ordering::Equal;
             }
-            match D::orient(p, wit[x.1 as usize], wit[y.1 as usize]) {
+            match D::orient(p, x.2, y.2) {
                 Sign::Positive => Ordering::Less,
                 Sign::Negative => Ordering::Greater,
                 Sign::Zero => Ordering::Equal,
@@ -651,11 +670,5 @@ fn sort_around<D: Domain>(p: D::Point, slots: &mut [u32], wit: &[D::Point], keye
     });
     for (slot, k) in slots.iter_mut().zip(keyed.iter()) {
         *slot = k.1;
-    }
-}
-
-fn phase(name: &str, clock: &std::time::Instant) {
-    if std::env::var_os("SHAPESPACE_PHASES").is_some() {
-        eprintln!("{name}: {:.3}", clock.elapsed().as_secs_f64());
     }
 }

@@ -18,6 +18,10 @@ pub trait Domain: Copy + Send + Sync + 'static {
     /// Name for messages ("plane", "sphere").
     const NAME: &'static str;
 
+    /// True when the domain is closed (the sphere): inputs cover it, and there is no
+    /// unbounded face.
+    const CLOSED: bool;
+
     /// Exact orientation: `Positive` when `c` is to the left of the directed line (great
     /// circle) from `a` to `b`.
     fn orient(a: Self::Point, b: Self::Point, c: Self::Point) -> Sign;
@@ -61,6 +65,7 @@ pub struct Sphere;
 impl Domain for Plane {
     type Point = Point2;
     const NAME: &'static str = "plane";
+    const CLOSED: bool = false;
 
     #[inline]
     fn orient(a: Point2, b: Point2, c: Point2) -> Sign {
@@ -130,6 +135,7 @@ impl Domain for Plane {
 impl Domain for Sphere {
     type Point = Point3;
     const NAME: &'static str = "sphere";
+    const CLOSED: bool = true;
 
     #[inline]
     fn orient(a: Point3, b: Point3, c: Point3) -> Sign {

@@ -15,18 +15,19 @@ use super::walk::{Loc, Walker};
 use crate::kernel::{Point2, Point3, Sign};
 use crate::mesh::{FaceId, Mesh, Topology, VertexId};
 use spade::{ConstrainedDelaunayTriangulation, Point2 as SpadePoint, Triangulation};
+use std::borrow::Cow;
 
 /// One input, ready for the traversal: a triangulation covering the whole domain, of
 /// which the first `real_*` elements are the input's own (same ids as in the input).
-pub(crate) struct Prepared<D: Domain> {
-    pub topo: Topology,
+pub(crate) struct Prepared<'a, D: Domain> {
+    pub topo: Cow<'a, Topology>,
     pub pos: Vec<D::Point>,
     pub real_vertices: usize,
     pub real_edges: usize,
     pub real_faces: usize,
 }
 
-impl<D: Domain> Prepared<D> {
+impl<D: Domain> Prepared<'_, D> {
     #[inline]
     pub fn is_real_edge(&self, e: crate::mesh::EdgeId) -> bool {
         e.index() < self.real_edges
@@ -76,7 +77,7 @@ fn check_triangles<D: Domain>(topo: &Topology, pos: &[D::Point], name: char) -> 
 
 /// Validates a sphere embedding: closed, every triangle positive, and exactly one face
 /// containing a generic direction (so the triangles cover the sphere once).
-pub(crate) fn prepare_sphere(mesh: &Mesh, name: char) -> Result<Prepared<Sphere>, OverlayError> {
+pub(crate) fn prepare_sphere(mesh: &Mesh, name: char) -> Result<Prepared<'_, Sphere>, OverlayError> {
     let topo = &mesh.topology;
     let pos = read_points::<Sphere>(mesh, name)?;
     if !topo.halfedges().all(|h| !topo.is_boundary_halfedge(h)) {
@@ -132,7 +133,7 @@ pub(crate) fn prepare_sphere(mesh: &Mesh, name: char) -> Result<Prepared<Sphere>
         real_vertices: topo.vertex_count(),
         real_edges: topo.edge_count(),
         real_faces: topo.face_count(),
-        topo: topo.clone(),
+        topo: Cow::Borrowed(topo),
         pos,
     })
 }
@@ -159,7 +160,7 @@ pub(crate) fn prepare_plane(
     mesh: &Mesh,
     name: char,
     frame: [Point2; 3],
-) -> Result<Prepared<Plane>, OverlayError> {
+) -> Result<Prepared<'static, Plane>, OverlayError> {
     let topo = &mesh.topology;
     let mut pos = read_points::<Plane>(mesh, name)?;
     check_triangles::<Plane>(topo, &pos, name)?;
@@ -279,7 +280,7 @@ pub(crate) fn prepare_plane(
         real_vertices: n,
         real_edges: topo.edge_count(),
         real_faces: topo.face_count(),
-        topo: closed,
+        topo: Cow::Owned(closed),
         pos,
     })
 }

@@ -133,7 +133,7 @@ pub fn overlay_plane(a: &Mesh, b: &Mesh) -> Result<Overlay, OverlayError> {
 pub fn overlay_sphere(a: &Mesh, b: &Mesh) -> Result<Overlay, OverlayError> {
     let pa = frame::prepare_sphere(a, 'A')?;
     let pb = frame::prepare_sphere(b, 'B')?;
-    let seed = |x: &frame::Prepared<Sphere>, y: &frame::Prepared<Sphere>, name: char| {
+    let seed = |x: &frame::Prepared<'_, Sphere>, y: &frame::Prepared<'_, Sphere>, name: char| {
         let w = Walker::<Sphere> {
             topo: &y.topo,
             pos: &y.pos,
