@@ -121,23 +121,27 @@ impl Topology {
                 });
             }
         }
+        // Entry (head << 32 | d) per directed edge d, so that a group sorts by head and a
+        // search touches one contiguous run of memory.
         let mut fill = start.clone();
-        let mut by_origin = vec![0u32; n_dir];
+        let mut by_origin = vec![0u64; n_dir];
         for (d, &v) in corners.iter().enumerate() {
-            by_origin[fill[v as usize] as usize] = d as u32;
+            by_origin[fill[v as usize] as usize] = (u64::from(dir_head[d]) << 32) | d as u64;
             fill[v as usize] += 1;
         }
         drop(fill);
         for v in 0..vertex_count {
-            by_origin[start[v] as usize..start[v + 1] as usize]
-                .sort_unstable_by_key(|&d| dir_head[d as usize]);
+            let group = &mut by_origin[start[v] as usize..start[v + 1] as usize];
+            if group.len() > 1 {
+                group.sort_unstable();
+            }
         }
         let out = |v: u32| &by_origin[start[v as usize] as usize..start[v as usize + 1] as usize];
-        // The directed edges u→v, as a sub-slice of `out(u)`.
+        // The directed edges u→v (as entries of `out(u)`; the edge is the low 32 bits).
         let edges_between = |u: u32, v: u32| {
             let o = out(u);
-            let lo = o.partition_point(|&d| dir_head[d as usize] < v);
-            let hi = lo + o[lo..].partition_point(|&d| dir_head[d as usize] == v);
+            let lo = o.partition_point(|&k| ((k >> 32) as u32) < v);
+            let hi = lo + o[lo..].partition_point(|&k| (k >> 32) as u32 == v);
             &o[lo..hi]
         };
 
@@ -163,7 +167,7 @@ impl Topology {
                     faces: uses,
                 });
             }
-            if let Some(&d2) = same.iter().find(|&&d2| d2 as usize != d) {
+            if let Some(d2) = same.iter().map(|&k| k as u32).find(|&d2| d2 as usize != d) {
                 let (a, b) = (
                     dir_face[d].min(dir_face[d2 as usize]),
                     dir_face[d].max(dir_face[d2 as usize]),
@@ -180,8 +184,8 @@ impl Topology {
             he_origin.push(VertexId(u));
             he_face.push(FaceId(dir_face[d]));
             he_origin.push(VertexId(v));
-            match opposite.first() {
-                Some(&d2) => {
+            match opposite.first().map(|&k| k as u32) {
+                Some(d2) => {
                     dir_he[d2 as usize] = h + 1;
                     he_face.push(FaceId(dir_face[d2 as usize]));
                 }
@@ -233,7 +237,7 @@ impl Topology {
         let mut v_halfedge = boundary_out;
         for v in 0..vertex_count {
             if v_halfedge[v].is_none() {
-                v_halfedge[v] = HalfedgeId(dir_he[out(v as u32)[0] as usize]);
+                v_halfedge[v] = HalfedgeId(dir_he[out(v as u32)[0] as u32 as usize]);
             }
         }
         for v in 0..vertex_count {
