@@ -1,1 +1,183 @@
 //! Feature alignment of sphere embeddings (thesis §2.4).
+//!
+//! Given sphere embeddings of meshes A and B and corresponding vertex pairs (a features
+//! file, [`features`]), B's embedding is changed so that each of B's feature vertices has
+//! *bitwise* the direction of its A partner, which lets the overlay merge them into one
+//! vertex. Two steps:
+//! 1. [`rotation`]: the proper rotation that aligns B's features to A's in least squares
+//!    (Kabsch). Rotating rounds, so the rotated directions are accepted only if they pass
+//!    the exact [`check_sphere`]; otherwise a fraction of the rotation is tried (down to
+//!    none).
+//! 2. [`warp`]: an iterative warp that moves the features the rest of the way while every
+//!    intermediate state stays an embedding, with a bounded number of iterations.
+//!
+//! Before warping, the feature configuration is checked (order of features, triangles of
+//! B made only of features); see [`warp`] for what those checks mean.
+
+pub mod error;
+pub mod features;
+pub mod hull;
+pub mod rotation;
+pub mod warp;
+
+pub use error::AlignError;
+pub use features::{parse_features, FeaturePair};
+pub use warp::{WarpOptions, WarpReport};
+
+use crate::kernel::Point3;
+use crate::mesh::{Topology, VertexData};
+use crate::param::check::check_sphere;
+use rotation::Rotation;
+use warp::Target;
+
+/// Options of [`align`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct AlignOptions {
+    /// Apply the best rotation before warping.
+    pub rotate: bool,
+    /// Run [`warp::check_feature_order`] (a policy check, see [`warp`]).
+    pub check_order: bool,
+    /// Warp settings.
+    pub warp: WarpOptions,
+}
+
+impl Default for AlignOptions {
+    fn default() -> Self {
+        AlignOptions {
+            rotate: true,
+            check_order: true,
+            warp: WarpOptions::default(),
+        }
+    }
+}
+
+/// What [`align`] did.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct AlignReport {
+    /// Number of feature pairs.
+    pub features: usize,
+    /// The least-squares rotation (row-major).
+    pub rotation: Rotation,
+    /// Fraction of that rotation applied (1 unless rounding would have flipped a
+    /// triangle).
+    pub rotation_fraction: f64,
+    /// RMS angle (radians) between A's and B's features before anything.
+    pub rms_angle_before: f64,
+    /// RMS angle after the rotation.
+    pub rms_angle_rotated: f64,
+    /// The warp.
+    pub warp: WarpReport,
+}
+
+/// Aligns B's sphere embedding to A's at the given features; returns B's new directions.
+///
+/// # Errors
+/// [`AlignError::NotAnEmbedding`] if either input is not a sphere embedding;
+/// [`AlignError::IndexOutOfRange`] / [`AlignError::DuplicateVertex`] for bad pairs made in
+/// code; [`AlignError::OrderMismatch`], [`AlignError::FeatureTriangleFlipped`],
+/// [`AlignError::AntipodalEdge`] for configurations the warp cannot (or will not) match;
+/// [`AlignError::WarpDidNotConverge`].
+pub fn align(
+    a_topology: &Topology,
+    a_dirs: &VertexData<Point3>,
+    b_topology: &Topology,
+    b_dirs: &VertexData<Point3>,
+    pairs: &[FeaturePair],
+    opts: &AlignOptions,
+    progress: &mut dyn FnMut(usize, usize),
+) -> Result<(VertexData<Point3>, AlignReport), AlignError> {
+    for (mesh, topo, dirs) in [('A', a_topology, a_dirs), ('B', b_topology, b_dirs)] {
+        check_sphere(topo, dirs).map_err(|e| AlignError::NotAnEmbedding {
+            mesh,
+            reason: e.to_string(),
+        })?;
+    }
+    validate_pairs(pairs, a_dirs.len(), b_dirs.len())?;
+    if opts.check_order {
+        warp::check_feature_order(pairs, a_dirs, b_dirs)?;
+    }
+    let targets: Vec<Target> = pairs
+        .iter()
+        .map(|p| Target {
+            vertex: p.b,
+            direction: a_dirs[p.a],
+            line: p.line,
+        })
+        .collect();
+    warp::check_feature_triangles(b_topology, &targets)?;
+
+    let fa: Vec<Point3> = pairs.iter().map(|p| a_dirs[p.a]).collect();
+    let fb: Vec<Point3> = pairs.iter().map(|p| b_dirs[p.b]).collect();
+    let rms_angle_before = rotation::rms_angle(&norm_all(&fa), &norm_all(&fb));
+    let r = if opts.rotate {
+        rotation::best_rotation(&fa, &fb)
+    } else {
+        rotation::IDENTITY
+    };
+    let mut dirs = b_dirs.clone();
+    let mut rotation_fraction = 0.0;
+    if opts.rotate && pairs.len() > 0 {
+        for s in [1.0, 0.5, 0.25, 0.125] {
+            let rs = if s == 1.0 { r } else { rotation::fraction(&r, s) };
+            let moved: VertexData<Point3> = b_dirs.map(|&p| rotation::apply(&rs, p));
+            if check_sphere(b_topology, &moved).is_ok() {
+                dirs = moved;
+                rotation_fraction = s;
+                break;
+            }
+        }
+    }
+    let fb_rot: Vec<Point3> = pairs.iter().map(|p| dirs[p.b]).collect();
+    let rms_angle_rotated = rotation::rms_angle(&norm_all(&fa), &norm_all(&fb_rot));
+    let warp = warp::warp_features(b_topology, &mut dirs, &targets, &opts.warp, progress)?;
+    check_sphere(b_topology, &dirs).map_err(|e| AlignError::NotAnEmbedding {
+        mesh: 'B',
+        reason: e.to_string(),
+    })?;
+    Ok((
+        dirs,
+        AlignReport {
+            features: pairs.len(),
+            rotation: r,
+            rotation_fraction,
+            rms_angle_before,
+            rms_angle_rotated,
+            warp,
+        },
+    ))
+}
+
+fn norm_all(p: &[Point3]) -> Vec<Point3> {
+    p.iter().map(|&x| crate::kernel::vec::normalize(x)).collect()
+}
+
+/// Range and uniqueness of pairs made in code (the parser checks the same).
+fn validate_pairs(pairs: &[FeaturePair], a_count: usize, b_count: usize) -> Result<(), AlignError> {
+    let mut first_a = std::collections::HashMap::new();
+    let mut first_b = std::collections::HashMap::new();
+    for p in pairs {
+        for (mesh, v, count, seen) in [
+            ('A', p.a, a_count, &mut first_a),
+            ('B', p.b, b_count, &mut first_b),
+        ] {
+            if v.index() >= count {
+                return Err(AlignError::IndexOutOfRange {
+                    line: p.line,
+                    mesh,
+                    index: u64::from(v.0),
+                    count,
+                });
+            }
+            if let Some(&first_line) = seen.get(&v) {
+                return Err(AlignError::DuplicateVertex {
+                    line: p.line,
+                    first_line,
+                    mesh,
+                    vertex: v.0,
+                });
+            }
+            seen.insert(v, p.line);
+        }
+    }
+    Ok(())
+}

@@ -141,10 +141,13 @@ pub enum SphereMap {
         /// True when the mesh faces inward and the projection was mirrored (x negated).
         mirrored: bool,
     },
-    /// Inverse stereographic projection of the Tutte disk; `pole` went to (0, 0, −1).
+    /// Inverse stereographic projection of the Tutte disk scaled by `scale`; `pole` went to
+    /// (0, 0, −1).
     Stereographic {
         /// The removed vertex.
         pole: VertexId,
+        /// The disk's scale before projection (1 / median radius of the Tutte disk).
+        scale: f64,
     },
     /// Gnomonic map (u, v) ↦ (s·u, s·v, 1) with s = [`GNOMONIC_SCALE`], `pole` at
     /// (0, 0, −1). det((s·u_a, s·v_a, 1), …) = s²·orient2d exactly, and s is a power of
@@ -158,9 +161,9 @@ pub enum SphereMap {
     },
 }
 
-/// Scale of the disk in the plane z = 1 for the gnomonic map: the unit circle goes to
-/// latitude 90° − atan(2) ≈ 26.6° north… i.e. the disk covers the cap of angular radius
-/// atan 2 ≈ 63.4° around the north pole. A power of two, so scaling is exact.
+/// Scale of the disk in the plane z = 1 for the gnomonic map: the unit circle goes to the
+/// circle at angle atan 2 ≈ 63.4° from the north pole. A power of two, so the scaling is
+/// exact and the orientation determinants stay exactly those of the planar disk.
 pub const GNOMONIC_SCALE: f64 = 2.0;
 
 /// What a relaxation did.
@@ -486,15 +489,34 @@ pub fn stereo(
             })
             .collect()
     };
-    // Inverse stereographic projection from the south pole: the unit disk goes to the
-    // northern hemisphere, counterclockwise seen from outside.
+    // Inverse stereographic projection from the south pole, counterclockwise seen from
+    // outside. The disk is first scaled by k = 1 / (median radius) so that half of the
+    // vertices land in each hemisphere: a Möbius normalisation (scaling is conformal) that
+    // keeps the pole's star from covering a whole hemisphere.
+    let mut radii: Vec<f64> = uv
+        .values()
+        .iter()
+        .map(|p| (p[0] * p[0] + p[1] * p[1]).sqrt())
+        .collect();
+    let mid = radii.len() / 2;
+    let median = if radii.is_empty() {
+        1.0
+    } else {
+        *radii.select_nth_unstable_by(mid, f64::total_cmp).1
+    };
+    let k = if median > 1e-150 && median < 1.0 {
+        1.0 / median
+    } else {
+        1.0
+    };
     let stereographic = place(&|[u, v]: Point2| {
+        let (u, v) = (k * u, k * v);
         let r2 = u * u + v * v;
         let d = 1.0 + r2;
         [2.0 * u / d, 2.0 * v / d, (1.0 - r2) / d]
     });
     match check_sphere(topology, &stereographic) {
-        Ok(()) => Ok((stereographic, SphereMap::Stereographic { pole })),
+        Ok(()) => Ok((stereographic, SphereMap::Stereographic { pole, scale: k })),
         Err(_) => {
             let defects = non_positive_faces(topology, &stereographic);
             let s = GNOMONIC_SCALE;
@@ -654,7 +676,11 @@ pub fn relax_sphere(
     // Work on unit directions. Normalising every vertex at once is a simultaneous move:
     // accept it only if it is safe (it always is for the unit-length maps).
     let mut dirs: Vec<Point3> = directions.values().to_vec();
-    let unit: Vec<Point3> = dirs.iter().map(|&d| vec::normalize(d)).collect();
+    let unit: Vec<Point3> = dirs
+        .iter()
+        .zip(pinned)
+        .map(|(&d, &pin)| if pin { d } else { vec::normalize(d) })
+        .collect();
     if simultaneous_move_keeps_embedding(topology, &dirs, &unit) {
         dirs = unit;
     }

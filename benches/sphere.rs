@@ -1,0 +1,111 @@
+//! Sphere embedding time and distortion per method on every shared closed genus-0 mesh
+//! (issue 4, item 8). `cargo bench --bench sphere` prints one table row per mesh and
+//! method: wall time (one run, release), the map used, relaxation sweeps, exact validity,
+//! and area / angle distortion (min / mean / max, see `param::distortion`).
+//!
+//! `SHAPESPACE_BENCH_MESHES=a.off,b.obj` restricts the meshes by file name.
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use shapespace::mesh::io;
+use shapespace::param::check::check_sphere;
+use shapespace::param::sphere::{embed_sphere, SphereMap, SphereMethod, SphereOptions};
+use shapespace::param::TopologySummary;
+
+fn meshes() -> Vec<PathBuf> {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/data/meshes");
+    let only: Option<Vec<String>> = std::env::var("SHAPESPACE_BENCH_MESHES")
+        .ok()
+        .map(|s| s.split(',').map(str::to_string).collect());
+    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .map(|rd| rd.filter_map(|e| e.ok().map(|e| e.path())).collect())
+        .unwrap_or_default();
+    files.retain(|p| {
+        let name = p.file_name().and_then(|n| n.to_str()).unwrap_or("");
+        matches!(
+            p.extension().and_then(|e| e.to_str()),
+            Some("off" | "obj" | "ply")
+        ) && only.as_ref().is_none_or(|o| o.iter().any(|x| x == name))
+    });
+    files.sort();
+    files
+}
+
+fn main() {
+    // `cargo bench` passes `--bench`; `cargo test --benches` runs this too: keep it quick then.
+    if std::env::args().any(|a| a == "--test" || a == "--list") {
+        return;
+    }
+    println!(
+        "{:<18} {:>7} {:>7} {:>9} {:<22} {:>6} {:>5}  {:<26} {:<26}",
+        "mesh",
+        "faces",
+        "method",
+        "seconds",
+        "map",
+        "sweeps",
+        "valid",
+        "area min/mean/max",
+        "angle min/mean/max"
+    );
+    for path in meshes() {
+        let name = path
+            .file_name()
+            .and_then(|n| n.to_str())
+            .unwrap_or("?")
+            .to_string();
+        let Ok(mesh) = io::load(&path) else {
+            println!("{name:<18} unreadable");
+            continue;
+        };
+        if !TopologySummary::of(&mesh.topology).is_sphere() {
+            continue;
+        }
+        for method in [SphereMethod::Star, SphereMethod::Stereo, SphereMethod::Relax] {
+            let t = Instant::now();
+            let r = embed_sphere(&mesh, method, &SphereOptions::default(), &mut |_, _| {});
+            let secs = t.elapsed().as_secs_f64();
+            match r {
+                Ok(e) => {
+                    let map = match e.map {
+                        SphereMap::Central {
+                            from_lp, mirrored, ..
+                        } => {
+                            format!(
+                                "central{}{}",
+                                if from_lp { "+lp" } else { "" },
+                                if mirrored { "+mirror" } else { "" }
+                            )
+                        }
+                        SphereMap::Stereographic { .. } => "stereographic".to_string(),
+                        SphereMap::Gnomonic {
+                            stereographic_defects,
+                            ..
+                        } => format!("gnomonic({stereographic_defects})"),
+                    };
+                    let valid = check_sphere(&mesh.topology, &e.directions).is_ok();
+                    let (a, g) = (e.distortion.area_summary, e.distortion.angle_summary);
+                    println!(
+                        "{name:<18} {:>7} {:>7} {secs:>9.3} {map:<22} {:>6} {:>5}  {:<26} {:<26}",
+                        mesh.topology.face_count(),
+                        method.name(),
+                        e.relax.map_or(0, |r| r.iterations),
+                        valid,
+                        format!("{:.3}/{:.3}/{:.1}", a.min, a.mean, a.max),
+                        format!("{:.3}/{:.3}/{:.1}", g.min, g.mean, g.max),
+                    );
+                }
+                Err(err) => {
+                    let msg = err.to_string();
+                    let short: String = msg.chars().take(60).collect();
+                    println!(
+                        "{name:<18} {:>7} {:>7} {secs:>9.3} error: {short}",
+                        mesh.topology.face_count(),
+                        method.name()
+                    );
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,100 @@
+//! `shapespace align A_EMB.off B_EMB.off --features F.txt -o B_ALIGNED.off [--stats]`:
+//! rotate and warp B's sphere embedding so that B's feature vertices land bitwise on A's.
+//!
+//! Both inputs are sphere embeddings (e.g. from `shapespace param --domain sphere`). The
+//! output has B's faces and the aligned directions. `--stats` prints one JSON line to
+//! stdout: `seconds`, `features`, `rotation`, `rotation_fraction`, `rms_angle_before`,
+//! `rms_angle_rotated` (radians) and the warp's counters.
+//!
+//! Exit codes: 2 for unreadable input, a bad features file (with its line), inputs that are
+//! not embeddings, or a feature configuration that cannot be matched; 1 when the warp ran
+//! but did not converge.
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use crate::align::{align, parse_features, AlignError, AlignOptions, AlignReport};
+use crate::cli::CliError;
+use crate::mesh::io::{load, write_off};
+
+/// Arguments of `shapespace align`.
+#[derive(Debug, clap::Args)]
+pub struct AlignArgs {
+    /// Sphere embedding of mesh A (the reference; not changed).
+    pub a: PathBuf,
+    /// Sphere embedding of mesh B (the one that moves).
+    pub b: PathBuf,
+    /// Feature pairs `ia ib`, one per line (`#` comments, blank lines allowed).
+    #[arg(long)]
+    pub features: PathBuf,
+    /// Output: B's aligned embedding (OFF).
+    #[arg(short, long)]
+    pub output: PathBuf,
+    /// Skip the least-squares rotation.
+    #[arg(long)]
+    pub no_rotation: bool,
+    /// Upper bound on warp iterations.
+    #[arg(long, default_value_t = 400)]
+    pub max_iterations: usize,
+    /// Print one JSON line of statistics.
+    #[arg(long)]
+    pub stats: bool,
+}
+
+#[derive(serde::Serialize)]
+struct Stats {
+    seconds: f64,
+    #[serde(flatten)]
+    report: AlignReport,
+}
+
+/// Runs `shapespace align`.
+///
+/// # Errors
+/// See the module doc for the exit codes.
+pub fn run(args: &AlignArgs) -> Result<(), CliError> {
+    let t0 = Instant::now();
+    let a = load(&args.a).map_err(CliError::input)?;
+    let b = load(&args.b).map_err(CliError::input)?;
+    let text = std::fs::read_to_string(&args.features)
+        .map_err(|e| CliError::input(format!("{}: {e}", args.features.display())))?;
+    let pairs = parse_features(&text, a.topology.vertex_count(), b.topology.vertex_count())
+        .map_err(|e| CliError::input(format!("{}: {e}", args.features.display())))?;
+    let opts = AlignOptions {
+        rotate: !args.no_rotation,
+        warp: crate::align::WarpOptions {
+            max_iterations: args.max_iterations,
+            ..Default::default()
+        },
+        ..Default::default()
+    };
+    let bar = indicatif::ProgressBar::new(pairs.len() as u64);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("warp {bar:40} {pos}/{len} features placed")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    let mut progress = |done: usize, _total: usize| bar.set_position(done as u64);
+    let result = align(
+        &a.topology,
+        &a.positions,
+        &b.topology,
+        &b.positions,
+        &pairs,
+        &opts,
+        &mut progress,
+    );
+    bar.finish_and_clear();
+    let (dirs, report) = result.map_err(|e| match e {
+        AlignError::WarpDidNotConverge { .. } => CliError::negative(e),
+        e => CliError::input(e),
+    })?;
+    write_off(&args.output, &b.topology, &dirs).map_err(CliError::input)?;
+    if args.stats {
+        let stats = Stats {
+            seconds: t0.elapsed().as_secs_f64(),
+            report,
+        };
+        println!("{}", serde_json::to_string(&stats).map_err(CliError::input)?);
+    }
+    Ok(())
+}
