@@ -1,0 +1,76 @@
+#!/usr/bin/env bash
+# shapespace vs CGAL on the same generated pairs, side by side in one run.
+#
+#   benches/vs_cgal.sh [--cgal-only | --shapespace-only] [SIZES...]     (default 1000 10000 100000)
+#
+# For each n and domain (sphere, plane) two random Delaunay triangulations of n vertices
+# are generated with `shapespace gen D n SEED` (seeds 1 and 2). Then:
+#   shapespace: the whole `shapespace overlay --domain D A B --stats` process (reading both
+#               files included), wall time and peak RSS from /usr/bin/time -v;
+#   CGAL:       tests/oracles/bin/cgal_overlay on the same files: build (both input
+#               arrangements from the loaded meshes) + overlay, as the driver reports them
+#               (file reading excluded), peak RSS from /usr/bin/time -v.
+# ratio = CGAL seconds / shapespace seconds. One run each; the machine should be idle.
+# V/E/F of both are printed so a disagreement is visible next to the times.
+set -euo pipefail
+here="$(cd "$(dirname "$0")" && pwd)"
+root="$(cd "$here/.." && pwd)"
+run_ours=1
+run_cgal=1
+sizes=()
+for arg in "$@"; do
+  case "$arg" in
+    --cgal-only) run_ours=0 ;;
+    --shapespace-only) run_cgal=0 ;;
+    -*) echo "usage: vs_cgal.sh [--cgal-only | --shapespace-only] [SIZES...]" >&2; exit 2 ;;
+    *) sizes+=("$arg") ;;
+  esac
+done
+[ ${#sizes[@]} -gt 0 ] || sizes=(1000 10000 100000)
+export CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-/work/target}"
+(cd "$root" && cargo build --release --quiet 2>/dev/null) || (cd "$root" && cargo build --release)
+bin="$CARGO_TARGET_DIR/release/shapespace"
+oracle="$root/tests/oracles/bin/cgal_overlay"
+if [ $run_cgal = 1 ] && [ ! -x "$oracle" ]; then "$root/tests/oracles/build.sh"; fi
+tmp="$(mktemp -d)"
+trap 'rm -rf "$tmp"' EXIT
+
+# Runs a command under /usr/bin/time -v; sets WALL (s), RSS (MiB), OUT (stdout).
+timed() {
+  local t0 t1
+  t0=$(date +%s.%N)
+  OUT=$(/usr/bin/time -v -o "$tmp/time" "$@" 2>"$tmp/err") || { echo "failed: $* : $(cat "$tmp/err")" >&2; OUT=""; }
+  t1=$(date +%s.%N)
+  WALL=$(awk -v a="$t0" -v b="$t1" 'BEGIN { printf "%.3f", b - a }')
+  RSS=$(awk '/Maximum resident set size/ { printf "%.0f", $NF / 1024 }' "$tmp/time")
+}
+num() { sed -n "s/.*\"$1\":\([0-9.e+-]*\).*/\1/p" <<<"$2"; }
+
+printf '%8s %7s %12s %12s %8s %10s %10s %22s %22s\n' n domain shapespace_s cgal_s ratio ss_rss_MiB cgal_rss_MiB "shapespace V/E/F" "CGAL V/E/F"
+for n in "${sizes[@]}"; do
+  for domain in sphere plane; do
+    a="$tmp/$domain-$n-a.off" b="$tmp/$domain-$n-b.off"
+    "$bin" gen "$domain" "$n" 1 -o "$a"
+    "$bin" gen "$domain" "$n" 2 -o "$b"
+    ss="-" ss_rss="-" ss_vef="-" cg="-" cg_rss="-" cg_vef="-" ratio="-"
+    if [ $run_ours = 1 ]; then
+      timed "$bin" overlay --domain "$domain" "$a" "$b" --stats
+      if [ -n "$OUT" ]; then
+        ss=$WALL ss_rss=$RSS
+        ss_vef="$(num vertices "$OUT")/$(num edges "$OUT")/$(num faces "$OUT")"
+      fi
+    fi
+    if [ $run_cgal = 1 ]; then
+      timed "$oracle" --domain "$domain" "$a" "$b"
+      if [ -n "$OUT" ]; then
+        cg=$(awk -v a="$(num build_seconds "$OUT")" -v b="$(num overlay_seconds "$OUT")" 'BEGIN { printf "%.3f", a + b }')
+        cg_rss=$RSS
+        cg_vef="$(num vertices "$OUT")/$(num edges "$OUT")/$(num faces "$OUT")"
+      fi
+    fi
+    if [ "$ss" != "-" ] && [ "$cg" != "-" ]; then
+      ratio=$(awk -v a="$cg" -v b="$ss" 'BEGIN { if (b > 0) printf "%.1f", a / b; else print "inf" }')
+    fi
+    printf '%8s %7s %12s %12s %8s %10s %10s %22s %22s\n' "$n" "$domain" "$ss" "$cg" "$ratio" "$ss_rss" "$cg_rss" "$ss_vef" "$cg_vef"
+  done
+done
