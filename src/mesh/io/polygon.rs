@@ -95,20 +95,24 @@ impl FaceSink {
     /// planar.
     pub fn finish(self, positions: &[Point3]) -> Result<Vec<[u32; 3]>, IoError> {
         let mut pts: Vec<Point3> = Vec::new();
+        let mut sorted: Vec<u32> = Vec::new();
         for p in &self.pending {
             let corners = &self.corners[p.start..p.start + p.len];
+            // Repeated corners: sorting keeps this O(n log n) for huge polygons.
+            sorted.clear();
+            sorted.extend_from_slice(corners);
+            sorted.sort_unstable();
+            if sorted.windows(2).any(|w| w[0] == w[1]) {
+                continue;
+            }
             pts.clear();
-            let mut judgeable = true;
-            for (i, &c) in corners.iter().enumerate() {
+            for &c in corners {
                 match positions.get(c as usize) {
-                    Some(q) if q.iter().all(|x| x.is_finite()) && !corners[..i].contains(&c) => pts.push(*q),
-                    _ => {
-                        judgeable = false;
-                        break;
-                    }
+                    Some(q) if q.iter().all(|x| x.is_finite()) => pts.push(*q),
+                    _ => break,
                 }
             }
-            if !judgeable {
+            if pts.len() != corners.len() {
                 continue;
             }
             if let Some(defect) = fan_defect(&pts) {
