@@ -2,6 +2,8 @@
 //! from `tests/assets/` with their known invariants, and property tests on generated
 //! meshes (grids with random diagonals, tori, tetrahedra refined by splits and flips).
 
+mod common;
+
 use proptest::prelude::*;
 use shapespace::mesh::{FaceId, HalfedgeId, Mesh, MeshError, MeshInfo, Topology, VertexData, VertexId};
 use std::path::PathBuf;
@@ -448,6 +450,63 @@ fn closed_assets_minus_a_star_are_disks() {
     );
 }
 
+// ---- the shared real meshes ------------------------------------------------------
+
+/// (file, V, E, F, genus) counted independently from the raw face lists (a Python scan of
+/// the files: distinct undirected edges; χ = V − E + F).
+const SHARED: &[(&str, usize, usize, usize, Option<u32>)] = &[
+    ("alligator.obj", 3208, 9188, 5981, None),
+    ("armadillo.obj", 43243, 129723, 86482, Some(0)),
+    ("bob_tri.obj", 5344, 16032, 10688, Some(1)),
+    ("bumpy-cube.obj", 19970, 59904, 39936, Some(0)),
+    ("bumpy.off", 1250, 3744, 2496, Some(0)),
+    ("bunny.off", 3485, 10449, 6966, Some(0)),
+    ("camelhead.off", 11381, 34084, 22704, None),
+    ("cheburashka.off", 6669, 20001, 13334, Some(0)),
+    ("cow.off", 2762, 8280, 5520, Some(0)),
+    ("decimated-max.obj", 5272, 15810, 10540, Some(0)),
+    ("fandisk.off", 7229, 21681, 14454, Some(0)),
+    ("fertility.off", 4494, 13500, 9000, Some(4)),
+    ("horse.obj", 48485, 145449, 96966, Some(0)),
+    ("spot.obj", 2930, 8784, 5856, Some(0)),
+];
+
+#[test]
+fn shared_meshes_build_valid_topologies() {
+    let files = common::shared_meshes();
+    for path in &files {
+        let name = path.file_name().and_then(|n| n.to_str()).unwrap_or_default();
+        let mesh = shapespace::mesh::io::load(path).unwrap_or_else(|e| panic!("{name}: {e}"));
+        let t = &mesh.topology;
+        check_invariants(t);
+        let Some(&(_, v, e, f, genus)) = SHARED.iter().find(|s| s.0 == name) else {
+            eprintln!("{name}: no independent counts recorded; invariants checked only");
+            continue;
+        };
+        assert_eq!(
+            (t.vertex_count(), t.edge_count(), t.face_count()),
+            (v, e, f),
+            "{name}"
+        );
+        assert_eq!(t.component_count(), 1, "{name}");
+        if let Some(g) = genus {
+            // Closed: the genus follows from χ alone.
+            assert!(t.is_closed(), "{name}");
+            assert_eq!(t.genus(), Some(g), "{name}");
+            assert_eq!(t.euler_characteristic(), 2 - 2 * i64::from(g), "{name}");
+        } else {
+            assert!(!t.is_closed(), "{name}");
+        }
+        // A closed genus-0 mesh minus any vertex star is a disk.
+        if genus == Some(0) {
+            let (d, _) = t
+                .remove_vertex_star(VertexId(0))
+                .unwrap_or_else(|e| panic!("{name}: {e}"));
+            assert!(d.is_disk(), "{name} minus v0");
+        }
+    }
+}
+
 // ---- generators -------------------------------------------------------------------
 
 /// A `w × h` grid of squares, each split along a diagonal chosen by `diag`; optionally
@@ -508,6 +567,22 @@ fn refined_tetrahedron(ops: &[(bool, usize, usize)]) -> (usize, Vec<[u32; 3]>) {
         tris[g] = [z, w, y];
     }
     (n, tris)
+}
+
+#[test]
+fn generator_really_flips() {
+    // Split face 0, then flip one edge of the new faces: the flip changes the face set and
+    // the vertex degrees, and the result is still a sphere.
+    let (n, split) = refined_tetrahedron(&[(true, 0, 0)]);
+    let (n2, flipped) = refined_tetrahedron(&[(true, 0, 0), (false, 1, 0)]);
+    assert_eq!(n, n2);
+    assert_ne!(split, flipped);
+    let a = Topology::from_triangles(n, &split).expect("valid");
+    let b = Topology::from_triangles(n2, &flipped).expect("valid");
+    let deg = |t: &Topology| t.vertices().map(|v| t.degree(v)).collect::<Vec<_>>();
+    assert_ne!(deg(&a), deg(&b));
+    assert!(b.is_sphere());
+    check_invariants(&b);
 }
 
 proptest! {
