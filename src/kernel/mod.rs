@@ -47,6 +47,11 @@
 //!
 //! Crossing classification ([`plane::segment_crossing`], [`sphere::arc_crossing`]) is a
 //! decision tree over these predicates only: no intersection point is ever constructed.
+//!
+//! [`stats`] counts one call per filtered determinant evaluation and one exact fallback
+//! per evaluation the filter could not decide; composite predicates
+//! ([`sphere::same_direction`], the crossing classifications) count each determinant they
+//! evaluate, so the fallback rate is the filter failure rate.
 
 pub mod crossing;
 pub mod error;

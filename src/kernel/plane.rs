@@ -81,6 +81,19 @@ pub fn same_point(p: Point2, q: Point2) -> bool {
 /// reported as [`Part::Start`]. The result is symmetric: swapping the segments swaps the
 /// parts of a touch ([`Crossing::swapped`]); reversing one maps `Start ↔ End`.
 ///
+/// # Example
+/// ```
+/// use shapespace::kernel::{plane::segment_crossing, Crossing, Part};
+/// let (o, x) = ([0.0, 0.0], [2.0, 0.0]);
+/// assert_eq!(segment_crossing(o, x, [1.0, -1.0], [1.0, 1.0]), Crossing::Proper);
+/// // c lies on the interior of a b.
+/// assert_eq!(
+///     segment_crossing(o, x, [1.0, 0.0], [1.0, 1.0]),
+///     Crossing::Touch { first: Part::Interior, second: Part::Start }
+/// );
+/// assert_eq!(segment_crossing(o, x, [1.0, 0.0], [3.0, 0.0]), Crossing::Overlap);
+/// ```
+///
 /// # Complexity
 /// Two to four `orient2d` calls on the common paths; allocation-free unless a filter
 /// fails.

@@ -228,6 +228,20 @@ impl Circle {
 /// would depend on them (case 1 answers without looking at a degenerate arc only when it
 /// cannot be degenerate). Non-finite input is not checked here (use [`check_direction`]).
 ///
+/// # Example
+/// ```
+/// use shapespace::kernel::{sphere::arc_crossing, Crossing, KernelError};
+/// let (x, y) = ([1.0, 0.0, 0.0], [0.0, 1.0, 0.0]);
+/// // Crosses the equator at (1, 1, 0), inside arc x y.
+/// assert_eq!(arc_crossing(x, y, [1.0, 1.0, 1.0], [1.0, 1.0, -1.0]), Ok(Crossing::Proper));
+/// // Its antipodal copy is on opposite sides of both circles too, yet misses.
+/// assert_eq!(arc_crossing(x, y, [-1.0, -1.0, -1.0], [-1.0, -1.0, 1.0]), Ok(Crossing::Disjoint));
+/// assert_eq!(
+///     arc_crossing(x, [-5.0, 0.0, 0.0], y, [0.0, 0.0, 1.0]),
+///     Err(KernelError::AntipodalArc { arc: 0 })
+/// );
+/// ```
+///
 /// # Complexity
 /// Two to four [`orient`] calls on the common paths; allocation-free unless a filter
 /// fails.
