@@ -259,7 +259,7 @@ fn overlay_matches_cgal_on_every_degenerate_class() {
     let mut cases: Vec<Case> = Vec::new();
     let mut gen_failures = Vec::new();
     for d in [Domain::Plane, Domain::Sphere] {
-        for class in 0..CLASSES.len() {
+        for (class, name) in CLASSES.iter().enumerate() {
             for seed in 0..seeds {
                 match make_pair(d, class, seed) {
                     Ok((a, b)) => {
@@ -273,7 +273,7 @@ fn overlay_matches_cgal_on_every_degenerate_class() {
                             verts,
                         });
                     }
-                    Err(e) => gen_failures.push(format!("{} {} seed {seed}: {e}", d.name(), CLASSES[class])),
+                    Err(e) => gen_failures.push(format!("{} {name} seed {seed}: {e}", d.name())),
                 }
             }
         }
