@@ -47,7 +47,10 @@ fn grid_disk(r: i64, seed: u64) -> Mesh {
         .iter()
         .map(|&k| {
             let (i, j) = ((k % w) as f64 - r as f64, (k / w) as f64 - r as f64);
-            let (dx, dy) = (0.4 * (rng.random::<f64>() - 0.5), 0.4 * (rng.random::<f64>() - 0.5));
+            let (dx, dy) = (
+                0.4 * (rng.random::<f64>() - 0.5),
+                0.4 * (rng.random::<f64>() - 0.5),
+            );
             [i + dx, j + dy, 2.0 * (i / 3.0).sin() * (j / 4.0).cos()]
         })
         .collect();
@@ -70,8 +73,17 @@ struct Oracle {
 }
 
 fn run_oracle(bin: &std::path::Path, off: &std::path::Path, method: &str, spacing: &str) -> Oracle {
-    let out = Command::new(bin).arg(off).arg(method).arg(spacing).output().expect("run cgal_param");
-    assert!(out.status.success(), "cgal_param failed: {}", String::from_utf8_lossy(&out.stderr));
+    let out = Command::new(bin)
+        .arg(off)
+        .arg(method)
+        .arg(spacing)
+        .output()
+        .expect("run cgal_param");
+    assert!(
+        out.status.success(),
+        "cgal_param failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let text = String::from_utf8(out.stdout).expect("utf8");
     let mut lines = text.lines();
     let seconds = lines
@@ -103,7 +115,11 @@ fn compare(name: &str, mesh: &Mesh, bin: &std::path::Path, dir: &std::path::Path
             )
             .expect("disk parameterization");
             let cgal = run_oracle(bin, &off, method, sname);
-            assert_eq!(cgal.rows.len(), mesh.topology.vertex_count(), "{name}: vertex count");
+            assert_eq!(
+                cgal.rows.len(),
+                mesh.topology.vertex_count(),
+                "{name}: vertex count"
+            );
             let mut border_mismatch = 0;
             let mut border_max_ulps = 0u64;
             let mut interior_max = 0.0f64;
@@ -128,8 +144,14 @@ fn compare(name: &str, mesh: &Mesh, bin: &std::path::Path, dir: &std::path::Path
                 mesh.topology.vertex_count(),
                 cgal.seconds
             );
-            assert_eq!(border_mismatch, 0, "{name} {method} {sname}: border differs from CGAL");
-            assert!(interior_max <= 1e-10, "{name} {method} {sname}: interior differs by {interior_max:e}");
+            assert_eq!(
+                border_mismatch, 0,
+                "{name} {method} {sname}: border differs from CGAL"
+            );
+            assert!(
+                interior_max <= 1e-10,
+                "{name} {method} {sname}: interior differs by {interior_max:e}"
+            );
         }
     }
 }
@@ -146,14 +168,25 @@ fn disk_parameterization_agrees_with_cgal() {
         if !TopologySummary::of(&mesh.topology).is_disk() {
             continue;
         }
-        let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+        let name = path
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
         compare(&name, &mesh, &bin, dir.path());
         compared += 1;
     }
     if !common::shared_meshes().is_empty() {
-        assert!(compared >= 2, "expected camelhead and alligator among the shared disks");
+        assert!(
+            compared >= 2,
+            "expected camelhead and alligator among the shared disks"
+        );
     }
     for (r, seed) in [(4, 1), (12, 2), (30, 3)] {
-        compare(&format!("grid-r{r}-s{seed}"), &grid_disk(r, seed), &bin, dir.path());
+        compare(
+            &format!("grid-r{r}-s{seed}"),
+            &grid_disk(r, seed),
+            &bin,
+            dir.path(),
+        );
     }
 }

@@ -69,9 +69,14 @@ fn shared_disks() -> Vec<(String, Mesh)> {
         .into_iter()
         .filter_map(|p| {
             let mesh = io::load(&p).ok()?;
-            TopologySummary::of(&mesh.topology)
-                .is_disk()
-                .then(|| (p.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default(), mesh))
+            TopologySummary::of(&mesh.topology).is_disk().then(|| {
+                (
+                    p.file_name()
+                        .map(|n| n.to_string_lossy().into_owned())
+                        .unwrap_or_default(),
+                    mesh,
+                )
+            })
         })
         .collect()
 }
@@ -99,14 +104,25 @@ fn assert_embeds(name: &str, mesh: &Mesh, weights: Weights, spacing: Spacing) {
     let p = parameterize_disk(mesh, &opts(weights, spacing, FlipPolicy::Error))
         .unwrap_or_else(|e| panic!("{name} {weights:?} {spacing:?}: {e}"));
     assert!(p.flipped.is_empty(), "{name}: {:?}", p.flipped);
-    assert_eq!(check_disk(&mesh.topology, &p.uv), Ok(()), "{name} {weights:?} {spacing:?}");
+    assert_eq!(
+        check_disk(&mesh.topology, &p.uv),
+        Ok(()),
+        "{name} {weights:?} {spacing:?}"
+    );
     // Every point lies in the closed unit disk (interior points are convex combinations).
     for (v, q) in p.uv.iter() {
         assert!(q[0] * q[0] + q[1] * q[1] <= 1.0 + 1e-12, "{name}: {v} at {q:?}");
     }
     let d = disk_distortion(mesh, &p.uv);
-    assert!(d.area_summary.min > 0.0 && d.area_summary.max.is_finite(), "{name}: {:?}", d.area_summary);
-    assert!(d.angle_summary.min >= 1.0 - 1e-12 && d.angle_summary.max.is_finite(), "{name}");
+    assert!(
+        d.area_summary.min > 0.0 && d.area_summary.max.is_finite(),
+        "{name}: {:?}",
+        d.area_summary
+    );
+    assert!(
+        d.angle_summary.min >= 1.0 - 1e-12 && d.angle_summary.max.is_finite(),
+        "{name}"
+    );
 }
 
 #[test]
@@ -116,7 +132,10 @@ fn tutte_and_mean_value_embed_every_shared_disk() {
         return;
     }
     let names: Vec<&str> = disks.iter().map(|(n, _)| n.as_str()).collect();
-    assert!(names.contains(&"camelhead.off") && names.contains(&"alligator.obj"), "{names:?}");
+    assert!(
+        names.contains(&"camelhead.off") && names.contains(&"alligator.obj"),
+        "{names:?}"
+    );
     for (name, mesh) in &disks {
         for weights in [Weights::Uniform, Weights::MeanValue] {
             for spacing in [Spacing::Uniform, Spacing::Chord] {
@@ -143,7 +162,11 @@ fn tutte_and_mean_value_embed_generated_disks() {
 fn boundary_starts_at_smallest_boundary_vertex_and_runs_clockwise() {
     let mesh = grid_disk(6, 9, 0.3, 1.0, true);
     let p = parameterize_disk(&mesh, &DiskOptions::default()).expect("disk");
-    let first = mesh.topology.vertices().find(|&v| mesh.topology.is_boundary_vertex(v)).expect("boundary");
+    let first = mesh
+        .topology
+        .vertices()
+        .find(|&v| mesh.topology.is_boundary_vertex(v))
+        .expect("boundary");
     assert_eq!(p.boundary[0], first);
     assert_eq!(p.uv[first], [1.0, 0.0]);
     // Angles decrease along the walk (clockwise), wrapping once.
@@ -166,7 +189,10 @@ fn flat_alligator_tutte_does_not_reproduce_but_mean_value_does_with_its_own_boun
     let Some((_, mesh)) = shared_disks().into_iter().find(|(n, _)| n == "alligator.obj") else {
         return;
     };
-    assert!(mesh.positions.values().iter().all(|p| p[2] == 0.0), "alligator is flat");
+    assert!(
+        mesh.positions.values().iter().all(|p| p[2] == 0.0),
+        "alligator is flat"
+    );
     let own: VertexData<Point2> = mesh.positions.map(|p| [p[0], p[1]]);
     // The flat mesh, as drawn, is itself a planar embedding (exact check) …
     assert_eq!(check_disk(&mesh.topology, &own), Ok(()));
@@ -176,16 +202,27 @@ fn flat_alligator_tutte_does_not_reproduce_but_mean_value_does_with_its_own_boun
         let p = parameterize_disk(&mesh, &opts(weights, Spacing::Chord, FlipPolicy::Error)).expect("disk");
         assert_eq!(check_disk(&mesh.topology, &p.uv), Ok(()));
         let d = disk_distortion(&mesh, &p.uv);
-        assert!(d.area_summary.max / d.area_summary.min > 2.0, "{weights:?}: {:?}", d.area_summary);
+        assert!(
+            d.area_summary.max / d.area_summary.min > 2.0,
+            "{weights:?}: {:?}",
+            d.area_summary
+        );
         assert!(d.angle_summary.max > 1.1, "{weights:?}: {:?}", d.angle_summary);
     }
     // With the true boundary fixed, mean value weights have linear precision (Floater):
     // the interior is reproduced; Tutte's uniform weights do not reproduce it.
     let mut fixed = VertexData::filled(mesh.topology.vertex_count(), None);
-    for v in mesh.topology.vertices().filter(|&v| mesh.topology.is_boundary_vertex(v)) {
+    for v in mesh
+        .topology
+        .vertices()
+        .filter(|&v| mesh.topology.is_boundary_vertex(v))
+    {
         fixed[v] = Some(own[v]);
     }
-    let scale = own.values().iter().fold(0.0f64, |m, q| m.max(q[0].abs()).max(q[1].abs()));
+    let scale = own
+        .values()
+        .iter()
+        .fold(0.0f64, |m, q| m.max(q[0].abs()).max(q[1].abs()));
     let dev = |uv: &VertexData<Point2>| {
         uv.iter()
             .map(|(v, q)| (q[0] - own[v][0]).abs().max((q[1] - own[v][1]).abs()))
@@ -193,7 +230,8 @@ fn flat_alligator_tutte_does_not_reproduce_but_mean_value_does_with_its_own_boun
             / scale
     };
     let (mv, _) = solve_fixed(&mesh.topology, Some(&mesh.positions), Weights::MeanValue, &fixed).expect("mv");
-    let (tu, _) = solve_fixed(&mesh.topology, Some(&mesh.positions), Weights::Uniform, &fixed).expect("tutte");
+    let (tu, _) =
+        solve_fixed(&mesh.topology, Some(&mesh.positions), Weights::Uniform, &fixed).expect("tutte");
     assert!(dev(&mv) < 1e-9, "mean value deviation {}", dev(&mv));
     assert!(dev(&tu) > 1e-3, "Tutte deviation {}", dev(&tu));
 }
@@ -216,7 +254,10 @@ fn wrong_topology_error_names_euler_characteristic_and_boundary_count() {
         }
     ));
     let msg = e.to_string();
-    assert!(msg.contains("Euler characteristic 2") && msg.contains("0 boundary loop"), "{msg}");
+    assert!(
+        msg.contains("Euler characteristic 2") && msg.contains("0 boundary loop"),
+        "{msg}"
+    );
 
     // An annulus: 4 outer + 4 inner vertices, 8 triangles. χ = 0, two boundary loops.
     let mut p = Vec::new();
@@ -250,7 +291,14 @@ fn wrong_topology_error_names_euler_characteristic_and_boundary_count() {
 
     // Two separate triangles: each a disk, together two components.
     let two = Mesh::from_triangles(
-        vec![[0.0; 3], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [5.0, 0.0, 0.0], [6.0, 0.0, 0.0], [5.0, 1.0, 0.0]],
+        vec![
+            [0.0; 3],
+            [1.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [5.0, 0.0, 0.0],
+            [6.0, 0.0, 0.0],
+            [5.0, 1.0, 0.0],
+        ],
         &[[0, 1, 2], [3, 4, 5]],
     )
     .expect("two triangles");
@@ -284,10 +332,14 @@ fn obtuse_disk() -> Mesh {
 #[test]
 fn cotangent_reports_flips_exactly_and_the_policies_do_what_they_say() {
     let mesh = obtuse_disk();
-    let kept = parameterize_disk(&mesh, &opts(Weights::Cotangent, Spacing::Chord, FlipPolicy::Keep)).expect("keep");
+    let kept =
+        parameterize_disk(&mesh, &opts(Weights::Cotangent, Spacing::Chord, FlipPolicy::Keep)).expect("keep");
     // The reported list is exactly the exact recount.
     assert_eq!(kept.flipped, recount_flips(&mesh, &kept.uv));
-    assert!(!kept.flipped.is_empty(), "this mesh was built to fold under cotangent weights");
+    assert!(
+        !kept.flipped.is_empty(),
+        "this mesh was built to fold under cotangent weights"
+    );
     match check_disk(&mesh.topology, &kept.uv) {
         Err(EmbeddingDefect::Flipped { count, faces }) => {
             assert_eq!(count, kept.flipped.len());
@@ -295,15 +347,25 @@ fn cotangent_reports_flips_exactly_and_the_policies_do_what_they_say() {
         }
         other => panic!("expected Flipped, got {other:?}"),
     }
-    match parameterize_disk(&mesh, &opts(Weights::Cotangent, Spacing::Chord, FlipPolicy::Error)) {
+    match parameterize_disk(
+        &mesh,
+        &opts(Weights::Cotangent, Spacing::Chord, FlipPolicy::Error),
+    ) {
         Err(ParamError::Flipped { count, first, .. }) => {
             assert_eq!(count, kept.flipped.len());
             assert_eq!(first[0], kept.flipped[0]);
         }
         other => panic!("expected Flipped, got {other:?}"),
     }
-    let fb = parameterize_disk(&mesh, &opts(Weights::Cotangent, Spacing::Chord, FlipPolicy::FallBackToMeanValue))
-        .expect("fallback");
+    let fb = parameterize_disk(
+        &mesh,
+        &opts(
+            Weights::Cotangent,
+            Spacing::Chord,
+            FlipPolicy::FallBackToMeanValue,
+        ),
+    )
+    .expect("fallback");
     assert_eq!(fb.weights_used, Weights::MeanValue);
     assert_eq!(fb.fallback_from_flips, Some(kept.flipped.len()));
     assert_eq!(check_disk(&mesh.topology, &fb.uv), Ok(()));
@@ -312,7 +374,10 @@ fn cotangent_reports_flips_exactly_and_the_policies_do_what_they_say() {
 #[test]
 fn cotangent_on_right_triangles_is_an_embedding() {
     let mesh = grid_disk(8, 5, 0.0, 0.0, false); // right triangles only: cot weights ≥ 0
-    let p = parameterize_disk(&mesh, &opts(Weights::Cotangent, Spacing::Chord, FlipPolicy::Error));
+    let p = parameterize_disk(
+        &mesh,
+        &opts(Weights::Cotangent, Spacing::Chord, FlipPolicy::Error),
+    );
     // Right angles give zero weights on the diagonals, so LU is used; still an embedding.
     let p = p.expect("no flips");
     assert_eq!(check_disk(&mesh.topology, &p.uv), Ok(()));
@@ -324,7 +389,9 @@ fn fan(n: usize) -> (Mesh, VertexData<Point2>) {
         let a = 2.0 * std::f64::consts::PI * k as f64 / n as f64;
         p.push([a.cos(), a.sin(), 0.0]);
     }
-    let tris: Vec<[u32; 3]> = (0..n as u32).map(|k| [0, 1 + k, 1 + (k + 1) % n as u32]).collect();
+    let tris: Vec<[u32; 3]> = (0..n as u32)
+        .map(|k| [0, 1 + k, 1 + (k + 1) % n as u32])
+        .collect();
     let mesh = Mesh::from_triangles(p, &tris).expect("fan");
     let uv = mesh.positions.map(|q| [q[0], q[1]]);
     (mesh, uv)
@@ -342,7 +409,13 @@ fn check_disk_rejects_a_flipped_triangle_and_names_it() {
     }
     // A centre exactly on an edge: degenerate, also rejected.
     let square = Mesh::from_triangles(
-        vec![[0.0; 3], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [-1.0, 0.0, 0.0], [0.0, -1.0, 0.0]],
+        vec![
+            [0.0; 3],
+            [1.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [-1.0, 0.0, 0.0],
+            [0.0, -1.0, 0.0],
+        ],
         &[[0, 1, 2], [0, 2, 3], [0, 3, 4], [0, 4, 1]],
     )
     .expect("square fan");
@@ -379,7 +452,10 @@ fn check_disk_rejects_an_overlapping_strip_with_all_triangles_positive() {
     let uv = mesh.positions.map(|q| [q[0], q[1]]);
     assert!(recount_flips(&mesh, &uv).is_empty());
     assert!(
-        matches!(check_disk(&mesh.topology, &uv), Err(EmbeddingDefect::BoundaryNotSimple { .. })),
+        matches!(
+            check_disk(&mesh.topology, &uv),
+            Err(EmbeddingDefect::BoundaryNotSimple { .. })
+        ),
         "{:?}",
         check_disk(&mesh.topology, &uv)
     );
@@ -439,7 +515,10 @@ fn check_sphere_accepts_a_bipyramid_and_rejects_flips_and_a_double_cover() {
     flipped[VertexId(0)] = [0.1, 0.0, -0.5];
     match check_sphere(&once.topology, &flipped) {
         Err(EmbeddingDefect::Flipped { faces, .. }) => {
-            assert!(faces.iter().all(|f| once.topology.triangle(*f)[0] == VertexId(0)), "{faces:?}")
+            assert!(
+                faces.iter().all(|f| once.topology.triangle(*f)[0] == VertexId(0)),
+                "{faces:?}"
+            )
         }
         other => panic!("expected Flipped, got {other:?}"),
     }
@@ -448,6 +527,9 @@ fn check_sphere_accepts_a_bipyramid_and_rejects_flips_and_a_double_cover() {
     let (disk, _) = fan(5);
     assert!(matches!(
         check_sphere(&disk.topology, &disk.positions),
-        Err(EmbeddingDefect::WrongTopology { boundary_loops: 1, .. })
+        Err(EmbeddingDefect::WrongTopology {
+            boundary_loops: 1,
+            ..
+        })
     ));
 }

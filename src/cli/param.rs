@@ -152,7 +152,14 @@ pub fn run(args: &ParamArgs) -> Result<(), CliError> {
                 (Summary::of([]), Summary::of([]))
             };
             let out = param.uv.map(|p| [p[0], p[1], 0.0]);
-            (out, param.weights_used.name(), param.flipped.len(), area, angle, embed_seconds)
+            (
+                out,
+                param.weights_used.name(),
+                param.flipped.len(),
+                area,
+                angle,
+                embed_seconds,
+            )
         }
         Domain::Sphere => {
             let method = match args.method.unwrap_or(Method::Stereo) {
@@ -175,7 +182,8 @@ pub fn run(args: &ParamArgs) -> Result<(), CliError> {
                 bar.set_position(done as u64);
             };
             let t = Instant::now();
-            let emb = embed_sphere(&mesh, method, &SphereOptions::default(), &mut progress).map_err(|e| fail(&e))?;
+            let emb = embed_sphere(&mesh, method, &SphereOptions::default(), &mut progress)
+                .map_err(|e| fail(&e))?;
             bar.finish_and_clear();
             let embed_seconds = t.elapsed().as_secs_f64();
             let flipped = mesh

@@ -156,7 +156,9 @@ pub fn check_disk(topology: &Topology, uv: &VertexData<Point2>) -> Result<(), Em
             components: s.components,
         });
     }
-    flipped(topology, |[a, b, c]| orient2d(uv[a], uv[b], uv[c]) == Sign::Positive)?;
+    flipped(topology, |[a, b, c]| {
+        orient2d(uv[a], uv[b], uv[c]) == Sign::Positive
+    })?;
     let start = topology.vertices().find(|&v| topology.is_boundary_vertex(v));
     let Some(start) = start else {
         return Ok(());
@@ -268,7 +270,9 @@ pub fn check_sphere(topology: &Topology, dirs: &VertexData<Point3>) -> Result<()
             components: s.components,
         });
     }
-    flipped(topology, |[a, b, c]| sphere::orient(dirs[a], dirs[b], dirs[c]) == Sign::Positive)?;
+    flipped(topology, |[a, b, c]| {
+        sphere::orient(dirs[a], dirs[b], dirs[c]) == Sign::Positive
+    })?;
     let count = cover_count(topology, dirs)?;
     if count.0 == 1 {
         Ok(())
@@ -285,7 +289,10 @@ pub fn check_sphere(topology: &Topology, dirs: &VertexData<Point3>) -> Result<()
 ///
 /// # Errors
 /// [`EmbeddingDefect::NoGenericPoint`] after [`GENERIC_TRIES`] non-generic tries.
-pub fn cover_count(topology: &Topology, dirs: &VertexData<Point3>) -> Result<(usize, Point3), EmbeddingDefect> {
+pub fn cover_count(
+    topology: &Topology,
+    dirs: &VertexData<Point3>,
+) -> Result<(usize, Point3), EmbeddingDefect> {
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0x5eed_5be7e);
     'tries: for _ in 0..GENERIC_TRIES {
         let d: Point3 = [
@@ -300,7 +307,11 @@ pub fn cover_count(topology: &Topology, dirs: &VertexData<Point3>) -> Result<(us
         for f in topology.faces() {
             let [a, b, c] = topology.triangle(f);
             let (pa, pb, pc) = (dirs[a], dirs[b], dirs[c]);
-            let s = [sphere::orient(pa, pb, d), sphere::orient(pb, pc, d), sphere::orient(pc, pa, d)];
+            let s = [
+                sphere::orient(pa, pb, d),
+                sphere::orient(pb, pc, d),
+                sphere::orient(pc, pa, d),
+            ];
             if s.contains(&Sign::Zero) {
                 continue 'tries;
             }

@@ -191,7 +191,10 @@ fn flip_error(weights: Weights, flipped: &[FaceId]) -> ParamError {
 /// [`ParamError::CountMismatch`], [`ParamError::FreeBoundaryVertex`],
 /// [`ParamError::NonFinite`] for a non-finite fixed position, [`ParamError::Solver`] if a
 /// component has no fixed vertex.
-pub fn tutte_disk(topology: &Topology, fixed: &VertexData<Option<Point2>>) -> Result<VertexData<Point2>, ParamError> {
+pub fn tutte_disk(
+    topology: &Topology,
+    fixed: &VertexData<Option<Point2>>,
+) -> Result<VertexData<Point2>, ParamError> {
     solve_fixed(topology, None, Weights::Uniform, fixed).map(|(uv, _)| uv)
 }
 
@@ -232,8 +235,12 @@ pub fn solve_fixed(
     };
     for v in topology.vertices() {
         match fixed[v] {
-            Some(p) if !(p[0].is_finite() && p[1].is_finite()) => return Err(ParamError::NonFinite { vertex: v }),
-            None if topology.is_boundary_vertex(v) => return Err(ParamError::FreeBoundaryVertex { vertex: v }),
+            Some(p) if !(p[0].is_finite() && p[1].is_finite()) => {
+                return Err(ParamError::NonFinite { vertex: v })
+            }
+            None if topology.is_boundary_vertex(v) => {
+                return Err(ParamError::FreeBoundaryVertex { vertex: v })
+            }
             _ => {}
         }
     }
@@ -482,12 +489,16 @@ mod tests {
             let p = m.positions[VertexId(v)];
             fixed[VertexId(v)] = Some([p[0], p[1]]);
         }
-        let (uv, f) = solve_fixed(&m.topology, Some(&m.positions), Weights::MeanValue, &fixed).expect("solve");
+        let (uv, f) =
+            solve_fixed(&m.topology, Some(&m.positions), Weights::MeanValue, &fixed).expect("solve");
         assert_eq!(f, Factorization::Lu);
         let c = uv[VertexId(0)];
         assert!((c[0] - 0.2).abs() < 1e-14 && (c[1] + 0.1).abs() < 1e-14, "{c:?}");
         let (uv, _) = solve_fixed(&m.topology, None, Weights::Uniform, &fixed).expect("solve");
-        assert!(uv[VertexId(0)][0].abs() < 1e-15, "Tutte averages, it does not reproduce");
+        assert!(
+            uv[VertexId(0)][0].abs() < 1e-15,
+            "Tutte averages, it does not reproduce"
+        );
     }
 
     #[test]

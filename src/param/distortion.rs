@@ -166,7 +166,10 @@ fn dilatation(src: [Point3; 3], dst: [Point3; 3]) -> f64 {
     };
     // J = Q P⁻¹.
     let det_p = p[0][0] * p[1][1] - p[0][1] * p[1][0];
-    let inv = [[p[1][1] / det_p, -p[0][1] / det_p], [-p[1][0] / det_p, p[0][0] / det_p]];
+    let inv = [
+        [p[1][1] / det_p, -p[0][1] / det_p],
+        [-p[1][0] / det_p, p[0][0] / det_p],
+    ];
     let j = |r: usize, c: usize| q[r][0] * inv[0][c] + q[r][1] * inv[1][c];
     let (a, b, c, d) = (j(0, 0), j(0, 1), j(1, 0), j(1, 1));
     let s_plus = ((a + d).powi(2) + (c - b).powi(2)).sqrt();
@@ -211,6 +214,9 @@ mod tests {
         .expect("valid");
         let d = sphere_distortion(&mesh, &mesh.positions);
         assert!((d.area_summary.mean - 1.0).abs() < 1e-12);
-        assert!((d.angle_summary.mean - 1.0).abs() < 1e-12, "equilateral to equilateral");
+        assert!(
+            (d.angle_summary.mean - 1.0).abs() < 1e-12,
+            "equilateral to equilateral"
+        );
     }
 }

@@ -43,7 +43,11 @@ impl TopologySummary {
     /// # Complexity
     /// O(V + E + F) time, O(V + E) memory.
     pub fn of(topology: &Topology) -> TopologySummary {
-        let (v, e, f) = (topology.vertex_count(), topology.edge_count(), topology.face_count());
+        let (v, e, f) = (
+            topology.vertex_count(),
+            topology.edge_count(),
+            topology.face_count(),
+        );
         let euler = v as i64 - e as i64 + f as i64;
         // Boundary loops: walk each unvisited boundary half-edge's loop once.
         let mut seen = vec![false; topology.halfedge_count()];

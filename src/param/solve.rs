@@ -10,9 +10,18 @@
 //! right-hand sides (u and v) are solved with one factorization.
 
 use super::error::ParamError;
-use faer::linalg::solvers::Solve;
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::sparse::linalg::cholesky::{
+    factorize_symbolic_cholesky, CholeskySymbolicParams, SymmetricOrdering,
+};
+use faer::sparse::linalg::lu::{factorize_symbolic_lu, LuSymbolicParams, NumericLu};
 use faer::sparse::{SparseColMat, SymbolicSparseColMat};
-use faer::{Mat, Side};
+use faer::{Conj, Mat, Par, Side};
+
+/// Sequential on purpose: on this 2-core machine faer's parallel supernodal triangular
+/// solves were up to 20× slower than the sequential ones when the cores were shared
+/// (measured at 100k unknowns), and the factorization gained nothing measurable.
+const PAR: Par = Par::Seq;
 
 /// Which factorization solved a system.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
@@ -75,7 +84,7 @@ impl ColumnSystem {
     }
 
     /// Solves `A x = rhs` in place for a symmetric positive definite `A` whose lower
-    /// triangle was pushed (column `i` holds rows `≥ i`).
+    /// triangle was pushed (column `i` holds rows `≥ i`). AMD ordering, sequential.
     ///
     /// # Errors
     /// [`ParamError::Solver`] when the matrix is not positive definite.
@@ -83,28 +92,74 @@ impl ColumnSystem {
         if self.n == 0 {
             return Ok(());
         }
-        let llt = self.matrix().sp_cholesky(Side::Lower).map_err(|e| ParamError::Solver {
+        let fail = |message: String| ParamError::Solver {
             solver: "Cholesky",
-            message: format!("{e:?}"),
-        })?;
-        llt.solve_in_place(rhs.as_mut());
+            message,
+        };
+        let a = self.matrix();
+        let symbolic = factorize_symbolic_cholesky(
+            a.symbolic(),
+            Side::Lower,
+            SymmetricOrdering::Amd,
+            CholeskySymbolicParams::default(),
+        )
+        .map_err(|e| fail(format!("{e:?}")))?;
+        let mut values = vec![0.0f64; symbolic.len_val()];
+        let mut mem =
+            MemBuffer::try_new(symbolic.factorize_numeric_llt_scratch::<f64>(PAR, Default::default()))
+                .map_err(|e| fail(format!("{e:?}")))?;
+        let llt = symbolic
+            .factorize_numeric_llt::<f64>(
+                &mut values,
+                a.as_ref(),
+                Side::Lower,
+                Default::default(),
+                PAR,
+                MemStack::new(&mut mem),
+                Default::default(),
+            )
+            .map_err(|e| fail(format!("{e:?}")))?;
+        let mut mem = MemBuffer::try_new(symbolic.solve_in_place_scratch::<f64>(rhs.ncols(), PAR))
+            .map_err(|e| fail(format!("{e:?}")))?;
+        llt.solve_in_place_with_conj(Conj::No, rhs.as_mut(), PAR, MemStack::new(&mut mem));
         Ok(())
     }
 
     /// Solves `A x = rhs` in place where column `i` pushed holds row `i` of `A` (the stored
-    /// matrix is `Aᵀ`).
+    /// matrix is `Aᵀ`). COLAMD ordering, partial pivoting, sequential.
     ///
     /// # Errors
-    /// [`ParamError::Solver`] when the matrix is structurally singular.
+    /// [`ParamError::Solver`] when the matrix is singular.
     pub fn solve_lu_rows(self, rhs: &mut Mat<f64>) -> Result<(), ParamError> {
         if self.n == 0 {
             return Ok(());
         }
-        let lu = self.matrix().sp_lu().map_err(|e| ParamError::Solver {
+        let fail = |message: String| ParamError::Solver {
             solver: "LU",
-            message: format!("{e:?}"),
-        })?;
-        lu.solve_transpose_in_place(rhs.as_mut());
+            message,
+        };
+        let a = self.matrix();
+        let symbolic = factorize_symbolic_lu(a.symbolic(), LuSymbolicParams::default())
+            .map_err(|e| fail(format!("{e:?}")))?;
+        let mut numeric = NumericLu::<usize, f64>::new();
+        let mut mem =
+            MemBuffer::try_new(symbolic.factorize_numeric_lu_scratch::<f64>(PAR, Default::default()))
+                .map_err(|e| fail(format!("{e:?}")))?;
+        let lu = symbolic
+            .factorize_numeric_lu::<f64>(
+                &mut numeric,
+                a.as_ref(),
+                PAR,
+                MemStack::new(&mut mem),
+                Default::default(),
+            )
+            .map_err(|e| fail(format!("{e:?}")))?;
+        let mut mem = MemBuffer::try_new(symbolic.solve_transpose_in_place_scratch::<f64>(rhs.ncols(), PAR))
+            .map_err(|e| fail(format!("{e:?}")))?;
+        lu.solve_transpose_in_place_with_conj(Conj::No, rhs.as_mut(), PAR, MemStack::new(&mut mem));
+        if rhs.col_iter().any(|c| c.iter().any(|x| !x.is_finite())) {
+            return Err(fail("singular matrix (non-finite solution)".into()));
+        }
         Ok(())
     }
 }
