@@ -328,20 +328,62 @@ fn surgery_handle_errors() {
 
 // ---- awkward valid meshes ---------------------------------------------------------
 
-/// (file, V, E, F, χ, genus, boundary loop lengths (sorted), components)
-const ASSETS: &[(&str, usize, usize, usize, i64, u32, &[usize], usize)] = &[
-    ("fan.off", 7, 11, 5, 1, 0, &[7], 1),
-    ("slit_disk.off", 10, 17, 8, 1, 0, &[10], 1),
-    ("annulus.off", 8, 16, 8, 0, 0, &[4, 4], 1),
-    ("tetrahedron.off", 4, 6, 4, 2, 0, &[], 1),
-    ("octahedron.off", 6, 12, 8, 2, 0, &[], 1),
-    ("cube_tri.off", 8, 18, 12, 2, 0, &[], 1),
-    ("torus_3x3.off", 9, 27, 18, 0, 1, &[], 1),
+/// An asset with its known invariants.
+struct Known {
+    name: &'static str,
+    v: usize,
+    e: usize,
+    f: usize,
+    chi: i64,
+    genus: u32,
+    /// Boundary loop lengths, sorted.
+    loops: &'static [usize],
+    components: usize,
+}
+
+const fn known(
+    name: &'static str,
+    (v, e, f): (usize, usize, usize),
+    chi: i64,
+    genus: u32,
+    loops: &'static [usize],
+    components: usize,
+) -> Known {
+    Known {
+        name,
+        v,
+        e,
+        f,
+        chi,
+        genus,
+        loops,
+        components,
+    }
+}
+
+const ASSETS: &[Known] = &[
+    known("fan.off", (7, 11, 5), 1, 0, &[7], 1),
+    known("slit_disk.off", (10, 17, 8), 1, 0, &[10], 1),
+    known("annulus.off", (8, 16, 8), 0, 0, &[4, 4], 1),
+    known("tetrahedron.off", (4, 6, 4), 2, 0, &[], 1),
+    known("octahedron.off", (6, 12, 8), 2, 0, &[], 1),
+    known("cube_tri.off", (8, 18, 12), 2, 0, &[], 1),
+    known("torus_3x3.off", (9, 27, 18), 0, 1, &[], 1),
 ];
 
 #[test]
 fn asset_invariants() {
-    for &(name, v, e, f, chi, genus, loops, comps) in ASSETS {
+    for &Known {
+        name,
+        v,
+        e,
+        f,
+        chi,
+        genus,
+        loops,
+        components: comps,
+    } in ASSETS
+    {
         let t = asset_topology(name).unwrap_or_else(|err| panic!("{name}: {err}"));
         assert_eq!(
             (t.vertex_count(), t.edge_count(), t.face_count()),

@@ -64,6 +64,15 @@ impl MeshInfo {
     /// builder accepts the input this is [`MeshInfo::of`] its topology; otherwise
     /// `manifold` is false, `boundary_loops` and `genus` are `None`, and the rest is
     /// counted directly from the face list (see [`MeshInfo::from_polygons`]).
+    ///
+    /// # Example
+    /// ```
+    /// use shapespace::mesh::MeshInfo;
+    /// // Two triangles sharing only vertex 0: a bow-tie, counted but not a manifold.
+    /// let i = MeshInfo::from_triangles(5, &[[0, 1, 2], [0, 3, 4]]);
+    /// assert_eq!((i.vertices, i.edges, i.faces, i.components), (5, 6, 2, 1));
+    /// assert_eq!((i.manifold, i.genus, i.boundary_loops), (false, None, None));
+    /// ```
     pub fn from_triangles(vertex_count: usize, faces: &[[u32; 3]]) -> MeshInfo {
         let offsets: Vec<usize> = (0..=faces.len()).map(|f| 3 * f).collect();
         Self::from_polygons(vertex_count, &offsets, faces.as_flattened())

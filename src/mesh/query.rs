@@ -67,6 +67,18 @@ impl Topology {
     ///
     /// # Complexity
     /// O(H) time, O(H) bits of scratch.
+    ///
+    /// # Example
+    /// ```
+    /// use shapespace::mesh::Topology;
+    /// // A square ring: two boundary loops of four edges, χ = 0, genus 0.
+    /// let ring = [[0, 1, 5], [0, 5, 4], [1, 2, 6], [1, 6, 5], [2, 3, 7], [2, 7, 6], [3, 0, 4], [3, 4, 7]];
+    /// let t = Topology::from_triangles(8, &ring)?;
+    /// let loops = t.boundary_loops();
+    /// assert_eq!(loops.iter().map(|l| l.len()).collect::<Vec<_>>(), vec![4, 4]);
+    /// assert_eq!((t.euler_characteristic(), t.genus(), t.is_disk()), (0, Some(0), false));
+    /// # Ok::<(), shapespace::mesh::MeshError>(())
+    /// ```
     pub fn boundary_loops(&self) -> Vec<BoundaryLoop> {
         let mut seen = vec![false; self.halfedge_count()];
         let mut loops = Vec::new();

@@ -131,6 +131,17 @@ impl Topology {
     ///
     /// # Complexity
     /// O(V + H).
+    ///
+    /// # Example
+    /// ```
+    /// use shapespace::mesh::{Topology, VertexId};
+    /// let tetra = Topology::from_triangles(4, &[[0, 2, 1], [0, 1, 3], [1, 2, 3], [2, 0, 3]])?;
+    /// let (disk, remap) = tetra.remove_vertex_star(VertexId(3))?;
+    /// assert!(tetra.is_sphere() && disk.is_disk());
+    /// assert_eq!(disk.face_count(), 1);
+    /// assert_eq!(remap.to_new(VertexId(3)), None);
+    /// # Ok::<(), shapespace::mesh::MeshError>(())
+    /// ```
     pub fn remove_vertex_star(&self, v: VertexId) -> Result<(Topology, VertexRemap), MeshError> {
         if v.index() >= self.vertex_count() {
             return Err(MeshError::VertexOutOfRange {

@@ -31,6 +31,14 @@ impl Topology {
     ///
     /// # Complexity
     /// O(V + H log d) for maximal vertex degree d.
+    ///
+    /// # Example
+    /// ```
+    /// use shapespace::mesh::Topology;
+    /// let t = Topology::from_triangles(4, &[[0, 1, 2], [0, 2, 3]])?;
+    /// assert_eq!(t.validate(), Ok(()));
+    /// # Ok::<(), shapespace::mesh::MeshError>(())
+    /// ```
     pub fn validate(&self) -> Result<(), String> {
         let nh = self.he_next.len();
         let nv = self.v_halfedge.len();
