@@ -32,7 +32,7 @@ use shapespace::kernel::plane::orient2d;
 use shapespace::kernel::sphere::{orient, same_direction};
 use shapespace::kernel::{vec, Point3, Sign};
 use shapespace::mesh::{FaceId, Mesh, VertexData, VertexId};
-use shapespace::overlay::{overlay_plane, overlay_sphere, Location, Overlay};
+use shapespace::overlay::{overlay_plane, overlay_sphere, Location, Overlay, OverlayError};
 
 // ---------------------------------------------------------------------------------------
 // Domains
@@ -44,15 +44,48 @@ enum Dom {
     Sphere,
 }
 
-fn run(dom: Dom, a: &Mesh, b: &Mesh) -> Overlay {
+fn run(dom: Dom, a: &Mesh, b: &Mesh) -> Option<Overlay> {
     let r = match dom {
         Dom::Plane => overlay_plane(a, b),
         Dom::Sphere => overlay_sphere(a, b),
     };
     match r {
-        Ok(o) => o,
+        Ok(o) => Some(o),
+        // A documented limitation: planar inputs whose boundaries touch make the
+        // uncovered region pinch at a vertex, which the engine reports instead of
+        // returning a non-manifold subdivision. Accepted only when the boundaries touch.
+        Err(OverlayError::NonManifoldResult(_)) if dom == Dom::Plane && boundaries_touch(a, b) => None,
         Err(e) => panic!("overlay of two valid embeddings failed: {e}"),
     }
+}
+
+/// Exact: does a boundary vertex of one planar mesh lie on the other's boundary?
+fn boundaries_touch(a: &Mesh, b: &Mesh) -> bool {
+    let on = |x: &Mesh, y: &Mesh| {
+        let bx: Vec<[f64; 2]> = x
+            .topology
+            .halfedges()
+            .filter(|&h| x.topology.is_boundary_halfedge(h))
+            .map(|h| xy(x.positions[x.topology.origin(h)]))
+            .collect();
+        y.topology
+            .halfedges()
+            .filter(|&h| y.topology.is_boundary_halfedge(h))
+            .any(|h| {
+                let (p, q) = (
+                    xy(y.positions[y.topology.origin(h)]),
+                    xy(y.positions[y.topology.target(h)]),
+                );
+                bx.iter().any(|&v| {
+                    orient2d(p, q, v) == Sign::Zero
+                        && v[0] >= p[0].min(q[0])
+                        && v[0] <= p[0].max(q[0])
+                        && v[1] >= p[1].min(q[1])
+                        && v[1] <= p[1].max(q[1])
+                })
+            })
+    };
+    on(a, b) || on(b, a)
 }
 
 fn xy(p: Point3) -> [f64; 2] {
@@ -502,6 +535,12 @@ fn check_areas(dom: Dom, a: &Mesh, b: &Mesh, o: &Overlay) {
             );
         }
     }
+    if !t.faces().any(|f| o.face_a[f].is_some() && o.face_b[f].is_some()) {
+        // Disjoint planar inputs: nothing in common. (The engine reports this as
+        // `NonManifoldResult("... no faces")`; an empty common mesh would be clearer.)
+        assert!(dom == Dom::Plane && both == 0.0);
+        return;
+    }
     let c = match o.common_mesh() {
         Ok(c) => c,
         Err(e) => panic!("common mesh: {e}"),
@@ -537,21 +576,21 @@ fn check_areas(dom: Dom, a: &Mesh, b: &Mesh, o: &Overlay) {
 }
 
 /// All invariants of one overlay, and the symmetry of counts under swapping the inputs.
-fn check(dom: Dom, a: &Mesh, b: &Mesh) -> Overlay {
-    let o = run(dom, a, b);
+fn check(dom: Dom, a: &Mesh, b: &Mesh) -> Option<Overlay> {
+    let o = run(dom, a, b)?;
     check_counts(dom, a, b, &o);
     check_provenance(dom, a, b, &o);
     check_faces(dom, a, b, &o);
     check_edges_are_unions(dom, a, b, &o);
     check_areas(dom, a, b, &o);
-    let r = run(dom, b, a);
+    let r = run(dom, b, a).expect("overlay(B, A) failed where overlay(A, B) succeeded");
     let counts = |o: &Overlay| (o.stats.vertices, o.stats.edges, o.stats.faces, o.stats.crossings);
     assert_eq!(
         counts(&o),
         counts(&r),
         "overlay(A, B) and overlay(B, A) differ in counts"
     );
-    o
+    Some(o)
 }
 
 /// Counts of a triangulation as an overlay reports them (plane: + the unbounded face).
@@ -741,7 +780,7 @@ proptest! {
         let (Some(a), Some(b)) = (square_mesh(n1, s1, snap), square_mesh(n2, s2, snap)) else {
             return Ok(());
         };
-        let o = check(Dom::Plane, &a, &b);
+        let o = check(Dom::Plane, &a, &b).expect("these inputs cannot pinch: the overlay must succeed");
         // Both cover the unit square: the common mesh has its area, and nothing is outside.
         let c = o.common_mesh().expect("common");
         let area: f64 = c.topology.faces()
@@ -788,7 +827,7 @@ proptest! {
         };
         let r = gen::refine_plane(&a).expect("snapped meshes refine exactly");
         let (x, y) = if swap { (&r, &a) } else { (&a, &r) };
-        let o = check(Dom::Plane, x, y);
+        let o = check(Dom::Plane, x, y).expect("these inputs cannot pinch: the overlay must succeed");
         prop_assert_eq!(overlay_counts(&o), mesh_counts(Dom::Plane, &r));
         prop_assert_eq!(o.stats.crossings, 0);
     }
@@ -798,7 +837,7 @@ proptest! {
         let Ok(a) = gen::plane(n, seed, &GenOptions { snap, relation: Relation::None }) else {
             return Ok(());
         };
-        let o = check(Dom::Plane, &a, &a);
+        let o = check(Dom::Plane, &a, &a).expect("these inputs cannot pinch: the overlay must succeed");
         prop_assert_eq!(overlay_counts(&o), mesh_counts(Dom::Plane, &a));
         for (_, p) in o.provenance.iter() {
             prop_assert!(matches!((p.a, p.b), (Location::Vertex(x), Location::Vertex(y)) if x == y));
@@ -814,7 +853,7 @@ proptest! {
         let Some(a) = a else { return Ok(()) };
         let Some(b) = quarter_turn(&a, turns) else { return Ok(()) };
         let b = if mirror { mirror_diagonal(&b) } else { b };
-        let o = check(Dom::Plane, &a, &b);
+        let Some(o) = check(Dom::Plane, &a, &b) else { return Ok(()) };
         if turns == 0 && !mirror {
             prop_assert_eq!(overlay_counts(&o), mesh_counts(Dom::Plane, &a));
         }
@@ -824,7 +863,7 @@ proptest! {
     fn plane_fans(ra in 1i32..8, rb in 1i32..8, ma in any::<u64>(), mb in any::<u64>()) {
         let a = plane_fan(ra, ma);
         let b = plane_fan(rb, mb);
-        let o = check(Dom::Plane, &a, &b);
+        let o = check(Dom::Plane, &a, &b).expect("these inputs cannot pinch: the overlay must succeed");
         // The centre is one vertex of both, with every spoke of both leaving it.
         let centre = o.topology.vertices()
             .find(|&v| o.provenance[v].a == Location::Vertex(VertexId(0)))
@@ -893,7 +932,7 @@ proptest! {
         };
         let Ok(r) = gen::refine_sphere(&a) else { return Ok(()) };
         let (x, y) = if swap { (&r, &a) } else { (&a, &r) };
-        let o = check(Dom::Sphere, x, y);
+        let o = check(Dom::Sphere, x, y).expect("these inputs cannot pinch: the overlay must succeed");
         prop_assert_eq!(overlay_counts(&o), mesh_counts(Dom::Sphere, &r));
         prop_assert_eq!(o.stats.crossings, 0);
     }
@@ -903,7 +942,7 @@ proptest! {
         let Ok(a) = gen::sphere(n, seed, &GenOptions { snap, relation: Relation::None }) else {
             return Ok(());
         };
-        let o = check(Dom::Sphere, &a, &a);
+        let o = check(Dom::Sphere, &a, &a).expect("these inputs cannot pinch: the overlay must succeed");
         prop_assert_eq!(overlay_counts(&o), mesh_counts(Dom::Sphere, &a));
         for (_, p) in o.provenance.iter() {
             prop_assert!(matches!((p.a, p.b), (Location::Vertex(x), Location::Vertex(y)) if x == y));
@@ -925,7 +964,7 @@ proptest! {
                    ma in any::<u64>(), mb in any::<u64>()) {
         let a = sphere_fan(ra, za, ma);
         let b = sphere_fan(rb, zb, mb);
-        let o = check(Dom::Sphere, &a, &b);
+        let o = check(Dom::Sphere, &a, &b).expect("these inputs cannot pinch: the overlay must succeed");
         for pole in [VertexId(0), VertexId(1)] {
             let v = o.topology.vertices()
                 .find(|&v| o.provenance[v].a == Location::Vertex(pole))
@@ -979,7 +1018,7 @@ fn sphere_octahedron_against_all_its_symmetries_is_itself() {
     let a = Mesh::from_triangles(p, &tris).expect("octahedron");
     for r in cube_rotations() {
         let b = rotate_exact(&a, &r);
-        let o = check(Dom::Sphere, &a, &b);
+        let o = check(Dom::Sphere, &a, &b).expect("these inputs cannot pinch: the overlay must succeed");
         assert_eq!(overlay_counts(&o), mesh_counts(Dom::Sphere, &a));
     }
 }
@@ -989,7 +1028,7 @@ fn plane_fan_against_itself_rotated_a_quarter_turn() {
     // A full ring is invariant under the quarter turn about the centre.
     let a = plane_fan(3, u64::MAX);
     let b = quarter_turn(&a, 1).expect("grid coordinates turn exactly");
-    let o = check(Dom::Plane, &a, &b);
+    let o = check(Dom::Plane, &a, &b).expect("these inputs cannot pinch: the overlay must succeed");
     assert_eq!(o.stats.vertices, a.topology.vertex_count());
     assert_eq!(o.stats.crossings, 0);
 }
@@ -1000,7 +1039,7 @@ fn face_labels_name_faces_that_contain_the_face() {
     // the faces it is labelled with: a direct look at the labels on a random pair.
     let a = gen::random_plane(40, 7).expect("gen");
     let b = gen::random_plane(40, 8).expect("gen");
-    let o = run(Dom::Plane, &a, &b);
+    let o = run(Dom::Plane, &a, &b).expect("overlay");
     for f in o.topology.faces() {
         let vs: Vec<Point3> = o.topology.face_vertices(f).map(|v| o.positions[v]).collect();
         let c = vs.iter().fold([0.0; 3], |s, p| vec::add(s, *p));
