@@ -28,8 +28,11 @@ for arg in "$@"; do
 done
 [ ${#sizes[@]} -gt 0 ] || sizes=(1000 10000 100000)
 export CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-/work/target}"
-(cd "$root" && cargo build --release --quiet 2>/dev/null) || (cd "$root" && cargo build --release)
 bin="$CARGO_TARGET_DIR/release/shapespace"
+if ! (cd "$root" && cargo build --release --quiet 2>"$CARGO_TARGET_DIR/vs_cgal-build.log"); then
+  [ -x "$bin" ] || { cat "$CARGO_TARGET_DIR/vs_cgal-build.log" >&2; exit 1; }
+  echo "vs_cgal.sh: cargo build failed (see $CARGO_TARGET_DIR/vs_cgal-build.log); using the existing $bin" >&2
+fi
 oracle="$root/tests/oracles/bin/cgal_overlay"
 if [ $run_cgal = 1 ] && [ ! -x "$oracle" ]; then "$root/tests/oracles/build.sh"; fi
 tmp="$(mktemp -d)"

@@ -28,7 +28,7 @@ pub struct GenArgs {
     pub domain: GenDomain,
     /// Number of new random points (ignored with --refine).
     pub n: usize,
-    /// Seed: the same arguments always give the same file.
+    /// Seed: the same arguments always give the same file (ignored with --refine).
     pub seed: u64,
     /// Output OFF file.
     #[arg(short = 'o', long = "output")]

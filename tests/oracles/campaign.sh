@@ -23,7 +23,10 @@ export CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-/work/target}"
 bin="$CARGO_TARGET_DIR/release/shapespace"
 oracle="$here/bin/cgal_overlay"
 [ -x "$oracle" ] || "$here/build.sh"
-(cd "$root" && cargo build --release --quiet)
+if ! (cd "$root" && cargo build --release --quiet 2>"$CARGO_TARGET_DIR/campaign-build.log"); then
+  [ -x "$bin" ] || { cat "$CARGO_TARGET_DIR/campaign-build.log" >&2; exit 1; }
+  echo "campaign.sh: cargo build failed (see $CARGO_TARGET_DIR/campaign-build.log); using the existing $bin" >&2
+fi
 tmp="$(mktemp -d)"
 trap 'rm -rf "$tmp"' EXIT
 
