@@ -72,12 +72,19 @@ fn files(dir: &Path) -> Vec<(&'static str, PathBuf)> {
     let mesh = torus(1000, 500);
     assert_eq!(mesh.topology.face_count(), 1_000_000);
     let mut out = Vec::new();
-    for (name, file) in [("off", "t.off"), ("obj", "t.obj"), ("ply_binary_le_double", "t.ply")] {
+    for (name, file) in [
+        ("off", "t.off"),
+        ("obj", "t.obj"),
+        ("ply_binary_le_double", "t.ply"),
+    ] {
         let p = dir.join(file);
         io::save(&p, &mesh).expect("save");
         out.push((name, p));
     }
-    for (name, format) in [("ply_binary_be_float", "binary_big_endian"), ("ply_ascii_float", "ascii")] {
+    for (name, format) in [
+        ("ply_binary_be_float", "binary_big_endian"),
+        ("ply_ascii_float", "ascii"),
+    ] {
         let p = dir.join(format!("{name}.ply"));
         write_ply_variant(&p, &mesh, format);
         out.push((name, p));
@@ -123,21 +130,27 @@ fn bench_io(c: &mut Criterion) {
     for (name, path) in &all {
         let (rw, rc) = best_of(5, || drop(black_box(io::read_soup(path).expect("read"))));
         let (lw, lc) = best_of(5, || drop(black_box(io::load(path).expect("load"))));
-        eprintln!("  {name:24} read {rw:7.1} ms wall {rc:7.1} ms cpu | load {lw:7.1} ms wall {lc:7.1} ms cpu");
+        eprintln!(
+            "  {name:24} read {rw:7.1} ms wall {rc:7.1} ms cpu | load {lw:7.1} ms wall {lc:7.1} ms cpu"
+        );
     }
     if std::env::var_os("IO_BENCH_SUMMARY_ONLY").is_some() {
         return;
     }
 
     let mut g = c.benchmark_group("io_1m_faces");
-    g.sample_size(10).measurement_time(Duration::from_secs(4)).warm_up_time(Duration::from_secs(1));
+    g.sample_size(10)
+        .measurement_time(Duration::from_secs(4))
+        .warm_up_time(Duration::from_secs(1));
     for (name, path) in list {
         let bytes = std::fs::metadata(&path).map(|m| m.len()).unwrap_or(0);
         eprintln!("{name}: {:.1} MB", bytes as f64 / 1e6);
         g.bench_function(format!("read_{name}"), |b| {
             b.iter(|| black_box(io::read_soup(&path).expect("read")))
         });
-        g.bench_function(format!("load_{name}"), |b| b.iter(|| black_box(io::load(&path).expect("load"))));
+        g.bench_function(format!("load_{name}"), |b| {
+            b.iter(|| black_box(io::load(&path).expect("load")))
+        });
     }
     g.finish();
 
@@ -147,7 +160,9 @@ fn bench_io(c: &mut Criterion) {
         g.bench_function("read_armadillo_obj", |b| {
             b.iter(|| black_box(io::read_soup(&armadillo).expect("read")))
         });
-        g.bench_function("load_armadillo_obj", |b| b.iter(|| black_box(io::load(&armadillo).expect("load"))));
+        g.bench_function("load_armadillo_obj", |b| {
+            b.iter(|| black_box(io::load(&armadillo).expect("load")))
+        });
         g.finish();
     } else {
         eprintln!("skipped: {} not found", armadillo.display());

@@ -8,8 +8,12 @@ use shapespace::mesh::io::{self, Format};
 use shapespace::mesh::Mesh;
 
 fuzz_target!(|data: &[u8]| {
-    let Ok(soup) = io::from_bytes(Format::Ply, data) else { return };
-    let Ok(mesh) = Mesh::from_triangles(soup.positions, &soup.triangles) else { return };
+    let Ok(soup) = io::from_bytes(Format::Ply, data) else {
+        return;
+    };
+    let Ok(mesh) = Mesh::from_triangles(soup.positions, &soup.triangles) else {
+        return;
+    };
     let mut out = Vec::new();
     io::write::write_ply_to(&mut out, &mesh.topology, &mesh.positions).expect("write to memory");
     let back = io::from_bytes(Format::Ply, &out).expect("re-read what was written");

@@ -54,7 +54,8 @@ pub struct Soup {
     pub positions: Vec<Point3>,
     /// Triangles with 0-based vertex indices (not checked against `positions`). A
     /// polygon of `n` corners `c0 … c(n−1)` becomes the `n − 2` triangles
-    /// `(c0, ci, ci+1)`, in place of the polygon in file order.
+    /// `(c0, ci, ci+1)`, in place of the polygon in file order. (So when a file has
+    /// polygons, a [`MeshError`] from the mesh builder counts triangles, not file faces.)
     pub triangles: Vec<[u32; 3]>,
 }
 

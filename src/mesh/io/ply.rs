@@ -9,14 +9,17 @@
 //! as its declaration says, so ASCII and binary files of the same data read the same.
 //!
 //! # Why hand-written
-//! The crate `ply-rs-bw` (4.0.1) was evaluated on a 1M-face torus (500k float vertices,
-//! `uchar int` face lists), release build, this 2-core machine, with a custom
-//! `PropertyAccess` element per vertex and face: binary little endian 85 ms, ASCII
-//! 405 ms. This reader takes a fraction of that on the same files (the figures are in
-//! `benches/io.rs` and its report), and, more important here, it gives a byte offset
-//! and record index for every binary error, allocates nothing per face, and never
-//! allocates by a header count (`ply-rs-bw` allocates a `Vec` per face list and reports
-//! binary errors without position).
+//! The crate `ply-rs-bw` (4.0.1) was evaluated on a 1M-face torus (500k vertices with
+//! `float` x y z, `uchar int` face lists), release build, on this 2-core machine, with a
+//! custom `PropertyAccess` element per vertex and per face. Idle machine: binary little
+//! endian 85 ms, ASCII 405 ms wall. Under the same background load as the figures below
+//! (load average ≈ 8), CPU time: binary 150–160 ms, ASCII 790–830 ms. This reader, same
+//! load, CPU time (`IO_BENCH_SUMMARY_ONLY=1 cargo bench --bench io`): binary big endian
+//! `float` 60 ms, binary little endian `double` 50 ms, ASCII `float` 250 ms — 3× faster
+//! on both. Beyond speed, this reader gives the record index and byte offset of every
+//! binary error (`ply-rs-bw` reports binary errors without a position), allocates
+//! nothing per face (`ply-rs-bw` builds a `Vec` per list), never allocates by a header
+//! count, and shares the exact convex-polygon check with the OFF and OBJ readers.
 
 use super::lex::{parse_f64, parse_i64, parse_u64, show, Lines, Tokens};
 use super::polygon::FaceSink;
@@ -566,7 +569,7 @@ fn read_binary_element<R: Read>(
                         )
                     })?;
                     if prop.role != Role::Indices {
-                        let bytes = n.checked_mul(size as u64).unwrap_or(u64::MAX);
+                        let bytes = n.saturating_mul(size as u64);
                         body.skip(bytes, el, index)?;
                         continue;
                     }
