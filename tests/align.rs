@@ -428,3 +428,41 @@ fn align_command_end_to_end() {
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("line 2"));
 }
+
+#[test]
+fn aligned_features_merge_in_the_overlay() {
+    let ma = random_genus0(31, 300, 0.2);
+    let mb = random_genus0(32, 250, 0.2);
+    let da = embed(&ma, SphereMethod::Relax);
+    let db0 = embed(&mb, SphereMethod::Star);
+    let db = db0.map(|&p| apply(&rot([0.0, 1.0, 1.0], 0.8), p));
+    let fa = spread(&da, 8);
+    let fb: Vec<VertexId> = fa.iter().map(|&v| nearest(&db0, da[v])).collect();
+    let pairs = pairs_of(&fa.iter().copied().zip(fb).collect::<Vec<_>>());
+    let (out, _) = align(
+        &ma.topology,
+        &da,
+        &mb.topology,
+        &db,
+        &pairs,
+        &AlignOptions::default(),
+        &mut |_, _| {},
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    let a = Mesh::new(ma.topology.clone(), da).expect("A");
+    let b = Mesh::new(mb.topology.clone(), out).expect("B");
+    let ov = shapespace::overlay::overlay_sphere(&a, &b).expect("overlay");
+    let merged: std::collections::HashSet<(u32, u32)> = ov
+        .provenance
+        .values()
+        .iter()
+        .filter_map(|p| Some((p.a.vertex()?.0, p.b.vertex()?.0)))
+        .collect();
+    for p in &pairs {
+        assert!(
+            merged.contains(&(p.a.0, p.b.0)),
+            "feature on line {} is not one overlay vertex",
+            p.line
+        );
+    }
+}

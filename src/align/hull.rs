@@ -63,11 +63,10 @@ pub fn convex_hull(points: &[Point3]) -> Option<Vec<[u32; 3]>> {
         ) == Sign::Positive
     };
     let mut seen_faces: Vec<usize> = Vec::new();
-    for i in 0..n {
+    for (i, &p) in points.iter().enumerate() {
         if i == p0 || i == p1 || i == p2 || i == p3 {
             continue;
         }
-        let p = points[i];
         seen_faces.clear();
         seen_faces.extend((0..faces.len()).filter(|&f| alive[f] && visible(&faces[f], p)));
         if seen_faces.is_empty() {

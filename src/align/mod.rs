@@ -116,7 +116,7 @@ pub fn align(
     };
     let mut dirs = b_dirs.clone();
     let mut rotation_fraction = 0.0;
-    if opts.rotate && pairs.len() > 0 {
+    if opts.rotate && !pairs.is_empty() {
         for s in [1.0, 0.5, 0.25, 0.125] {
             let rs = if s == 1.0 { r } else { rotation::fraction(&r, s) };
             let moved: VertexData<Point3> = b_dirs.map(|&p| rotation::apply(&rs, p));

@@ -75,22 +75,13 @@ impl SphereMethod {
 }
 
 /// Options of [`embed_sphere`].
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct SphereOptions {
     /// The vertex whose star `stereo` removes; `None` picks a vertex of largest degree
     /// (the longest boundary polygon, hence the roundest disk).
     pub pole: Option<VertexId>,
     /// Relaxation settings (used by [`SphereMethod::Relax`]).
     pub relax: RelaxOptions,
-}
-
-impl Default for SphereOptions {
-    fn default() -> Self {
-        SphereOptions {
-            pole: None,
-            relax: RelaxOptions::default(),
-        }
-    }
 }
 
 /// Options of [`relax_sphere`].
@@ -101,8 +92,8 @@ pub struct RelaxOptions {
     /// Stop when the largest move of a sweep (chord length on the unit sphere) is below
     /// this.
     pub tolerance: f64,
-    /// After each sweep, move all vertices by x ↦ (x − g)/|x − g| with g the mean of the
-    /// unit directions (guarded). This keeps the relaxation from collapsing the mesh into
+    /// Every [`RECENTER_EVERY`] sweeps, move all vertices by x ↦ (x − g)/|x − g| with g
+    /// the mean of the unit directions (guarded). This keeps the relaxation from collapsing the mesh into
     /// a small cap, the known failure of plain spherical Laplacian smoothing. Disabled
     /// automatically when vertices are pinned (a global move would move them).
     pub recenter: bool,
@@ -116,7 +107,7 @@ pub struct RelaxOptions {
 impl Default for RelaxOptions {
     fn default() -> Self {
         RelaxOptions {
-            max_iterations: 200,
+            max_iterations: 50,
             tolerance: 1e-6,
             recenter: true,
             max_halvings: 4,
@@ -149,22 +140,29 @@ pub enum SphereMap {
         /// The disk's scale before projection (1 / median radius of the Tutte disk).
         scale: f64,
     },
-    /// Gnomonic map (u, v) ↦ (s·u, s·v, 1) with s = [`GNOMONIC_SCALE`], `pole` at
-    /// (0, 0, −1). det((s·u_a, s·v_a, 1), …) = s²·orient2d exactly, and s is a power of
-    /// two, so the stored directions are exactly as valid as the planar disk.
+    /// Gnomonic map (u, v) ↦ (s·u, s·v, 1), `pole` at (0, 0, −1), with s = `scale` a power
+    /// of two: det((s·u_a, s·v_a, 1), …) = s²·orient2d exactly, so the stored directions are
+    /// exactly as valid as the planar disk (and the pole's triangles are positive exactly
+    /// when the origin is strictly inside the boundary polygon).
     Gnomonic {
         /// The removed vertex.
         pole: VertexId,
+        /// The disk's scale in the plane z = 1 (a power of two, at least
+        /// [`GNOMONIC_SCALE`]).
+        scale: f64,
         /// Triangles that the stereographic map had left non-positive (why it was not
         /// used).
         stereographic_defects: usize,
     },
 }
 
-/// Scale of the disk in the plane z = 1 for the gnomonic map: the unit circle goes to the
-/// circle at angle atan 2 ≈ 63.4° from the north pole. A power of two, so the scaling is
-/// exact and the orientation determinants stay exactly those of the planar disk.
+/// Smallest scale of the disk in the plane z = 1 for the gnomonic map (the unit circle then
+/// goes to the circle at atan 2 ≈ 63.4° from the north pole). Scales are powers of two, so
+/// the scaling is exact and the orientation determinants stay exactly the planar ones.
 pub const GNOMONIC_SCALE: f64 = 2.0;
+
+/// Sweeps between two re-centring steps of [`relax_sphere`].
+pub const RECENTER_EVERY: usize = 10;
 
 /// What a relaxation did.
 #[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
@@ -358,7 +356,7 @@ pub fn star(mesh: &Mesh) -> Result<(VertexData<Point3>, SphereMap), SphereError>
     } else {
         let (x, t) = chebyshev_center(mesh, centroid, inward)?;
         let bad = outside_faces(x);
-        if !(t > 0.0) || !bad.is_empty() {
+        if t.is_nan() || t <= 0.0 || !bad.is_empty() {
             return Err(SphereError::NotStarShaped {
                 count: bad.len(),
                 faces: bad.into_iter().take(8).collect(),
@@ -425,13 +423,13 @@ fn chebyshev_center(mesh: &Mesh, centroid: Point3, inward: bool) -> Result<(Poin
             nrm = vec::scale(nrm, -1.0);
         }
         let len = vec::norm(nrm);
-        if !(len > 0.0) {
+        if len.is_nan() || len <= 0.0 {
             continue; // a zero-area face; the exact test reports it
         }
         let u = vec::scale(nrm, 1.0 / len);
         // −u·y − t ≥ −u·a
         lp.add_constraint(
-            &[(var[0], -u[0]), (var[1], -u[1]), (var[2], -u[2]), (t, -1.0)],
+            [(var[0], -u[0]), (var[1], -u[1]), (var[2], -u[2]), (t, -1.0)],
             ComparisonOp::Ge,
             -vec::dot(u, a),
         );
@@ -509,28 +507,37 @@ pub fn stereo(
     } else {
         1.0
     };
-    let stereographic = place(&|[u, v]: Point2| {
-        let (u, v) = (k * u, k * v);
-        let r2 = u * u + v * v;
-        let d = 1.0 + r2;
-        [2.0 * u / d, 2.0 * v / d, (1.0 - r2) / d]
-    });
-    match check_sphere(topology, &stereographic) {
-        Ok(()) => Ok((stereographic, SphereMap::Stereographic { pole, scale: k })),
-        Err(_) => {
-            let defects = non_positive_faces(topology, &stereographic);
-            let s = GNOMONIC_SCALE;
-            let gnomonic = place(&|[u, v]: Point2| [s * u, s * v, 1.0]);
-            verify(topology, &gnomonic, "gnomonic")?;
-            Ok((
-                gnomonic,
-                SphereMap::Gnomonic {
-                    pole,
-                    stereographic_defects: defects,
-                },
-            ))
+    // Stereographic images of straight edges are circular arcs, so a scale can fail the
+    // exact check; try a few before giving up on the stereographic map.
+    let mut defects = 0;
+    for scale in [k, 2.0 * k, 0.5 * k, 1.0] {
+        let stereographic = place(&|[u, v]: Point2| {
+            let (u, v) = (scale * u, scale * v);
+            let r2 = u * u + v * v;
+            let d = 1.0 + r2;
+            [2.0 * u / d, 2.0 * v / d, (1.0 - r2) / d]
+        });
+        if check_sphere(topology, &stereographic).is_ok() {
+            return Ok((stereographic, SphereMap::Stereographic { pole, scale }));
+        }
+        if scale == k {
+            defects = non_positive_faces(topology, &stereographic);
         }
     }
+    // Gnomonic: a power of two near 2k (exact scaling), at least GNOMONIC_SCALE, so that
+    // the median radius lands about 63° from the north pole.
+    let e = ((2.0 * k).log2().round() as i32).clamp(GNOMONIC_SCALE.log2() as i32, 60);
+    let s = 2f64.powi(e);
+    let gnomonic = place(&|[u, v]: Point2| [s * u, s * v, 1.0]);
+    verify(topology, &gnomonic, "gnomonic")?;
+    Ok((
+        gnomonic,
+        SphereMap::Gnomonic {
+            pole,
+            scale: s,
+            stereographic_defects: defects,
+        },
+    ))
 }
 
 fn non_positive_faces(topology: &Topology, dirs: &VertexData<Point3>) -> usize {
@@ -617,13 +624,21 @@ impl Rings {
 /// All triangles positive along a continuous path keeps the cover count, so the result is
 /// again an embedding. 3 orientation tests per face, in parallel.
 pub fn simultaneous_move_keeps_embedding(topology: &Topology, old: &[Point3], new: &[Point3]) -> bool {
-    let faces: Vec<[VertexId; 3]> = topology.faces().map(|f| topology.triangle(f)).collect();
+    let faces: Vec<[u32; 3]> = topology
+        .faces()
+        .map(|f| topology.triangle(f).map(|v| v.0))
+        .collect();
+    moves_keep_embedding(&faces, old, new)
+}
+
+/// [`simultaneous_move_keeps_embedding`] on a prepared triangle list.
+fn moves_keep_embedding(faces: &[[u32; 3]], old: &[Point3], new: &[Point3]) -> bool {
     faces.par_iter().all(|&tri| {
         let mut order = [0usize, 1, 2];
-        order.sort_by_key(|&i| tri[i].0);
-        let mut cur = tri.map(|v| old[v.index()]);
+        order.sort_by_key(|&i| tri[i]);
+        let mut cur = tri.map(|v| old[v as usize]);
         order.iter().all(|&i| {
-            let v = tri[i].index();
+            let v = tri[i] as usize;
             if new[v] == old[v] {
                 return true;
             }
@@ -672,6 +687,10 @@ pub fn relax_sphere(
     let rings = Rings::new(topology);
     let classes = rings.colour_classes(pinned);
     let recenter = opts.recenter && !pinned.iter().any(|&p| p);
+    let faces: Vec<[u32; 3]> = topology
+        .faces()
+        .map(|f| topology.triangle(f).map(|v| v.0))
+        .collect();
     let mut report = RelaxReport::default();
     // Work on unit directions. Normalising every vertex at once is a simultaneous move:
     // accept it only if it is safe (it always is for the unit-length maps).
@@ -681,7 +700,7 @@ pub fn relax_sphere(
         .zip(pinned)
         .map(|(&d, &pin)| if pin { d } else { vec::normalize(d) })
         .collect();
-    if simultaneous_move_keeps_embedding(topology, &dirs, &unit) {
+    if moves_keep_embedding(&faces, &dirs, &unit) {
         dirs = unit;
     }
     for it in 0..opts.max_iterations {
@@ -696,7 +715,7 @@ pub fn relax_sphere(
                     c = vec::add(c, vec::normalize(dirs[w as usize]));
                 }
                 let cn = vec::norm(c);
-                if !(cn > 1e-12) {
+                if cn.is_nan() || cn <= 1e-12 {
                     return (v as u32, None, 0.0);
                 }
                 let target = vec::scale(c, 1.0 / cn);
@@ -725,21 +744,21 @@ pub fn relax_sphere(
                 }
             }
         }
-        if recenter {
+        if recenter && it % RECENTER_EVERY == 0 {
             let mut g = [0.0; 3];
             for &d in &dirs {
                 g = vec::add(g, vec::normalize(d));
             }
             let mut g = vec::scale(g, 1.0 / n as f64);
             for _ in 0..=opts.max_halvings {
-                if !(vec::norm(g) > 1e-9) {
+                if vec::norm(g).is_nan() || vec::norm(g) <= 1e-9 {
                     break;
                 }
                 let moved: Vec<Point3> = dirs
                     .par_iter()
                     .map(|&d| vec::normalize(vec::sub(vec::normalize(d), g)))
                     .collect();
-                if simultaneous_move_keeps_embedding(topology, &dirs, &moved) {
+                if moves_keep_embedding(&faces, &dirs, &moved) {
                     for (a, b) in dirs.iter().zip(&moved) {
                         max_move = max_move.max(vec::norm(vec::sub(*a, *b)));
                     }
