@@ -10,7 +10,9 @@
 #   CGAL:       tests/oracles/bin/cgal_overlay on the same files: build (both input
 #               arrangements from the loaded meshes) + overlay, as the driver reports them
 #               (file reading excluded), peak RSS from /usr/bin/time -v.
-# ratio = CGAL seconds / shapespace seconds. One run each; the machine should be idle.
+# ratio = CGAL seconds / shapespace seconds (wall). Because wall time is meaningless on a
+# loaded machine, the CPU time (user + sys) of each whole process is printed too, with its
+# own ratio (CGAL's includes its OFF reading, a small share). One run each.
 # V/E/F of both are printed so a disagreement is visible next to the times.
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
@@ -38,7 +40,8 @@ if [ $run_cgal = 1 ] && [ ! -x "$oracle" ]; then "$root/tests/oracles/build.sh";
 tmp="$(mktemp -d)"
 trap 'rm -rf "$tmp"' EXIT
 
-# Runs a command under /usr/bin/time -v; sets WALL (s), RSS (MiB), OUT (stdout).
+# Runs a command under /usr/bin/time -v; sets WALL (s), CPU (user + sys, s), RSS (MiB),
+# OUT (stdout).
 timed() {
   local t0 t1
   t0=$(date +%s.%N)
@@ -46,20 +49,23 @@ timed() {
   t1=$(date +%s.%N)
   WALL=$(awk -v a="$t0" -v b="$t1" 'BEGIN { printf "%.3f", b - a }')
   RSS=$(awk '/Maximum resident set size/ { printf "%.0f", $NF / 1024 }' "$tmp/time")
+  CPU=$(awk '/User time|System time/ { t += $NF } END { printf "%.3f", t }' "$tmp/time")
 }
 num() { sed -n "s/.*\"$1\":\([0-9.e+-]*\).*/\1/p" <<<"$2"; }
 
-printf '%8s %7s %12s %12s %8s %10s %10s %22s %22s\n' n domain shapespace_s cgal_s ratio ss_rss_MiB cgal_rss_MiB "shapespace V/E/F" "CGAL V/E/F"
+fmt='%8s %7s %9s %9s %7s %9s %9s %7s %8s %8s %24s %24s\n'
+# shellcheck disable=SC2059
+printf "$fmt" n domain ss_wall cgal_wall ratio ss_cpu cgal_cpu ratio ss_MiB cgal_MiB "shapespace V/E/F" "CGAL V/E/F"
 for n in "${sizes[@]}"; do
   for domain in sphere plane; do
     a="$tmp/$domain-$n-a.off" b="$tmp/$domain-$n-b.off"
     "$bin" gen "$domain" "$n" 1 -o "$a"
     "$bin" gen "$domain" "$n" 2 -o "$b"
-    ss="-" ss_rss="-" ss_vef="-" cg="-" cg_rss="-" cg_vef="-" ratio="-"
+    ss="-" ss_cpu="-" ss_rss="-" ss_vef="-" cg="-" cg_cpu="-" cg_rss="-" cg_vef="-" ratio="-" cratio="-"
     if [ $run_ours = 1 ]; then
       timed "$bin" overlay --domain "$domain" "$a" "$b" --stats
       if [ -n "$OUT" ]; then
-        ss=$WALL ss_rss=$RSS
+        ss=$WALL ss_cpu=$CPU ss_rss=$RSS
         ss_vef="$(num vertices "$OUT")/$(num edges "$OUT")/$(num faces "$OUT")"
       fi
     fi
@@ -67,13 +73,15 @@ for n in "${sizes[@]}"; do
       timed "$oracle" --domain "$domain" "$a" "$b"
       if [ -n "$OUT" ]; then
         cg=$(awk -v a="$(num build_seconds "$OUT")" -v b="$(num overlay_seconds "$OUT")" 'BEGIN { printf "%.3f", a + b }')
-        cg_rss=$RSS
+        cg_cpu=$CPU cg_rss=$RSS
         cg_vef="$(num vertices "$OUT")/$(num edges "$OUT")/$(num faces "$OUT")"
       fi
     fi
     if [ "$ss" != "-" ] && [ "$cg" != "-" ]; then
       ratio=$(awk -v a="$cg" -v b="$ss" 'BEGIN { if (b > 0) printf "%.1f", a / b; else print "inf" }')
+      cratio=$(awk -v a="$cg_cpu" -v b="$ss_cpu" 'BEGIN { if (b > 0) printf "%.1f", a / b; else print "inf" }')
     fi
-    printf '%8s %7s %12s %12s %8s %10s %10s %22s %22s\n' "$n" "$domain" "$ss" "$cg" "$ratio" "$ss_rss" "$cg_rss" "$ss_vef" "$cg_vef"
+    # shellcheck disable=SC2059
+    printf "$fmt" "$n" "$domain" "$ss" "$cg" "$ratio" "$ss_cpu" "$cg_cpu" "$cratio" "$ss_rss" "$cg_rss" "$ss_vef" "$cg_vef"
   done
 done
