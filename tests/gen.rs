@@ -146,9 +146,10 @@ fn vertices_on_edges_plane(a: &Mesh, b: &Mesh) -> usize {
         .count()
 }
 
-/// Vertices of `b` exactly in the open minor arc of some edge a→a' of `a`: on its great
-/// circle, and on the positive side of both (a, c) and (c... ) — using the face's third
-/// vertex c: v is inside the arc iff orient(a, v, c) > 0 and orient(v, a', c) > 0.
+/// Vertices of `b` exactly in the open minor arc of some edge a→a' of `a`. With c the third
+/// vertex of the face left of a→a' (so det(a, a', c) > 0), a point v on the great circle
+/// (det(a, a', v) = 0) is inside the open arc iff det(a, v, c) > 0 and det(v, a', c) > 0:
+/// the first says v is less than π past a, the second less than π before a'.
 fn vertices_on_edges_sphere(a: &Mesh, b: &Mesh) -> usize {
     let t = &a.topology;
     let edges: Vec<[Point3; 3]> = t
