@@ -382,6 +382,7 @@ fn align_command_end_to_end() {
     // Re-read A and B to pair what the command will see.
     let a = io::load(&pa).expect("a");
     let b = io::load(&pb).expect("b");
+    assert_eq!(b.positions, db, "the OFF round trip keeps B's directions exactly");
     let fa = spread(&da, 6);
     let mut text = String::from("# A B\n\n");
     let mut pairs = Vec::new();
