@@ -1014,3 +1014,81 @@ fn gltf_refuses_polygons_and_mismatched_targets() {
     assert!(err.to_string().contains("2 target names for 1 targets"), "{err}");
     assert_eq!(std::fs::read_dir(d.path()).unwrap().count(), 0);
 }
+
+// ---------------------------------------------------------------- mutation smoke
+
+/// A deterministic mutation smoke test in the ordinary test suite (the fuzz targets go
+/// further): thousands of corrupted variants of valid files in every encoding must each
+/// give `Ok` or a typed error, never a panic.
+#[test]
+fn corrupted_files_never_panic() {
+    let mesh = torus(4, 3);
+    let mut seeds: Vec<(Format, Vec<u8>)> = Vec::new();
+    let (t, p) = (&mesh.topology, &mesh.positions);
+    let mut off = Vec::new();
+    io::write::write_off_to(&mut off, t, p).unwrap();
+    seeds.push((Format::Off, off));
+    let mut obj = Vec::new();
+    io::write::write_obj_to(&mut obj, t, p).unwrap();
+    seeds.push((Format::Obj, obj));
+    let mut ply = Vec::new();
+    io::write::write_ply_to(&mut ply, t, p).unwrap();
+    seeds.push((Format::Ply, ply));
+    for f in ["ascii", "binary_big_endian", "binary_little_endian"] {
+        seeds.push((Format::Ply, ply_bytes(&mesh, f)));
+    }
+    let mut state = 0x9E37_79B9_7F4A_7C15u64;
+    let mut rand = move |n: usize| {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state % n.max(1) as u64) as usize
+    };
+    const NASTY: &[&[u8]] = &[
+        b"-1",
+        b"4294967295",
+        b"99999999999999999999",
+        b"nan",
+        b"1e999",
+        b"\n",
+        b"#",
+        b"/",
+        b" ",
+        b"\0\0\0\xff",
+        b"list",
+    ];
+    let mut outcomes = [0usize; 2];
+    for (format, seed) in &seeds {
+        for _ in 0..4000 {
+            let mut b = seed.clone();
+            for _ in 0..1 + rand(4) {
+                let at = rand(b.len());
+                match rand(5) {
+                    0 if b.is_empty() => {}
+                    0 => b[at] = rand(256) as u8,
+                    1 => b.truncate(at),
+                    2 => {
+                        let s = NASTY[rand(NASTY.len())];
+                        b.splice(at..at, s.iter().copied());
+                    }
+                    3 => {
+                        let end = (at + rand(16)).min(b.len());
+                        b.drain(at..end);
+                    }
+                    _ => {
+                        let end = (at + rand(64)).min(b.len());
+                        let chunk = b[at..end].to_vec();
+                        b.splice(at..at, chunk);
+                    }
+                }
+            }
+            let r = io::from_bytes(*format, &b);
+            outcomes[usize::from(r.is_ok())] += 1;
+        }
+    }
+    // Both outcomes occur, so the mutations neither always break nor never touch parsing.
+    assert!(
+        outcomes[0] > 1000 && outcomes[1] > 100,
+        "errors/oks: {outcomes:?}"
+    );
+}
