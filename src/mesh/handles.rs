@@ -28,6 +28,7 @@ macro_rules! handle {
             /// The handle of index `i`. Callers guarantee `i < u32::MAX` (the builders
             /// check element counts once, up front).
             #[inline]
+            #[allow(dead_code)] // generated for every handle kind; not every kind needs it
             pub(crate) fn new(i: usize) -> $name {
                 debug_assert!(i < u32::MAX as usize);
                 $name(i as u32)

@@ -95,20 +95,30 @@ pub(crate) fn prepare_sphere(mesh: &Mesh, name: char) -> Result<Prepared<'_, Sph
         }
     }
     check_triangles::<Sphere>(topo, &pos, name)?;
-    // Cover count at a generic direction: retry a few fixed directions until none lies
-    // on an arc (then every containment is strict and the count is exact).
-    let probes: [Point3; 4] = [
-        [0.318_309_886, 0.577_215_664, 0.741_012_345],
-        [-0.693_147_18, 0.141_421_356, -0.271_828_18],
-        [0.412_310_562, -0.866_025_403, 0.173_205_08],
-        [-0.223_606_797, -0.316_227_766, 0.921_954_445],
-    ];
+    // Cover count at a generic direction: try pseudo-random directions until one lies
+    // on no arc of a face containing it (then every containment is strict and the count
+    // is exact). A handful of tries suffices unless the mesh is built to defeat it.
     let walker = Walker::<Sphere> {
         topo,
         pos: &pos,
         name,
     };
-    for probe in probes {
+    let mut state = 0x9e37_79b9_7f4a_7c15u64;
+    let mut unit = || {
+        // splitmix64 → [-1, 1)
+        state = state.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = state;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        z ^= z >> 31;
+        (z >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+    };
+    let mut decided = false;
+    for _ in 0..64 {
+        let probe: Point3 = [unit(), unit(), unit()];
+        if probe == [0.0; 3] {
+            continue;
+        }
         let mut count = 0usize;
         let mut degenerate = false;
         for f in topo.faces() {
@@ -127,7 +137,11 @@ pub(crate) fn prepare_sphere(mesh: &Mesh, name: char) -> Result<Prepared<'_, Sph
         if count != 1 {
             return Err(OverlayError::CoverCount { mesh: name, count });
         }
+        decided = true;
         break;
+    }
+    if !decided {
+        return Err(OverlayError::CoverCount { mesh: name, count: 0 });
     }
     Ok(Prepared {
         real_vertices: topo.vertex_count(),
