@@ -1,0 +1,140 @@
+//! Overlay time against input size (issue 3, item 7): is the traversal O(n + k)?
+//!
+//! `cargo bench --bench overlay` first prints a table, one row per domain and size, from
+//! its own timing (the fastest of a few runs, each on meshes generated once outside the
+//! timed region with seeded generators): n (vertices per mesh), k (proper crossings),
+//! seconds, ns per (n_A + n_B + k), and the exact-fallback rate (fallbacks / predicate
+//! calls, from `OverlayStats`). A flat ns column from 10k to 1M is the O(n + k) claim.
+//! Criterion then measures the same overlays (sample size 10 and short measurement times
+//! for large n, since generating and overlaying them is slow).
+//!
+//! Sizes: 1k, 10k and 100k per mesh by default; `SHAPESPACE_BENCH_1M=1` adds 1M (generation
+//! alone then takes a while). `SHAPESPACE_BENCH_TABLE_ONLY=1` skips criterion.
+
+use std::time::{Duration, Instant};
+
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
+use shapespace::gen;
+use shapespace::mesh::Mesh;
+use shapespace::overlay::{overlay_plane, overlay_sphere, OverlayStats};
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Dom {
+    Plane,
+    Sphere,
+}
+
+impl Dom {
+    fn name(self) -> &'static str {
+        match self {
+            Dom::Plane => "plane",
+            Dom::Sphere => "sphere",
+        }
+    }
+}
+
+fn sizes() -> Vec<usize> {
+    let mut s = vec![1_000, 10_000, 100_000];
+    if std::env::var_os("SHAPESPACE_BENCH_1M").is_some() {
+        s.push(1_000_000);
+    }
+    s
+}
+
+/// Two independent seeded random meshes of `n` vertices each.
+fn pair(dom: Dom, n: usize) -> (Mesh, Mesh) {
+    let make = |seed| match dom {
+        Dom::Plane => gen::random_plane(n, seed),
+        Dom::Sphere => gen::random_sphere(n, seed),
+    };
+    match (make(1), make(2)) {
+        (Ok(a), Ok(b)) => (a, b),
+        (Err(e), _) | (_, Err(e)) => panic!("generating {} n = {n}: {e}", dom.name()),
+    }
+}
+
+fn overlay(dom: Dom, a: &Mesh, b: &Mesh) -> OverlayStats {
+    let r = match dom {
+        Dom::Plane => overlay_plane(a, b),
+        Dom::Sphere => overlay_sphere(a, b),
+    };
+    match r {
+        Ok(o) => o.stats,
+        Err(e) => panic!("overlay of generated {} meshes failed: {e}", dom.name()),
+    }
+}
+
+/// Fastest wall time of `runs` overlays (whole call, including validation and output).
+fn time(dom: Dom, a: &Mesh, b: &Mesh, runs: usize) -> (f64, OverlayStats) {
+    let mut best = f64::INFINITY;
+    let mut stats = OverlayStats::default();
+    for _ in 0..runs {
+        let t = Instant::now();
+        stats = overlay(dom, a, b);
+        best = best.min(t.elapsed().as_secs_f64());
+    }
+    (best, stats)
+}
+
+fn table(sizes: &[usize]) {
+    println!(
+        "{:<7} {:>9} {:>9} {:>9} {:>10} {:>14} {:>12} {:>10}",
+        "domain", "n/mesh", "k", "V_out", "seconds", "ns/(nA+nB+k)", "pred calls", "fallbacks"
+    );
+    for dom in [Dom::Plane, Dom::Sphere] {
+        for &n in sizes {
+            let g = Instant::now();
+            let (a, b) = pair(dom, n);
+            let gen_s = g.elapsed().as_secs_f64();
+            let runs = if n >= 1_000_000 {
+                1
+            } else if n >= 100_000 {
+                3
+            } else {
+                7
+            };
+            let (s, st) = time(dom, &a, &b, runs);
+            let total = a.topology.vertex_count() + b.topology.vertex_count() + st.crossings;
+            println!(
+                "{:<7} {:>9} {:>9} {:>9} {:>10.4} {:>14.1} {:>12} {:>10}   (rate {:.2e}; generation {:.1} s)",
+                dom.name(),
+                n,
+                st.crossings,
+                st.vertices,
+                s,
+                s * 1e9 / total as f64,
+                st.predicate_calls,
+                st.exact_fallbacks,
+                st.exact_fallbacks as f64 / st.predicate_calls.max(1) as f64,
+                gen_s
+            );
+        }
+    }
+}
+
+fn bench(c: &mut Criterion) {
+    let quick = std::env::args().any(|a| a == "--test");
+    let sizes = if quick { vec![1_000] } else { sizes() };
+    if !quick {
+        table(&sizes);
+    }
+    if std::env::var_os("SHAPESPACE_BENCH_TABLE_ONLY").is_some() {
+        return;
+    }
+    for dom in [Dom::Plane, Dom::Sphere] {
+        let mut g = c.benchmark_group(format!("overlay_{}", dom.name()));
+        for &n in &sizes {
+            let (a, b) = pair(dom, n);
+            g.sample_size(10);
+            g.warm_up_time(Duration::from_millis(if n >= 100_000 { 1 } else { 500 }));
+            g.measurement_time(Duration::from_secs(if n >= 100_000 { 10 } else { 3 }));
+            g.bench_with_input(BenchmarkId::from_parameter(n), &(a, b), |bch, (a, b)| {
+                bch.iter(|| overlay(dom, a, b))
+            });
+        }
+        g.finish();
+    }
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
