@@ -74,7 +74,7 @@ impl Domain for Plane {
 
     #[inline]
     fn same_point(a: Point2, b: Point2) -> bool {
-        a[0] == b[0] && a[1] == b[1]
+        kernel::plane::same_point(a, b)
     }
 
     fn from_input(v: VertexId, p: Point3, which: char) -> Result<Point2, OverlayError> {
@@ -142,20 +142,9 @@ impl Domain for Sphere {
         kernel::sphere::orient(a, b, c)
     }
 
+    #[inline]
     fn same_point(a: Point3, b: Point3) -> bool {
-        // Parallel: all 2×2 minors of [a; b] vanish (each decided exactly by orient2d
-        // against the origin); same way: equal signs on the largest component of a.
-        let o = [0.0, 0.0];
-        let parallel = kernel::plane::orient2d(o, [a[0], a[1]], [b[0], b[1]]).is_zero()
-            && kernel::plane::orient2d(o, [a[1], a[2]], [b[1], b[2]]).is_zero()
-            && kernel::plane::orient2d(o, [a[0], a[2]], [b[0], b[2]]).is_zero();
-        if !parallel {
-            return false;
-        }
-        let i = (0..3)
-            .max_by(|&i, &j| a[i].abs().total_cmp(&a[j].abs()))
-            .unwrap_or(0);
-        (a[i] > 0.0) == (b[i] > 0.0) && b[i] != 0.0
+        kernel::sphere::same_direction(a, b)
     }
 
     fn from_input(v: VertexId, p: Point3, which: char) -> Result<Point3, OverlayError> {

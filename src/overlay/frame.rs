@@ -86,7 +86,7 @@ pub(crate) fn prepare_sphere(mesh: &Mesh, name: char) -> Result<Prepared<'_, Sph
     for e in topo.edges() {
         let h = e.halfedge();
         let (a, b) = (pos[topo.origin(h).index()], pos[topo.target(h).index()]);
-        if Sphere::same_point(a, [-b[0], -b[1], -b[2]]) {
+        if crate::kernel::sphere::antipodal(a, b) {
             return Err(OverlayError::AntipodalEdge {
                 mesh: name,
                 from: topo.origin(h),
