@@ -15,6 +15,7 @@ pub mod cli;
 pub mod gen;
 pub mod kernel;
 pub mod mesh;
+pub mod morph;
 pub mod overlay;
 pub mod param;
 pub mod render;

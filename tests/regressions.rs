@@ -13,17 +13,18 @@ fn tri(p: [[f64; 2]; 3]) -> Mesh {
 }
 
 /// Found by `plane_random_pairs` (n1 = n2 = 3): two disjoint planar inputs overlay fine,
-/// but their common mesh — which is empty — is reported as a non-manifold result.
-/// Expected: an empty common mesh (or a dedicated "nothing in common" error).
+/// and their common mesh, which would be empty, is the dedicated `NothingInCommon` error
+/// (it used to be reported as a non-manifold result).
 #[test]
-#[ignore = "open: common_mesh() of disjoint inputs is Err(NonManifoldResult(\"... no faces\"))"]
-fn plane_disjoint_inputs_have_an_empty_common_mesh() {
+fn plane_disjoint_inputs_have_nothing_in_common() {
     let a = tri([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]]);
     let b = tri([[2.0, 0.0], [3.0, 0.0], [2.0, 1.0]]);
     let o = overlay_plane(&a, &b).expect("overlay of disjoint triangles");
     assert_eq!((o.stats.vertices, o.stats.edges, o.stats.faces), (6, 6, 3));
-    let c = o.common_mesh().expect("an empty common mesh");
-    assert_eq!(c.topology.face_count(), 0);
+    assert_eq!(
+        o.common_mesh().err(),
+        Some(shapespace::overlay::OverlayError::NothingInCommon)
+    );
 }
 
 /// The disjoint case itself is fine: both faces labelled, the unbounded face counted once.

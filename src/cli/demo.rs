@@ -1,19 +1,23 @@
 //! `shapespace demo [-o DIR]`: the main job, end to end, on built-in input.
 //!
-//! For now the job is small: build a mesh in code (an icosphere), write it as OFF and
-//! binary PLY with the atomic writers, read both files back through the readers, check
-//! that they reproduce the mesh bit for bit, and print its info. Later issues grow this
-//! into the full morph demo (embed, align, overlay, common mesh, paths, outputs); each
-//! stage is one [`Step`] with a short progress line, so a new stage is one more call.
+//! Two genus-0 shapes are built in code (a bumpy blob and a rounded cube, with different
+//! connectivity), embedded on the sphere, their six axis-extreme vertices aligned as
+//! features, the embeddings overlaid exactly, and the common mesh written with the
+//! geometry of each input, the halfway shape of the linear morph, and a glTF file whose
+//! one morph target takes the blob into the cube. Each stage is one [`Step`] with a
+//! short progress line.
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+use crate::align::FeaturePair;
 use crate::cli::info::{human, print_stdout};
 use crate::cli::CliError;
 use crate::kernel::{vec, Point3};
-use crate::mesh::io::{read_soup, save};
-use crate::mesh::{Mesh, MeshInfo};
+use crate::mesh::io::{read_soup, save, write_gltf, write_obj};
+use crate::mesh::{Mesh, MeshInfo, VertexData, VertexId};
+use crate::morph::{sphere_morph, MorphOptions};
+use crate::param::sphere::SphereMethod;
 
 /// Arguments of `shapespace demo`.
 #[derive(Debug, clap::Args)]
@@ -21,9 +25,10 @@ pub struct DemoArgs {
     /// Output directory (created if missing); files in it are replaced atomically.
     #[arg(short = 'o', long = "output", value_name = "DIR", default_value = "demo-out")]
     pub output: PathBuf,
-    /// Subdivisions of the icosahedron (0 to 7; level k has 20·4^k faces).
+    /// Subdivisions of the blob's icosahedron (1 to 7; level k has 20·4^k faces); the
+    /// cube has one level less.
     #[arg(long, value_name = "K", default_value_t = 4,
-          value_parser = clap::value_parser!(u32).range(0..=7))]
+          value_parser = clap::value_parser!(u32).range(1..=7))]
     pub subdivisions: u32,
 }
 
@@ -58,55 +63,145 @@ impl Step {
 /// Runs `shapespace demo`.
 ///
 /// # Errors
-/// [`CliError::input`] when the output directory or a file cannot be written, or when a
-/// written file does not read back as the same mesh (a bug in a reader or writer).
+/// [`CliError::input`] when the output directory or a file cannot be written, when a
+/// written file does not read back as the same mesh, or when a pipeline step fails on the
+/// built-in shapes (a bug).
 pub fn run(args: &DemoArgs) -> Result<(), CliError> {
     let dir = args.output.as_path();
-    let mut step = Step::new(4);
+    let mut step = Step::new(7);
+    let bug = |what: &str, e: &dyn std::fmt::Display| CliError::input(format!("{what} (a bug): {e}"));
 
-    let mesh = step.run("building an icosphere", || {
-        let mesh = icosphere(args.subdivisions)
-            .map_err(|e| CliError::input(format!("built-in icosphere is invalid (a bug): {e}")))?;
+    let (a, b) = step.run("building two shapes", || {
+        let k = args.subdivisions;
+        let a = blob(k).map_err(|e| bug("built-in blob is invalid", &e))?;
+        let b = rounded_cube(k.saturating_sub(1)).map_err(|e| bug("built-in cube is invalid", &e))?;
         let summary = format!(
-            "{} subdivisions: {} vertices, {} triangles",
-            args.subdivisions,
-            mesh.topology.vertex_count(),
-            mesh.topology.face_count()
+            "blob {} triangles, rounded cube {} triangles",
+            a.topology.face_count(),
+            b.topology.face_count()
         );
-        Ok((mesh, summary))
+        Ok(((a, b), summary))
     })?;
 
-    let files = step.run(&format!("writing {}", dir.display()), || {
+    let files = step.run(&format!("writing the inputs to {}", dir.display()), || {
         std::fs::create_dir_all(dir).map_err(|e| CliError::input(format!("{}: {e}", dir.display())))?;
-        let files = [dir.join("icosphere.off"), dir.join("icosphere.ply")];
-        for f in &files {
-            save(f, &mesh).map_err(CliError::input)?;
+        let files = [(dir.join("blob.off"), &a), (dir.join("cube.ply"), &b)];
+        for (f, m) in &files {
+            save(f, m).map_err(CliError::input)?;
         }
-        let names = files
-            .iter()
-            .map(|f| f.display().to_string())
-            .collect::<Vec<_>>()
-            .join(", ");
-        Ok((files, names))
+        Ok((files, "blob.off, cube.ply".to_string()))
     })?;
 
-    step.run("reading the files back", || {
-        for f in &files {
-            check_round_trip(f, &mesh)?;
+    step.run("reading them back", || {
+        for (f, m) in &files {
+            check_round_trip(f, m)?;
         }
-        Ok(((), "both reproduce the mesh exactly".to_string()))
+        Ok(((), "both reproduce the meshes bit for bit".to_string()))
     })?;
 
-    let info = step.run("counting", || {
-        let info = MeshInfo::of(&mesh.topology);
+    let features = step.run("choosing features", || {
+        let f = axis_features(&a, &b);
+        Ok((f, "the six axis-extreme vertices of each shape".to_string()))
+    })?;
+
+    let opts = MorphOptions {
+        method: SphereMethod::Star,
+        ..MorphOptions::default()
+    };
+    let morph = step.run("embedding, aligning and overlaying on the sphere", || {
+        let m =
+            sphere_morph(&a, &b, &features, &opts, &mut |_, _, _| {}).map_err(|e| bug("morph failed", &e))?;
+        let o = m.overlay;
         let summary = format!(
-            "genus {}, {} boundary loops",
-            info.genus.map_or("n/a".to_string(), |g| g.to_string()),
-            info.boundary_loops.map_or("n/a".to_string(), |b| b.to_string())
+            "overlay {} vertices, {} edges, {} faces, {} crossings, {} exact fallbacks",
+            o.vertices, o.edges, o.faces, o.crossings, o.exact_fallbacks
+        );
+        Ok((m, summary))
+    })?;
+
+    step.run("writing the common mesh and the morph", || {
+        let k = morph.topology();
+        let halfway = morph.linear(0.5);
+        write_obj(dir.join("common-blob.obj"), k, &morph.v0).map_err(CliError::input)?;
+        write_obj(dir.join("common-cube.obj"), k, &morph.v1).map_err(CliError::input)?;
+        write_obj(dir.join("halfway.obj"), k, &halfway).map_err(CliError::input)?;
+        let delta: VertexData<Point3> = morph
+            .v0
+            .values()
+            .iter()
+            .zip(morph.v1.values())
+            .map(|(&p, &q)| vec::sub(q, p))
+            .collect();
+        write_gltf(dir.join("morph.glb"), k, &morph.v0, &[delta], &["blob to cube"])
+            .map_err(CliError::input)?;
+        Ok((
+            (),
+            "common-blob.obj, common-cube.obj, halfway.obj, morph.glb".to_string(),
+        ))
+    })?;
+
+    let info = step.run("counting the common mesh", || {
+        let info = MeshInfo::of(morph.topology());
+        let summary = format!(
+            "{} vertices, {} triangles, genus {:?}",
+            info.vertices, info.faces, info.genus
         );
         Ok((info, summary))
     })?;
     print_stdout(&human(&info))
+}
+
+/// The vertex of each mesh farthest along each of ±x, ±y, ±z, paired: features that
+/// correspond on two shapes centred at the origin.
+fn axis_features(a: &Mesh, b: &Mesh) -> Vec<FeaturePair> {
+    let extreme = |m: &Mesh, axis: usize, sign: f64| -> VertexId {
+        let mut best = VertexId(0);
+        let mut value = f64::NEG_INFINITY;
+        for (v, p) in m.positions.iter() {
+            if sign * p[axis] > value {
+                value = sign * p[axis];
+                best = v;
+            }
+        }
+        best
+    };
+    let mut pairs = Vec::new();
+    for axis in 0..3 {
+        for sign in [1.0, -1.0] {
+            pairs.push(FeaturePair {
+                line: 0,
+                a: extreme(a, axis, sign),
+                b: extreme(b, axis, sign),
+            });
+        }
+    }
+    pairs
+}
+
+/// An icosphere with smooth radial bumps: star-shaped about the origin, not convex.
+///
+/// # Errors
+/// A [`MeshError`](crate::mesh::MeshError) only if the construction is wrong.
+pub fn blob(levels: u32) -> Result<Mesh, crate::mesh::MeshError> {
+    let s = icosphere(levels)?;
+    let positions = s.positions.map(|&p| {
+        let r = 1.0 + 0.15 * (3.0 * p[0]).sin() * (2.0 * p[1]).cos() + 0.1 * (4.0 * p[2]).cos();
+        vec::scale(p, r)
+    });
+    Mesh::new(s.topology, positions)
+}
+
+/// An icosphere pushed towards a cube (|x|⁴ + |y|⁴ + |z|⁴ = 1): a rounded cube.
+///
+/// # Errors
+/// A [`MeshError`](crate::mesh::MeshError) only if the construction is wrong.
+pub fn rounded_cube(levels: u32) -> Result<Mesh, crate::mesh::MeshError> {
+    let s = icosphere(levels)?;
+    let positions = s.positions.map(|&p| {
+        let n4 = p.iter().map(|c| c.powi(4)).sum::<f64>().powf(0.25);
+        vec::scale(p, 1.0 / n4)
+    });
+    Mesh::new(s.topology, positions)
 }
 
 /// Reads `path` and checks that it has the positions and triangles of `mesh`.
@@ -240,10 +335,17 @@ mod tests {
             subdivisions: 2,
         })
         .expect("demo runs");
-        for name in ["icosphere.off", "icosphere.ply"] {
-            let soup = read_soup(out.join(name)).expect("readable");
-            assert_eq!(soup.positions.len(), 162);
-            assert_eq!(soup.triangles.len(), 320);
-        }
+        let blob = read_soup(out.join("blob.off")).expect("readable");
+        assert_eq!((blob.positions.len(), blob.triangles.len()), (162, 320));
+        let cube = read_soup(out.join("cube.ply")).expect("readable");
+        assert_eq!((cube.positions.len(), cube.triangles.len()), (42, 80));
+        // The common mesh is a closed genus-0 mesh with both geometries on one topology.
+        let c0 = read_soup(out.join("common-blob.obj")).expect("readable");
+        let c1 = read_soup(out.join("common-cube.obj")).expect("readable");
+        assert_eq!(c0.triangles, c1.triangles);
+        let info = MeshInfo::from_triangles(c0.positions.len(), &c0.triangles);
+        assert_eq!((info.genus, info.closed, info.manifold), (Some(0), true, true));
+        assert!(c0.positions.len() > 162, "the overlay adds crossing vertices");
+        assert!(out.join("morph.glb").is_file() && out.join("halfway.obj").is_file());
     }
 }

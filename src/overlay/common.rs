@@ -25,6 +25,7 @@ impl Overlay {
     /// Triangulates the faces that lie inside both inputs.
     ///
     /// # Errors
+    /// [`OverlayError::NothingInCommon`] if no face lies inside both inputs;
     /// [`OverlayError::NonManifoldResult`] if those faces do not form a manifold mesh
     /// (e.g. two planar inputs whose common part is pinched at a vertex).
     pub fn common_mesh(&self) -> Result<CommonMesh, OverlayError> {
@@ -48,6 +49,9 @@ impl Overlay {
             for i in 1..corners.len() - 1 {
                 triangles.push([corners[0], corners[i], corners[i + 1]]);
             }
+        }
+        if triangles.is_empty() {
+            return Err(OverlayError::NothingInCommon);
         }
         let topology = Topology::from_triangles(back.len(), &triangles)
             .map_err(|e| OverlayError::NonManifoldResult(format!("common mesh: {e}")))?;

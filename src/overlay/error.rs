@@ -82,6 +82,10 @@ pub enum OverlayError {
         /// Where the walk was.
         face: FaceId,
     },
+    /// No face lies inside both inputs (planar inputs that do not overlap): there is no
+    /// common mesh.
+    #[error("the inputs have no face in common: their common mesh would be empty")]
+    NothingInCommon,
     /// The overlay is not a 2-manifold subdivision (e.g. the inputs touch at one point).
     #[error("the overlay is not a manifold subdivision: {0}")]
     NonManifoldResult(String),

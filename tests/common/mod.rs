@@ -18,7 +18,10 @@ pub fn shared_meshes_dir() -> PathBuf {
 pub fn shared_meshes() -> Vec<PathBuf> {
     let dir = shared_meshes_dir();
     let mut files: Vec<PathBuf> = match std::fs::read_dir(&dir) {
-        Ok(rd) => rd.filter_map(|e| e.ok().map(|e| e.path())).filter(|p| is_mesh_file(p)).collect(),
+        Ok(rd) => rd
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| is_mesh_file(p))
+            .collect(),
         Err(_) => {
             if std::env::var_os("SHAPESPACE_REQUIRE_ORACLES").is_some() {
                 panic!("shared meshes required but {} is missing", dir.display());
@@ -33,7 +36,10 @@ pub fn shared_meshes() -> Vec<PathBuf> {
 
 fn is_mesh_file(p: &Path) -> bool {
     matches!(
-        p.extension().and_then(|e| e.to_str()).map(|e| e.to_ascii_lowercase()).as_deref(),
+        p.extension()
+            .and_then(|e| e.to_str())
+            .map(|e| e.to_ascii_lowercase())
+            .as_deref(),
         Some("off" | "obj" | "ply")
     )
 }
@@ -52,7 +58,10 @@ pub fn oracle(name: &str) -> Option<PathBuf> {
         return Some(path);
     }
     if std::env::var_os("SHAPESPACE_REQUIRE_ORACLES").is_some() {
-        panic!("oracle {name} is required (SHAPESPACE_REQUIRE_ORACLES) but {} is missing", path.display());
+        panic!(
+            "oracle {name} is required (SHAPESPACE_REQUIRE_ORACLES) but {} is missing",
+            path.display()
+        );
     }
     eprintln!("skipped: oracle {name} not built (run tests/oracles/build.sh)");
     None
