@@ -306,14 +306,26 @@ fn demo_writes_meshes_whose_info_matches_what_it_printed() {
         "progress lines: {text}"
     );
     let printed: Vec<&str> = text.lines().filter(|l| !l.starts_with('[')).collect();
-    for name in ["icosphere.off", "icosphere.ply"] {
-        let path = out_dir.join(name);
-        let m = parse_json(&info(&path, true));
-        assert_eq!(m["vertices"], Value::from(642), "{name}");
-        assert_eq!(m["faces"], Value::from(1280), "{name}");
+    // The inputs: a blob of 642 vertices and a rounded cube one subdivision coarser.
+    for (name, vertices, faces) in [("blob.off", 642, 1280), ("cube.ply", 162, 320)] {
+        let m = parse_json(&info(&out_dir.join(name), true));
+        assert_eq!(m["vertices"], Value::from(vertices), "{name}");
+        assert_eq!(m["faces"], Value::from(faces), "{name}");
         assert_eq!(m["genus"], Value::from(0));
         assert_eq!(m["closed"], Value::from(true));
         assert_eq!(m["manifold"], Value::from(true));
+    }
+    // The common mesh: both geometries on one closed genus-0 topology, whose info is what
+    // the demo printed last.
+    for name in ["common-blob.obj", "common-cube.obj", "halfway.obj"] {
+        let path = out_dir.join(name);
+        let m = parse_json(&info(&path, true));
+        assert_eq!(m["genus"], Value::from(0), "{name}");
+        assert_eq!(m["closed"], Value::from(true), "{name}");
+        assert!(
+            m["vertices"].as_u64().unwrap_or(0) > 642,
+            "the overlay adds vertices: {name}"
+        );
         let human = info(&path, false);
         let human = String::from_utf8_lossy(&human.stdout).into_owned();
         assert_eq!(
@@ -323,11 +335,23 @@ fn demo_writes_meshes_whose_info_matches_what_it_printed() {
         );
     }
     // No temporary files are left beside the results.
-    let names: Vec<String> = std::fs::read_dir(&out_dir)
+    let mut names: Vec<String> = std::fs::read_dir(&out_dir)
         .expect("read out dir")
         .filter_map(|e| e.ok().map(|e| e.file_name().to_string_lossy().into_owned()))
         .collect();
-    assert_eq!(names.len(), 2, "{names:?}");
+    names.sort();
+    assert_eq!(
+        names,
+        [
+            "blob.off",
+            "common-blob.obj",
+            "common-cube.obj",
+            "cube.ply",
+            "halfway.obj",
+            "morph.glb"
+        ],
+        "{names:?}"
+    );
 }
 
 #[test]
