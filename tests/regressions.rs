@@ -107,3 +107,28 @@ fn sphere_flipped_face_is_rejected() {
     assert!(overlay_sphere(&a, &b).is_err());
     assert!(overlay_sphere(&b, &a).is_err());
 }
+
+/// Found by the `predicates` fuzz target: entries 2^±540 apart left the SVD's rotation
+/// orthogonal only to 4.6e-9; the polar decomposition now restores it.
+#[test]
+fn polar_decomposition_of_a_badly_scaled_matrix_is_orthonormal() {
+    use shapespace::kernel::linalg::{polar3, Matrix3};
+    let m = Matrix3::new(
+        0.0,
+        -0.5,
+        491520.0,
+        1.3075051467559279e-163,
+        1.2216916965270086e161,
+        0.0,
+        -32.0,
+        1.3075098019764822e-163,
+        -0.5,
+    );
+    let p = polar3(&m).expect("finite input");
+    let err = (p.rotation.transpose() * p.rotation - Matrix3::identity())
+        .abs()
+        .max();
+    assert!(err < 1e-12, "R not orthonormal: {err}");
+    assert!(p.rotation.determinant() > 0.0);
+    assert_eq!(p.stretch, p.stretch.transpose());
+}

@@ -88,7 +88,7 @@ fn polar<const N: usize>(m: &SMatrix<f64, N, N>) -> Result<Polar<N>, KernelError
     let (Some(mut u), Some(v_t)) = (svd.u, svd.v_t) else {
         return Err(KernelError::NoConvergence);
     };
-    let mut sigma = svd.singular_values;
+    let sigma = svd.singular_values;
     // det(U Vᵀ) is ±1 up to rounding, so its float sign is reliable.
     if (&u * &v_t).determinant() < 0.0 {
         let smallest = sigma
@@ -96,12 +96,20 @@ fn polar<const N: usize>(m: &SMatrix<f64, N, N>) -> Result<Polar<N>, KernelError
             .enumerate()
             .fold(0, |best, (i, s)| if *s < sigma[best] { i } else { best });
         u.column_mut(smallest).neg_mut();
-        sigma[smallest] = -sigma[smallest];
     }
     let r = &u * &v_t;
-    let s = v_t.transpose() * DMatrix::from_diagonal(&sigma) * &v_t;
-    let rotation = SMatrix::<f64, N, N>::from_iterator(r.iter().copied());
-    let s = SMatrix::<f64, N, N>::from_iterator(s.iter().copied());
+    let mut rotation = SMatrix::<f64, N, N>::from_iterator(r.iter().copied());
+    // On badly scaled input (entries 2^±500 apart) the SVD's U and V are orthogonal only
+    // to ~1e-9. Newton–Schulz steps R ← R (3I − RᵀR) / 2 restore orthogonality to working
+    // precision (quadratic convergence from there; the determinant's sign is kept).
+    for _ in 0..3 {
+        let rtr = rotation.transpose() * rotation;
+        rotation = rotation * (SMatrix::<f64, N, N>::identity() * 3.0 - rtr) * 0.5;
+    }
+    // S is the symmetric part of Rᵀ M (exactly symmetric for the exact R), so that R S
+    // reproduces M as closely as the cleaned rotation allows.
+    let ms = m.map(|x| x / scale);
+    let s = rotation.transpose() * ms;
     let stretch = (s + s.transpose()) * (0.5 * scale);
     if rotation.iter().chain(stretch.iter()).any(|x| !x.is_finite()) {
         return Err(KernelError::NoConvergence);
