@@ -46,8 +46,10 @@ pub struct OverlayArgs {
 /// [`CliError::input`] for unreadable files, invalid meshes, or inputs that are not
 /// embeddings in the domain; also when an output cannot be written.
 pub fn run(args: &OverlayArgs) -> Result<(), CliError> {
-    let a = load(&args.a).map_err(CliError::input)?;
-    let b = load(&args.b).map_err(CliError::input)?;
+    // The two files are independent: read them on both cores.
+    let (a, b) = rayon::join(|| load(&args.a), || load(&args.b));
+    let a = a.map_err(CliError::input)?;
+    let b = b.map_err(CliError::input)?;
     let result = match args.domain {
         OverlayDomain::Plane => overlay_plane(&a, &b),
         OverlayDomain::Sphere => overlay_sphere(&a, &b),

@@ -112,8 +112,11 @@ impl Overlay {
 /// input's b boundary edges against a common frame.
 pub fn overlay_plane(a: &Mesh, b: &Mesh) -> Result<Overlay, OverlayError> {
     let frame = frame::plane_frame(a, b);
-    let pa = frame::prepare_plane(a, 'A', frame)?;
-    let pb = frame::prepare_plane(b, 'B', frame)?;
+    let (pa, pb) = rayon::join(
+        || frame::prepare_plane(a, 'A', frame),
+        || frame::prepare_plane(b, 'B', frame),
+    );
+    let (pa, pb) = (pa?, pb?);
     // Both closed meshes end with the same three frame corners: seed there.
     let fa = VertexId(pa.real_vertices as u32);
     let fb = VertexId(pb.real_vertices as u32);
@@ -131,8 +134,8 @@ pub fn overlay_plane(a: &Mesh, b: &Mesh) -> Result<Overlay, OverlayError> {
 /// O(n + k) for n input elements and k crossings (one O(n) point location per input
 /// seeds the walks).
 pub fn overlay_sphere(a: &Mesh, b: &Mesh) -> Result<Overlay, OverlayError> {
-    let pa = frame::prepare_sphere(a, 'A')?;
-    let pb = frame::prepare_sphere(b, 'B')?;
+    let (pa, pb) = rayon::join(|| frame::prepare_sphere(a, 'A'), || frame::prepare_sphere(b, 'B'));
+    let (pa, pb) = (pa?, pb?);
     let seed = |x: &frame::Prepared<'_, Sphere>, y: &frame::Prepared<'_, Sphere>, name: char| {
         let w = Walker::<Sphere> {
             topo: &y.topo,
@@ -143,7 +146,7 @@ pub fn overlay_sphere(a: &Mesh, b: &Mesh) -> Result<Overlay, OverlayError> {
             .map(|l| (VertexId(0), l))
             .ok_or(OverlayError::CoverCount { mesh: name, count: 0 })
     };
-    let sa = seed(&pa, &pb, 'B')?;
-    let sb = seed(&pb, &pa, 'A')?;
+    let (sa, sb) = rayon::join(|| seed(&pa, &pb, 'B'), || seed(&pb, &pa, 'A'));
+    let (sa, sb) = (sa?, sb?);
     build::overlay(&pa, &pb, sa, sb)
 }
