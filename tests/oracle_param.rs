@@ -10,60 +10,14 @@
 
 mod common;
 
-use rand::{Rng, SeedableRng};
-use shapespace::kernel::Point3;
 use shapespace::mesh::{io, Mesh};
 use shapespace::param::disk::{parameterize_disk, DiskOptions, FlipPolicy, Spacing, Weights};
 use shapespace::param::TopologySummary;
 use std::process::Command;
 
-/// Perturbed triangulated grid disk (as in `tests/param_disk.rs`), vertex order shuffled.
+/// Perturbed grid disk, vertex order shuffled (as in `tests/param_disk.rs`).
 fn grid_disk(r: i64, seed: u64) -> Mesh {
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
-    let inside = |i: i64, j: i64| i * i + j * j <= r * r;
-    let w = (2 * r + 2) as usize;
-    let id = |i: i64, j: i64| ((j + r) as usize) * w + (i + r) as usize;
-    let mut used = vec![false; w * w];
-    let mut quads = Vec::new();
-    for j in -r..r {
-        for i in -r..r {
-            if inside(i, j) && inside(i + 1, j) && inside(i + 1, j + 1) && inside(i, j + 1) {
-                for (a, b) in [(i, j), (i + 1, j), (i + 1, j + 1), (i, j + 1)] {
-                    used[id(a, b)] = true;
-                }
-                quads.push((i, j));
-            }
-        }
-    }
-    let mut order: Vec<usize> = (0..w * w).filter(|&k| used[k]).collect();
-    for k in (1..order.len()).rev() {
-        order.swap(k, rng.random_range(0..=k));
-    }
-    let mut index = vec![u32::MAX; w * w];
-    for (n, &k) in order.iter().enumerate() {
-        index[k] = n as u32;
-    }
-    let positions: Vec<Point3> = order
-        .iter()
-        .map(|&k| {
-            let (i, j) = ((k % w) as f64 - r as f64, (k / w) as f64 - r as f64);
-            let (dx, dy) = (
-                0.4 * (rng.random::<f64>() - 0.5),
-                0.4 * (rng.random::<f64>() - 0.5),
-            );
-            [i + dx, j + dy, 2.0 * (i / 3.0).sin() * (j / 4.0).cos()]
-        })
-        .collect();
-    let mut tris = Vec::new();
-    for (i, j) in quads {
-        let [a, b, c, d] = [(i, j), (i + 1, j), (i + 1, j + 1), (i, j + 1)].map(|(x, y)| index[id(x, y)]);
-        if (i + j) % 2 == 0 {
-            tris.extend([[a, b, c], [a, c, d]]);
-        } else {
-            tris.extend([[a, b, d], [b, c, d]]);
-        }
-    }
-    Mesh::from_triangles(positions, &tris).expect("grid disk")
+    shapespace::gen::grid_disk(r, seed, 0.4, [2.0, 3.0, 4.0], true).expect("grid disk")
 }
 
 struct Oracle {

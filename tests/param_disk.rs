@@ -11,57 +11,9 @@ use shapespace::param::disk::{parameterize_disk, solve_fixed, DiskOptions, FlipP
 use shapespace::param::distortion::disk_distortion;
 use shapespace::param::{ParamError, TopologySummary};
 
-/// A triangulated grid disk of radius `r` (grid units), each vertex jittered in the plane
-/// by up to ±`jitter`/2 and lifted by a bump of height `bump`; vertex order shuffled when
-/// `shuffle`, so that the boundary start is not the first vertex.
-pub fn grid_disk(r: i64, seed: u64, jitter: f64, bump: f64, shuffle: bool) -> Mesh {
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
-    let inside = |i: i64, j: i64| i * i + j * j <= r * r;
-    let w = (2 * r + 2) as usize;
-    let id = |i: i64, j: i64| ((j + r) as usize) * w + (i + r) as usize;
-    let mut used = vec![false; w * w];
-    let mut quads = Vec::new();
-    for j in -r..r {
-        for i in -r..r {
-            if inside(i, j) && inside(i + 1, j) && inside(i + 1, j + 1) && inside(i, j + 1) {
-                for (a, b) in [(i, j), (i + 1, j), (i + 1, j + 1), (i, j + 1)] {
-                    used[id(a, b)] = true;
-                }
-                quads.push((i, j));
-            }
-        }
-    }
-    let mut order: Vec<usize> = (0..w * w).filter(|&k| used[k]).collect();
-    if shuffle {
-        for k in (1..order.len()).rev() {
-            order.swap(k, rng.random_range(0..=k));
-        }
-    }
-    let mut index = vec![u32::MAX; w * w];
-    for (n, &k) in order.iter().enumerate() {
-        index[k] = n as u32;
-    }
-    let positions: Vec<Point3> = order
-        .iter()
-        .map(|&k| {
-            let (i, j) = ((k % w) as f64 - r as f64, (k / w) as f64 - r as f64);
-            let dx = jitter * (rng.random::<f64>() - 0.5);
-            let dy = jitter * (rng.random::<f64>() - 0.5);
-            [i + dx, j + dy, bump * (i / 3.0).sin() * (j / 4.0).cos()]
-        })
-        .collect();
-    let mut tris = Vec::with_capacity(2 * quads.len());
-    for (i, j) in quads {
-        let [a, b, c, d] = [(i, j), (i + 1, j), (i + 1, j + 1), (i, j + 1)].map(|(x, y)| index[id(x, y)]);
-        if (i + j) % 2 == 0 {
-            tris.push([a, b, c]);
-            tris.push([a, c, d]);
-        } else {
-            tris.push([a, b, d]);
-            tris.push([b, c, d]);
-        }
-    }
-    Mesh::from_triangles(positions, &tris).expect("grid disk is a valid mesh")
+/// A grid disk (see [`shapespace::gen::grid_disk`]) with the tests' bump.
+fn grid_disk(r: i64, seed: u64, jitter: f64, bump: f64, shuffle: bool) -> Mesh {
+    shapespace::gen::grid_disk(r, seed, jitter, [bump, 3.0, 4.0], shuffle).expect("grid disk is a valid mesh")
 }
 
 fn shared_disks() -> Vec<(String, Mesh)> {

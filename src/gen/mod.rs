@@ -12,10 +12,12 @@
 //! stream, never returned.
 
 pub mod degenerate;
+pub mod disk;
 pub mod plane;
 pub mod sphere;
 
 pub use degenerate::{refine_plane, refine_sphere, rotate_plane, rotate_sphere};
+pub use disk::grid_disk;
 pub use plane::{plane, random_plane};
 pub use sphere::{random_sphere, sphere};
 
