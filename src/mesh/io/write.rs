@@ -84,6 +84,17 @@ pub(crate) fn atomically(
 }
 
 /// Checks that `positions` fits `topology`.
+/// Checks the counts, then writes `path` atomically with `body`.
+fn write_checked(
+    path: &Path,
+    topology: &Topology,
+    positions: &VertexData<Point3>,
+    body: impl FnOnce(&mut BufWriter<&File>, &Topology, &VertexData<Point3>) -> io::Result<()>,
+) -> Result<(), WriteError> {
+    check_counts(path, topology, positions)?;
+    atomically(path, |w| body(w, topology, positions))
+}
+
 pub(crate) fn check_counts(
     path: &Path,
     topology: &Topology,
@@ -125,9 +136,9 @@ pub fn write_off(
     topology: &Topology,
     positions: &VertexData<Point3>,
 ) -> Result<(), WriteError> {
-    let path = path.as_ref();
-    check_counts(path, topology, positions)?;
-    atomically(path, |w| write_off_to(w, topology, positions))
+    write_checked(path.as_ref(), topology, positions, |w, t, p| {
+        write_off_to(w, t, p)
+    })
 }
 
 /// Writes OFF to `w`.
@@ -170,9 +181,9 @@ pub fn write_obj(
     topology: &Topology,
     positions: &VertexData<Point3>,
 ) -> Result<(), WriteError> {
-    let path = path.as_ref();
-    check_counts(path, topology, positions)?;
-    atomically(path, |w| write_obj_to(w, topology, positions))
+    write_checked(path.as_ref(), topology, positions, |w, t, p| {
+        write_obj_to(w, t, p)
+    })
 }
 
 /// Writes OBJ to `w`.
@@ -210,9 +221,9 @@ pub fn write_ply(
     topology: &Topology,
     positions: &VertexData<Point3>,
 ) -> Result<(), WriteError> {
-    let path = path.as_ref();
-    check_counts(path, topology, positions)?;
-    atomically(path, |w| write_ply_to(w, topology, positions))
+    write_checked(path.as_ref(), topology, positions, |w, t, p| {
+        write_ply_to(w, t, p)
+    })
 }
 
 /// Writes binary little-endian PLY to `w`.
