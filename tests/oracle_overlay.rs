@@ -4,13 +4,15 @@
 //! Pairs come from `shapespace::gen` in every degenerate class — independent random
 //! meshes, shared vertices, shared edges, snapped to a coarse grid, snapped and sharing,
 //! a mesh and its refinement, a mesh and another mesh's refinement, identical meshes, a
-//! mesh and its rotation — in the plane and on the sphere. For each pair the vertex, edge
+//! mesh and its rotation — in the plane and on the sphere; in the plane also inputs side
+//! by side, touching along a side or at one corner, and one nested inside a triangle of
+//! the other (faces with holes). For each pair the vertex, edge
 //! and face counts must equal CGAL's exactly (CGAL's meridian/pole split vertices removed;
 //! plane faces include the unbounded face), and the vertex positions must match CGAL's
 //! one-to-one within 1e-12.
 //!
 //! All pairs of one domain go to one driver process (a list file), and the two domains run
-//! concurrently. `SHAPESPACE_OVERLAY_SEEDS` (default 26 seeds per class and domain: 520
+//! concurrently. `SHAPESPACE_OVERLAY_SEEDS` (default 26 seeds per class and domain: 624
 //! pairs) scales the run.
 
 mod common;
@@ -43,7 +45,7 @@ impl Domain {
     }
 }
 
-const CLASSES: [&str; 10] = [
+const CLASSES: [&str; 14] = [
     "random",
     "share-vertices",
     "share-edges",
@@ -54,7 +56,23 @@ const CLASSES: [&str; 10] = [
     "refinement-of-other",
     "identical",
     "rotation",
+    // Plane only: inputs that meet along their boundaries or not at all.
+    "side-by-side",
+    "touching-side",
+    "touching-corner",
+    "nested",
 ];
+
+/// Classes without a counterpart on the sphere (where both inputs cover everything).
+const PLANE_ONLY: [&str; 4] = ["side-by-side", "touching-side", "touching-corner", "nested"];
+
+/// The same mesh with every position mapped by `f`.
+fn moved(m: &Mesh, f: impl Fn(Point3) -> Point3) -> Mesh {
+    Mesh {
+        topology: m.topology.clone(),
+        positions: m.positions.map(|&p| f(p)),
+    }
+}
 
 fn generate(d: Domain, n: usize, seed: u64, opts: &GenOptions<'_>) -> Result<Mesh, GenError> {
     match d {
@@ -135,6 +153,55 @@ fn make_pair(d: Domain, class: usize, seed: u64) -> Result<(Mesh, Mesh), GenErro
         "identical" => {
             let a = generate(d, n1, s, &plain)?;
             (a.clone(), a)
+        }
+        // Both cover the unit square (corners included): shifted by whole units they
+        // share no point, a side (overlapping collinear boundary edges), or one corner.
+        "side-by-side" | "touching-side" | "touching-corner" => {
+            let square = Mesh::from_triangles(
+                vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 1.0, 0.0], [0.0, 1.0, 0.0]],
+                &[[0, 1, 2], [0, 2, 3]],
+            )
+            .expect("unit square");
+            let corners = with(
+                None,
+                Relation::ShareVertices {
+                    other: &square,
+                    fraction: 1.0,
+                },
+            );
+            let a = generate(d, n1, s, &corners)?;
+            let b = generate(d, n2, s + 1, &corners)?;
+            let (dx, dy) = match CLASSES[class] {
+                "side-by-side" => (2.0, 0.0),
+                "touching-side" => (1.0, 0.0),
+                _ => (1.0, 1.0),
+            };
+            (a, moved(&b, |p| [p[0] + dx, p[1] + dy, 0.0]))
+        }
+        "nested" => {
+            // B shrunk into the incircle of A's first triangle, so they do not touch.
+            let a = generate(d, n1, s, &plain)?;
+            let b = generate(d, n2, s + 1, &plain)?;
+            let t = a
+                .topology
+                .triangle(shapespace::mesh::FaceId(0))
+                .map(|v| a.positions[v]);
+            let c = [
+                (t[0][0] + t[1][0] + t[2][0]) / 3.0,
+                (t[0][1] + t[1][1] + t[2][1]) / 3.0,
+            ];
+            let r = (0..3)
+                .map(|i| {
+                    let (p, q) = (t[i], t[(i + 1) % 3]);
+                    let (ux, uy) = (q[0] - p[0], q[1] - p[1]);
+                    ((c[0] - p[0]) * uy - (c[1] - p[1]) * ux).abs() / ux.hypot(uy)
+                })
+                .fold(f64::INFINITY, f64::min);
+            let k = r / 2.0;
+            (
+                a,
+                moved(&b, |p| [c[0] + (p[0] - 0.5) * k, c[1] + (p[1] - 0.5) * k, 0.0]),
+            )
         }
         _ => {
             let a = generate(d, n1, s, &plain)?;
@@ -260,6 +327,9 @@ fn overlay_matches_cgal_on_every_degenerate_class() {
     let mut gen_failures = Vec::new();
     for d in [Domain::Plane, Domain::Sphere] {
         for (class, name) in CLASSES.iter().enumerate() {
+            if d == Domain::Sphere && PLANE_ONLY.contains(name) {
+                continue;
+            }
             for seed in 0..seeds {
                 match make_pair(d, class, seed) {
                     Ok((a, b)) => {

@@ -51,41 +51,8 @@ fn run(dom: Dom, a: &Mesh, b: &Mesh) -> Option<Overlay> {
     };
     match r {
         Ok(o) => Some(o),
-        // A documented limitation: planar inputs whose boundaries touch make the
-        // uncovered region pinch at a vertex, which the engine reports instead of
-        // returning a non-manifold subdivision. Accepted only when the boundaries touch.
-        Err(OverlayError::NonManifoldResult(_)) if dom == Dom::Plane && boundaries_touch(a, b) => None,
         Err(e) => panic!("overlay of two valid embeddings failed: {e}"),
     }
-}
-
-/// Exact: does a boundary vertex of one planar mesh lie on the other's boundary?
-fn boundaries_touch(a: &Mesh, b: &Mesh) -> bool {
-    let on = |x: &Mesh, y: &Mesh| {
-        let bx: Vec<[f64; 2]> = x
-            .topology
-            .halfedges()
-            .filter(|&h| x.topology.is_boundary_halfedge(h))
-            .map(|h| xy(x.positions[x.topology.origin(h)]))
-            .collect();
-        y.topology
-            .halfedges()
-            .filter(|&h| y.topology.is_boundary_halfedge(h))
-            .any(|h| {
-                let (p, q) = (
-                    xy(y.positions[y.topology.origin(h)]),
-                    xy(y.positions[y.topology.target(h)]),
-                );
-                bx.iter().any(|&v| {
-                    orient2d(p, q, v) == Sign::Zero
-                        && v[0] >= p[0].min(q[0])
-                        && v[0] <= p[0].max(q[0])
-                        && v[1] >= p[1].min(q[1])
-                        && v[1] <= p[1].max(q[1])
-                })
-            })
-    };
-    on(a, b) || on(b, a)
 }
 
 fn xy(p: Point3) -> [f64; 2] {
@@ -202,7 +169,7 @@ fn components(o: &Overlay) -> usize {
     count
 }
 
-/// Number of `next` cycles (covered faces and boundary loops alike).
+/// Number of `next` cycles.
 fn cycles(o: &Overlay) -> usize {
     let t = &o.topology;
     let mut seen = vec![false; t.halfedge_count()];
@@ -242,11 +209,16 @@ fn check_counts(dom: Dom, a: &Mesh, b: &Mesh, o: &Overlay) {
     let (v, e) = (t.vertex_count() as i64, t.edge_count() as i64);
     let (cyc, comp) = (cycles(o) as i64, components(o) as i64);
     assert_eq!(v - e + cyc, 2 * comp, "V − E + cycles = 2 C per component");
+    assert_eq!(cyc as usize, t.face_count(), "every cycle is a face: no boundary");
+    assert!(t.halfedges().all(|h| !t.is_boundary_halfedge(h)));
+    // Two cycles share a face exactly when the graph has two components (inputs that do
+    // not touch); the engine's connectivity test agrees with the independent count.
+    assert_eq!(o.hole.is_some(), comp == 2);
     match dom {
         Dom::Sphere => {
             assert_eq!(comp, 1);
             assert_eq!(o.stats.faces, t.face_count());
-            assert_eq!(cyc as usize, t.face_count(), "a sphere overlay has no boundary");
+            assert_eq!(o.unbounded, FaceId::NONE);
             assert_eq!(v - e + o.stats.faces as i64, 2, "Euler on the sphere");
         }
         Dom::Plane => {
@@ -367,7 +339,27 @@ fn check_provenance(dom: Dom, a: &Mesh, b: &Mesh, o: &Overlay) {
 /// Convex, positive faces; positive areas; no zero-length edge.
 fn check_faces(dom: Dom, a: &Mesh, b: &Mesh, o: &Overlay) {
     let t = &o.topology;
-    for f in t.faces() {
+    if dom == Dom::Plane {
+        // The unbounded face and the outer cycle of an input inside a face of the other
+        // run clockwise around everything they enclose, and are covered by neither input
+        // (a hole inside a face of A is labelled with that face).
+        let area = |f: FaceId| {
+            polygon_area(
+                dom,
+                &t.face_vertices(f).map(|v| o.positions[v]).collect::<Vec<_>>(),
+            )
+        };
+        assert!(o.unbounded.is_some());
+        assert!(area(o.unbounded) < 0.0, "unbounded face runs counterclockwise");
+        assert!(o.face_a[o.unbounded].is_none() && o.face_b[o.unbounded].is_none());
+        if let Some((hole, face)) = o.hole {
+            assert_ne!(hole, face);
+            assert!(area(hole) < 0.0, "hole cycle runs counterclockwise");
+            assert_eq!((o.face_a[hole], o.face_b[hole]), (o.face_a[face], o.face_b[face]));
+        }
+        assert_eq!(o.bounded_faces().count() + 1, o.stats.faces);
+    }
+    for f in o.bounded_faces() {
         let vs: Vec<VertexId> = t.face_vertices(f).collect();
         let corners: Vec<Point3> = vs.iter().map(|&v| o.positions[v]).collect();
         assert!(vs.len() >= 3, "face {f} has {} corners", vs.len());
@@ -536,9 +528,9 @@ fn check_areas(dom: Dom, a: &Mesh, b: &Mesh, o: &Overlay) {
         }
     }
     if !t.faces().any(|f| o.face_a[f].is_some() && o.face_b[f].is_some()) {
-        // Disjoint planar inputs: nothing in common. (The engine reports this as
-        // `NonManifoldResult("... no faces")`; an empty common mesh would be clearer.)
+        // Planar inputs with no area in common.
         assert!(dom == Dom::Plane && both == 0.0);
+        assert_eq!(o.common_mesh().err(), Some(OverlayError::NothingInCommon));
         return;
     }
     let c = match o.common_mesh() {
@@ -787,7 +779,7 @@ proptest! {
             .map(|f| polygon_area(Dom::Plane, &c.topology.triangle(f).map(|v| c.domain_positions[v])))
             .sum();
         prop_assert!((area - 1.0).abs() < 1e-12, "common area {}", area);
-        prop_assert!(o.topology.faces().all(|f| o.face_a[f].is_some() && o.face_b[f].is_some()));
+        prop_assert!(o.bounded_faces().all(|f| o.face_a[f].is_some() && o.face_b[f].is_some()));
     }
 
     #[test]
@@ -871,6 +863,51 @@ proptest! {
         prop_assert_eq!(o.provenance[centre].b, Location::Vertex(VertexId(0)));
         let spokes = |m: &Mesh| m.topology.degree(VertexId(0));
         prop_assert!(o.topology.degree(centre) >= spokes(&a).max(spokes(&b)));
+    }
+
+    /// Inputs that meet only along their boundaries, or not at all: B shifted by whole
+    /// or half units (side by side, along a side, at a corner, overlapping a quarter),
+    /// possibly snapped, or shrunk to lie inside one triangle of A.
+    #[test]
+    fn plane_apart_touching_or_nested(n1 in 3usize..40, n2 in 3usize..40, s1 in any::<u64>(), s2 in any::<u64>(),
+                                      how in 0usize..5, snap in prop::option::of(grid())) {
+        let Some(a) = square_mesh(n1, s1, snap) else { return Ok(()) };
+        let Some(b) = square_mesh(n2, s2, snap) else { return Ok(()) };
+        let b = if how < 4 {
+            let (dx, dy) = [(2.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.5, 0.5)][how];
+            moved(&b, |p| [p[0] + dx, p[1] + dy, 0.0])
+        } else {
+            // Into a box inside A's first triangle: its centroid ± a quarter of the
+            // smallest distance to a side.
+            let t = a.topology.triangle(FaceId(0)).map(|v| a.positions[v]);
+            let c = [(t[0][0] + t[1][0] + t[2][0]) / 3.0, (t[0][1] + t[1][1] + t[2][1]) / 3.0];
+            let r = (0..3)
+                .map(|i| {
+                    let (p, q) = (t[i], t[(i + 1) % 3]);
+                    let (ux, uy) = (q[0] - p[0], q[1] - p[1]);
+                    ((c[0] - p[0]) * uy - (c[1] - p[1]) * ux).abs() / ux.hypot(uy)
+                })
+                .fold(f64::INFINITY, f64::min);
+            moved(&b, |p| [c[0] + (p[0] - 0.5) * r / 2.0, c[1] + (p[1] - 0.5) * r / 2.0, 0.0])
+        };
+        let o = check(Dom::Plane, &a, &b).expect("overlay");
+        let touching = how == 1 || how == 2 || how == 3;
+        prop_assert_eq!(o.hole.is_some(), !touching);
+        if how == 4 {
+            // All of B is in common, inside A's first triangle.
+            let c = o.common_mesh().expect("B is in common");
+            prop_assert_eq!(c.topology.face_count(), b.topology.face_count());
+            let inside = c.provenance.values().iter().all(|p| matches!(p.a, Location::Face { face, .. } if face == FaceId(0)));
+            prop_assert!(inside, "a common vertex outside A's first triangle");
+        }
+    }
+}
+
+/// The same mesh with every position mapped by `f`.
+fn moved(m: &Mesh, f: impl Fn(Point3) -> Point3) -> Mesh {
+    Mesh {
+        topology: m.topology.clone(),
+        positions: m.positions.map(|&p| f(p)),
     }
 }
 

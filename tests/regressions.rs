@@ -4,7 +4,8 @@
 //! reason, so the suite stays green while the bug is open: run them with
 //! `cargo test --test regressions -- --ignored`.
 
-use shapespace::mesh::Mesh;
+use shapespace::kernel::Point3;
+use shapespace::mesh::{FaceId, Mesh};
 use shapespace::overlay::{overlay_plane, overlay_sphere, OverlayError};
 
 fn tri(p: [[f64; 2]; 3]) -> Mesh {
@@ -43,22 +44,24 @@ fn plane_disjoint_inputs_overlay() {
 }
 
 /// Found by `plane_shared_vertices` (B a triangle sharing one vertex of A): planar inputs
-/// that touch at a single point make the engine fail with `NonManifoldResult`. Issue 3
-/// asks for the full subdivision of both inputs, as CGAL's arrangement overlay: here 5
-/// vertices, 6 edges, 3 faces (two triangles and the unbounded face). The engine's doc
-/// lists this as an error case; the issue's spec and CGAL say it is a valid overlay.
+/// that touch at a single point made the engine fail with `NonManifoldResult`, because
+/// the uncovered region, kept as a boundary, pinched there. Uncovered regions are faces
+/// now: the full subdivision, as CGAL's arrangement overlay gives it.
 #[test]
-#[ignore = "open: planar inputs touching at one vertex give NonManifoldResult instead of the overlay"]
 fn plane_inputs_touching_at_a_vertex() {
     let a = tri([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]]);
     let b = tri([[1.0, 0.0], [2.0, 0.0], [2.0, 1.0]]);
     let o = overlay_plane(&a, &b).expect("touching triangles are a valid overlay");
+    // Two triangles and the unbounded face.
     assert_eq!((o.stats.vertices, o.stats.edges, o.stats.faces), (5, 6, 3));
+    assert_eq!(o.topology.face_count(), 3);
+    assert_eq!(o.bounded_faces().count(), 2);
+    assert!(o.hole.is_none());
+    assert_eq!(o.common_mesh().err(), Some(OverlayError::NothingInCommon));
 }
 
 /// The same pinch with a vertex of B on an edge of A (not at a vertex of A).
 #[test]
-#[ignore = "open: planar inputs touching at one point give NonManifoldResult instead of the overlay"]
 fn plane_vertex_of_b_touching_an_edge_of_a() {
     let a = tri([[0.0, 0.0], [2.0, 0.0], [0.0, 2.0]]);
     let b = tri([[1.0, 1.0], [3.0, 1.0], [3.0, 3.0]]);
@@ -67,15 +70,97 @@ fn plane_vertex_of_b_touching_an_edge_of_a() {
     assert_eq!((o.stats.vertices, o.stats.edges, o.stats.faces), (6, 7, 3));
 }
 
-/// What the engine does today for the pinch: a typed error, never a panic.
+/// Two fans of three quarter-discs about the origin, A over quadrants 1–3 and B over
+/// 3, 4, 1: they share quadrants 1 and 3, which touch only at the origin. The common
+/// mesh used to be refused as non-manifold; it now has the origin once per fan.
 #[test]
-fn plane_pinch_is_a_typed_error_not_a_panic() {
-    let a = tri([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]]);
-    let b = tri([[1.0, 0.0], [2.0, 0.0], [2.0, 1.0]]);
-    match overlay_plane(&a, &b) {
-        Ok(o) => assert_eq!((o.stats.vertices, o.stats.edges, o.stats.faces), (5, 6, 3)),
-        Err(e) => assert!(matches!(e, OverlayError::NonManifoldResult(_)), "{e}"),
+fn plane_common_part_pinched_at_a_vertex() {
+    let p = vec![
+        [0.0, 0.0, 0.0],
+        [1.0, 0.0, 0.0],
+        [0.0, 1.0, 0.0],
+        [-1.0, 0.0, 0.0],
+        [0.0, -1.0, 0.0],
+    ];
+    let a = Mesh::from_triangles(p.clone(), &[[0, 1, 2], [0, 2, 3], [0, 3, 4]]).expect("fan A");
+    let b = Mesh::from_triangles(p, &[[0, 3, 4], [0, 4, 1], [0, 1, 2]]).expect("fan B");
+    let o = overlay_plane(&a, &b).expect("overlay of two fans");
+    assert_eq!((o.stats.vertices, o.stats.edges, o.stats.faces), (5, 8, 5));
+    let c = o.common_mesh().expect("a pinched common part is still a mesh");
+    assert_eq!((c.topology.vertex_count(), c.topology.face_count()), (6, 2));
+    assert_eq!(c.topology.components().count, 2);
+    let origin = c
+        .overlay_vertex
+        .values()
+        .iter()
+        .filter(|v| o.positions[**v] == [0.0; 3])
+        .count();
+    assert_eq!(origin, 2, "the origin once per fan");
+}
+
+/// B inside one triangle of A, not touching it: the overlay has A's triangle with B's
+/// outline as a second boundary (one face, two cycles), and the common mesh is B. The
+/// faces of B used to be labelled outside A, so the common mesh came out empty.
+#[test]
+fn plane_input_nested_inside_a_triangle() {
+    let a = tri([[0.0, 0.0], [10.0, 0.0], [0.0, 10.0]]);
+    let b = tri([[1.0, 1.0], [2.0, 1.0], [1.0, 2.0]]);
+    for (a, b, inner_is_b) in [(&a, &b, true), (&b, &a, false)] {
+        let o = overlay_plane(a, b).expect("nested overlay");
+        // Vertices 6, edges 6; faces: B's triangle, A's triangle with a hole, unbounded.
+        assert_eq!((o.stats.vertices, o.stats.edges, o.stats.faces), (6, 6, 3));
+        assert_eq!(o.topology.face_count(), 4);
+        let (hole, face) = o.hole.expect("one face has two boundary cycles");
+        let big = FaceId(0);
+        let labels = |f: FaceId| (o.face_a[f], o.face_b[f]);
+        if inner_is_b {
+            assert_eq!(labels(face), (big, FaceId::NONE));
+            assert_eq!(labels(hole), (big, FaceId::NONE));
+        } else {
+            assert_eq!(labels(face), (FaceId::NONE, big));
+        }
+        let c = o.common_mesh().expect("the small triangle is in common");
+        assert_eq!((c.topology.vertex_count(), c.topology.face_count()), (3, 1));
+        let mut got: Vec<Point3> = c.domain_positions.values().to_vec();
+        got.sort_by(|x, y| x.partial_cmp(y).unwrap());
+        assert_eq!(got, vec![[1.0, 1.0, 0.0], [1.0, 2.0, 0.0], [2.0, 1.0, 0.0]]);
     }
+}
+
+/// B inside the hole of an annulus A: B's outline is a second boundary of the hole,
+/// which is covered by neither; nothing in common.
+#[test]
+fn plane_input_inside_a_hole() {
+    // A: the square ring between [-3, 3]² and [-1, 1]², eight triangles.
+    let p = vec![
+        [-3.0, -3.0, 0.0],
+        [3.0, -3.0, 0.0],
+        [3.0, 3.0, 0.0],
+        [-3.0, 3.0, 0.0],
+        [-1.0, -1.0, 0.0],
+        [1.0, -1.0, 0.0],
+        [1.0, 1.0, 0.0],
+        [-1.0, 1.0, 0.0],
+    ];
+    let mut faces = Vec::new();
+    for i in 0..4u32 {
+        let j = (i + 1) % 4;
+        faces.push([i, j, 4 + j]);
+        faces.push([i, 4 + j, 4 + i]);
+    }
+    let a = Mesh::from_triangles(p, &faces).expect("annulus");
+    let b = tri([[-0.5, -0.5], [0.5, -0.5], [0.0, 0.5]]);
+    let o = overlay_plane(&a, &b).expect("B in A's hole");
+    // 11 vertices, 16 + 3 edges; faces: 8 + 1 (B) + hole + unbounded.
+    assert_eq!((o.stats.vertices, o.stats.edges, o.stats.faces), (11, 19, 11));
+    let (hole, face) = o.hole.expect("the hole of A has B's outline inside");
+    assert_ne!(face, o.unbounded);
+    for f in [hole, face, o.unbounded] {
+        assert_eq!((o.face_a[f], o.face_b[f]), (FaceId::NONE, FaceId::NONE));
+    }
+    // The bounded faces: A's 8, B's 1, A's hole: each written once by `-o`.
+    assert_eq!(o.bounded_faces().count(), 10);
+    assert_eq!(o.common_mesh().err(), Some(OverlayError::NothingInCommon));
 }
 
 /// A flipped triangle on the sphere is rejected with a typed error.

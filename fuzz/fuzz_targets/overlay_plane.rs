@@ -181,36 +181,6 @@ impl std::fmt::Debug for Input {
     }
 }
 
-/// Exact: a boundary vertex of one mesh on the other's boundary (where the documented
-/// pinch error is allowed).
-fn boundaries_touch(a: &Mesh, b: &Mesh) -> bool {
-    use shapespace::kernel::plane::orient2d;
-    let on = |x: &Mesh, y: &Mesh| {
-        let tx = &x.topology;
-        let ty = &y.topology;
-        let bx: Vec<[f64; 2]> = tx
-            .halfedges()
-            .filter(|&h| tx.is_boundary_halfedge(h))
-            .map(|h| {
-                let p = x.positions[tx.origin(h)];
-                [p[0], p[1]]
-            })
-            .collect();
-        ty.halfedges().filter(|&h| ty.is_boundary_halfedge(h)).any(|h| {
-            let (p, q) = (y.positions[ty.origin(h)], y.positions[ty.target(h)]);
-            let (p, q) = ([p[0], p[1]], [q[0], q[1]]);
-            bx.iter().any(|&v| {
-                orient2d(p, q, v).is_zero()
-                    && v[0] >= p[0].min(q[0])
-                    && v[0] <= p[0].max(q[0])
-                    && v[1] >= p[1].min(q[1])
-                    && v[1] <= p[1].max(q[1])
-            })
-        })
-    };
-    on(a, b) || on(b, a)
-}
-
 fn components(t: &shapespace::mesh::Topology) -> usize {
     let mut seen = vec![false; t.vertex_count()];
     let mut count = 0;
@@ -259,16 +229,23 @@ fuzz_target!(|input: Input| {
                 (o.stats.vertices, o.stats.edges, o.stats.faces, o.stats.crossings)
             };
             assert_eq!(counts(o), counts(r), "overlay(A, B) and overlay(B, A) differ");
+            assert!(t.halfedges().all(|h| !t.is_boundary_halfedge(h)), "every half-edge has a face");
+            assert_eq!(o.hole.is_some(), c == 2, "a face with a hole iff the inputs do not touch");
+            assert_eq!(o.bounded_faces().count() + 1, o.stats.faces);
+            // The common mesh exists (pinches are split) unless nothing is in common.
+            match o.common_mesh() {
+                Ok(m) => {
+                    if let Err(e) = m.topology.validate() {
+                        panic!("invalid common mesh: {e}");
+                    }
+                }
+                Err(e) => assert_eq!(e, OverlayError::NothingInCommon, "common mesh: {e}"),
+            }
             let crossings = o.provenance.values().iter().filter(|p| p.is_crossing()).count();
             assert_eq!(crossings, o.stats.crossings);
         }
         (Err(x), Err(y)) => {
-            if valid {
-                let pinch = matches!(x, OverlayError::NonManifoldResult(_))
-                    && matches!(y, OverlayError::NonManifoldResult(_))
-                    && boundaries_touch(&a, &b);
-                assert!(pinch, "valid embeddings rejected: {x} / {y}");
-            }
+            assert!(!valid, "valid embeddings rejected: {x} / {y}");
         }
         (x, y) => panic!(
             "overlay(A, B) and overlay(B, A) disagree on success: {:?} / {:?}",

@@ -27,7 +27,8 @@ pub struct OverlayArgs {
     pub a: PathBuf,
     /// Second embedding (B).
     pub b: PathBuf,
-    /// Write the overlay subdivision (polygonal faces) as OFF.
+    /// Write the overlay subdivision as OFF: every vertex, and every bounded face (covered
+    /// by an input or not) as a polygon.
     #[arg(short = 'o', long = "output", value_name = "OVERLAY.off")]
     pub output: Option<PathBuf>,
     /// Write the triangulated common mesh (faces inside both inputs) as OFF, with its
@@ -56,7 +57,7 @@ pub fn run(args: &OverlayArgs) -> Result<(), CliError> {
     };
     let o = result.map_err(CliError::input)?;
     if let Some(path) = &args.output {
-        write_off(path, &o.topology, &o.positions).map_err(CliError::input)?;
+        crate::mesh::io::write::atomically(path, |w| o.write_off_to(w)).map_err(CliError::input)?;
     }
     if let Some(path) = &args.common {
         let c = o.common_mesh().map_err(CliError::input)?;

@@ -18,7 +18,7 @@ use super::frame::Prepared;
 use super::provenance::{Location, Provenance};
 use super::walk::{Event, Loc, Walker};
 use super::{Overlay, OverlayStats};
-use crate::kernel::{stats, Sign};
+use crate::kernel::{stats, Point3, Sign};
 use crate::mesh::{EdgeId, FaceData, FaceId, HalfedgeId, Topology, VertexData, VertexId};
 use rayon::prelude::*;
 use rustc_hash::FxHashMap;
@@ -132,9 +132,6 @@ enum Kind {
     Crossing { a: EdgeId, b: EdgeId },
 }
 
-/// A witness: an input vertex, A's or B's (high bit set).
-const B_BIT: u32 = 1 << 31;
-
 /// Computes the overlay of two prepared inputs, seeded with one location of each in
 /// the other.
 pub(crate) fn overlay<D: Domain>(
@@ -147,13 +144,6 @@ pub(crate) fn overlay<D: Domain>(
     let before = stats::snapshot();
     let (ta, tb) = rayon::join(|| trace_all(a, b, 'B', seed_a), || trace_all(b, a, 'A', seed_b));
     let (ta, tb) = (ta?, tb?);
-    let point = |w: u32| -> D::Point {
-        if w & B_BIT == 0 {
-            a.pos[w as usize]
-        } else {
-            b.pos[(w & !B_BIT) as usize]
-        }
-    };
 
     // ---- vertices --------------------------------------------------------------------
     let na = a.real_vertices;
@@ -194,15 +184,43 @@ pub(crate) fn overlay<D: Domain>(
     let mut fill = cross_start.clone();
 
     // ---- pieces ------------------------------------------------------------------------
-    // Half-edge 2i runs u → v of piece i; per half-edge: witness, A- and B-half-edge.
+    // Half-edge 2i runs u → v of piece i; per half-edge the input half-edge it lies on
+    // (A's, B's, or both for a shared piece). Around a *simple* input vertex (inside a
+    // face of the other input, or on one of its fill edges) the pieces are its own
+    // edges' first pieces in its own rotation, so only *complex* vertices (merged, or on
+    // an edge of the other) need an angular sort; around a crossing the order is fixed
+    // by one sign.
+    let c0 = kinds.len(); // the first crossing vertex
+    let mut complex = vec![false; c0];
+    for (u, l) in ta.loc[..na].iter().enumerate() {
+        complex[u] = match *l {
+            Loc::Face(_) => false,
+            Loc::Edge(h) => b.is_real_edge(h.edge()),
+            Loc::Vertex(_) => true,
+        };
+    }
+    for (v, &id) in ov_b.iter().enumerate() {
+        let id = id as usize;
+        if id >= na {
+            complex[id] = match tb.loc[v] {
+                Loc::Face(_) => false,
+                Loc::Edge(h) => a.is_real_edge(h.edge()),
+                Loc::Vertex(_) => true,
+            };
+        }
+    }
     let cap = 2 * (a.real_edges + b.real_edges + 2 * crossings);
     let mut he_origin: Vec<u32> = Vec::with_capacity(cap);
-    let mut he_wit: Vec<u32> = Vec::with_capacity(cap);
     let mut he_a: Vec<HalfedgeId> = Vec::with_capacity(cap);
     let mut he_b: Vec<HalfedgeId> = Vec::with_capacity(cap);
+    // The piece leaving the origin of each input half-edge along it.
+    let mut first_a = vec![u32::MAX; 2 * a.real_edges];
+    let mut first_b = vec![u32::MAX; 2 * b.real_edges];
+    // Outgoing half-edges at each crossing: A forward, B forward, A backward, B backward.
+    let mut ring4 = vec![[u32::MAX; 4]; crossings];
     let mut shared: FxHashMap<u64, u32> = FxHashMap::default();
     let key = |u: u32, v: u32| (u64::from(u.min(v)) << 32) | u64::from(u.max(v));
-    let is_input = |kinds: &[Kind], v: u32| matches!(kinds[v as usize], Kind::Input { .. });
+    let is_complex = |v: u32| (v as usize) < c0 && complex[v as usize];
     let mut seq: Vec<u32> = Vec::new();
 
     for &e in &ta.order {
@@ -230,16 +248,24 @@ pub(crate) fn overlay<D: Domain>(
             }
         }
         seq.push(a1.0);
+        first_a[h.index()] = he_origin.len() as u32;
         for pair in seq.windows(2) {
             let (u, v) = (pair[0], pair[1]);
-            if is_input(&kinds, u) && is_input(&kinds, v) {
-                shared.insert(key(u, v), he_origin.len() as u32 / 2);
+            let i = he_origin.len() as u32;
+            if is_complex(u) && is_complex(v) {
+                shared.insert(key(u, v), i / 2);
+            }
+            if u as usize >= c0 {
+                ring4[u as usize - c0][0] = i;
+            }
+            if v as usize >= c0 {
+                ring4[v as usize - c0][2] = i + 1;
             }
             he_origin.extend([u, v]);
-            he_wit.extend([a1.0, a0.0]);
             he_a.extend([h, h.twin()]);
             he_b.extend([HalfedgeId::NONE, HalfedgeId::NONE]);
         }
+        first_a[h.twin().index()] = he_origin.len() as u32 - 1;
     }
     for e in 0..b.real_edges {
         by_b[cross_start[e] as usize..cross_start[e + 1] as usize].sort_unstable();
@@ -268,22 +294,38 @@ pub(crate) fn overlay<D: Domain>(
             }
         }
         seq.push(ov_b[b1.index()]);
-        for pair in seq.windows(2) {
+        let last = seq.len() - 2;
+        for (k, pair) in seq.windows(2).enumerate() {
             let (u, v) = (pair[0], pair[1]);
-            if is_input(&kinds, u) && is_input(&kinds, v) {
-                if let Some(&i) = shared.get(&key(u, v)) {
+            let mut i = he_origin.len() as u32;
+            let mut fresh = true;
+            if is_complex(u) && is_complex(v) {
+                if let Some(&p) = shared.get(&key(u, v)) {
                     // The same segment as a piece of an A-edge: one edge, on both.
-                    let i = i as usize;
-                    let forward = he_origin[2 * i] == u;
-                    he_b[2 * i] = if forward { h } else { h.twin() };
-                    he_b[2 * i + 1] = if forward { h.twin() } else { h };
-                    continue;
+                    let forward = he_origin[2 * p as usize] == u;
+                    i = if forward { 2 * p } else { 2 * p + 1 };
+                    he_b[i as usize] = h;
+                    he_b[i as usize ^ 1] = h.twin();
+                    fresh = false;
                 }
             }
-            he_origin.extend([u, v]);
-            he_wit.extend([b1.0 | B_BIT, b0.0 | B_BIT]);
-            he_a.extend([HalfedgeId::NONE, HalfedgeId::NONE]);
-            he_b.extend([h, h.twin()]);
+            if fresh {
+                if u as usize >= c0 {
+                    ring4[u as usize - c0][1] = i;
+                }
+                if v as usize >= c0 {
+                    ring4[v as usize - c0][3] = i + 1;
+                }
+                he_origin.extend([u, v]);
+                he_a.extend([HalfedgeId::NONE, HalfedgeId::NONE]);
+                he_b.extend([h, h.twin()]);
+            }
+            if k == 0 {
+                first_b[h.index()] = i;
+            }
+            if k == last {
+                first_b[h.twin().index()] = i ^ 1;
+            }
         }
     }
     drop(shared);
@@ -291,146 +333,139 @@ pub(crate) fn overlay<D: Domain>(
     let nh = he_origin.len();
     let nv = kinds.len();
 
-    // ---- rotation systems ----------------------------------------------------------------
-    let mut start = vec![0u32; nv + 1];
-    for &o in &he_origin {
-        start[o as usize + 1] += 1;
-    }
-    for i in 0..nv {
-        start[i + 1] += start[i];
-    }
-    let mut ring = vec![0u32; nh];
-    {
-        let mut at = start.clone();
-        for (h, &o) in he_origin.iter().enumerate() {
-            ring[at[o as usize] as usize] = h as u32;
-            at[o as usize] += 1;
-        }
-    }
-    let mut keyed = Vec::new();
-    for v in 0..nv {
-        let slots = &mut ring[start[v] as usize..start[v + 1] as usize];
-        match kinds[v] {
-            Kind::Input { b: in_b, v: iv } => {
-                let p = if in_b {
-                    b.pos[iv as usize]
-                } else {
-                    a.pos[iv as usize]
-                };
-                sort_around::<D>(p, slots, &he_wit, &point, &mut keyed);
-            }
-            Kind::Crossing { a: ea, b: eb } => {
-                let (ah, bh) = (ea.halfedge(), eb.halfedge());
-                let mut ord = [u32::MAX; 4];
-                for &h in slots.iter() {
-                    let hi = h as usize;
-                    let idx = if he_a[hi] == ah {
-                        0
-                    } else if he_a[hi] == ah.twin() {
-                        2
-                    } else if he_b[hi] == bh {
-                        1
-                    } else {
-                        3
-                    };
-                    ord[idx] = h;
-                }
-                if ord.contains(&u32::MAX) || slots.len() != 4 {
-                    return Err(OverlayError::Lost {
-                        mesh: 'B',
-                        face: FaceId::NONE,
-                    });
-                }
-                let (p0, p1) = (a.pos[a.topo.origin(ah).index()], a.pos[a.topo.target(ah).index()]);
-                let q1 = b.pos[b.topo.target(bh).index()];
-                // Counterclockwise from "towards a1": B's forward half first when b1 is left.
-                if D::orient(p0, p1, q1) == Sign::Negative {
-                    ord.swap(1, 3);
-                }
-                slots.copy_from_slice(&ord);
-            }
-        }
-    }
-    let mut rank = vec![0u32; nh];
-    for v in 0..nv {
-        let (s, t) = (start[v] as usize, start[v + 1] as usize);
-        for (i, &h) in ring[s..t].iter().enumerate() {
-            rank[h as usize] = i as u32;
-        }
-    }
+    // ---- rotation systems and `next` ---------------------------------------------------
     // next(h) = the half-edge clockwise after twin(h) around h's target.
-    let he_next: Vec<HalfedgeId> = (0..nh)
+    let witness = |h: usize| -> D::Point {
+        if he_a[h].is_some() {
+            a.pos[a.topo.target(he_a[h]).index()]
+        } else {
+            b.pos[b.topo.target(he_b[h]).index()]
+        }
+    };
+    // At a crossing, B's forward half comes right after A's forward one (counterclockwise)
+    // when b1 is left of A's edge.
+    ring4.par_iter_mut().enumerate().try_for_each(|(c, r)| {
+        if r.contains(&u32::MAX) {
+            return Err(OverlayError::Lost {
+                mesh: 'B',
+                face: FaceId::NONE,
+            });
+        }
+        let Kind::Crossing { a: ea, b: eb } = kinds[c0 + c] else {
+            unreachable!("crossings follow the input vertices")
+        };
+        let (ah, bh) = (ea.halfedge(), eb.halfedge());
+        let (p0, p1) = (a.pos[a.topo.origin(ah).index()], a.pos[a.topo.target(ah).index()]);
+        if D::orient(p0, p1, b.pos[b.topo.target(bh).index()]) == Sign::Negative {
+            r.swap(1, 3);
+        }
+        Ok(())
+    })?;
+    // Next real outgoing half-edge of the input clockwise after `g` (fill edges skipped).
+    fn cw_real<D: Domain>(x: &Prepared<'_, D>, mut g: HalfedgeId) -> HalfedgeId {
+        loop {
+            g = x.topo.next(g.twin());
+            if x.is_real_edge(g.edge()) {
+                return g;
+            }
+        }
+    }
+    let mut he_next: Vec<u32> = (0..nh)
         .into_par_iter()
         .map(|h| {
-            let t = h ^ 1;
-            let v = he_origin[t] as usize;
-            let (s, len) = (start[v], start[v + 1] - start[v]);
-            let r = rank[t];
-            HalfedgeId(ring[(s + if r == 0 { len - 1 } else { r - 1 }) as usize])
+            let t = he_origin[h ^ 1] as usize;
+            if t >= c0 {
+                let r = &ring4[t - c0];
+                let k = r.iter().position(|&o| o as usize == h ^ 1).unwrap_or(0);
+                r[(k + 3) % 4]
+            } else if complex[t] {
+                u32::MAX
+            } else if he_a[h].is_some() {
+                first_a[cw_real(a, he_a[h].twin()).index()]
+            } else {
+                first_b[cw_real(b, he_b[h].twin()).index()]
+            }
         })
         .collect();
-    drop((ring, rank));
+    drop(ring4);
+    {
+        // Complex vertices: sort their outgoing pieces exactly.
+        let mut ord = vec![u32::MAX; c0];
+        let mut ids = Vec::new();
+        for (v, &c) in complex.iter().enumerate() {
+            if c {
+                ord[v] = ids.len() as u32;
+                ids.push(v as u32);
+            }
+        }
+        let mut start = vec![0u32; ids.len() + 1];
+        for &o in &he_origin {
+            if is_complex(o) {
+                start[ord[o as usize] as usize + 1] += 1;
+            }
+        }
+        for i in 0..ids.len() {
+            start[i + 1] += start[i];
+        }
+        let mut ring = vec![0u32; start[ids.len()] as usize];
+        let mut at = start.clone();
+        for (h, &o) in he_origin.iter().enumerate() {
+            if is_complex(o) {
+                let k = ord[o as usize] as usize;
+                ring[at[k] as usize] = h as u32;
+                at[k] += 1;
+            }
+        }
+        let mut keyed = Vec::new();
+        for (k, &v) in ids.iter().enumerate() {
+            let slots = &mut ring[start[k] as usize..start[k + 1] as usize];
+            let p = match kinds[v as usize] {
+                Kind::Input { b: true, v: iv } => b.pos[iv as usize],
+                Kind::Input { b: false, v: iv } => a.pos[iv as usize],
+                Kind::Crossing { .. } => unreachable!("crossings are never complex"),
+            };
+            sort_around::<D>(p, slots, &|h| witness(h as usize), &mut keyed);
+            let len = slots.len();
+            for (r, &o) in slots.iter().enumerate() {
+                he_next[o as usize ^ 1] = slots[(r + len - 1) % len];
+            }
+        }
+    }
 
-    // ---- faces and their labels ------------------------------------------------------------
-    let mut he_cycle = vec![u32::MAX; nh];
-    let mut cycles: Vec<u32> = Vec::new(); // first half-edge of each cycle
+    // ---- faces: every `next` cycle, covered or not ----------------------------------------
+    let mut he_face = vec![FaceId::NONE; nh];
+    let mut f_halfedge: Vec<HalfedgeId> = Vec::new();
     for h0 in 0..nh {
-        if he_cycle[h0] != u32::MAX {
+        if he_face[h0].is_some() {
             continue;
         }
-        let c = cycles.len() as u32;
-        cycles.push(h0 as u32);
+        let c = FaceId(f_halfedge.len() as u32);
+        f_halfedge.push(HalfedgeId(h0 as u32));
         let mut h = h0;
         loop {
-            he_cycle[h] = c;
-            h = he_next[h].index();
+            he_face[h] = c;
+            h = he_next[h] as usize;
             if h == h0 {
                 break;
             }
-            if he_cycle[h] != u32::MAX {
+            if h >= nh || he_face[h].is_some() {
                 return Err(OverlayError::NonManifoldResult("face cycles do not close".into()));
             }
         }
     }
-    let (lab_a, lab_b) = rayon::join(
-        || label(&he_a, a, &he_cycle, &cycles, &he_next),
-        || label(&he_b, b, &he_cycle, &cycles, &he_next),
-    );
-    let nc = cycles.len();
+    let nf = f_halfedge.len();
 
-    // ---- the subdivision as a Topology ------------------------------------------------------
-    let mut face_of_cycle = vec![FaceId::NONE; nc];
-    let mut f_halfedge = Vec::new();
-    let mut face_a = Vec::new();
-    let mut face_b = Vec::new();
-    for c in 0..nc {
-        if lab_a[c].is_some() || lab_b[c].is_some() {
-            face_of_cycle[c] = FaceId(f_halfedge.len() as u32);
-            f_halfedge.push(HalfedgeId(cycles[c]));
-            face_a.push(lab_a[c]);
-            face_b.push(lab_b[c]);
-        }
-    }
-    let he_face: Vec<FaceId> = he_cycle.iter().map(|&c| face_of_cycle[c as usize]).collect();
-    drop(he_cycle);
+    // Vertices and edges of A and of B touch iff the overlay graph is connected (each
+    // input is connected); otherwise (plane only) one lies in a face of the other.
+    let touching = crossings > 0 || complex.iter().any(|&c| c);
+    let he_next: Vec<HalfedgeId> = he_next.into_iter().map(HalfedgeId).collect();
     let mut he_prev = vec![HalfedgeId::NONE; nh];
     for (h, n) in he_next.iter().enumerate() {
         he_prev[n.index()] = HalfedgeId(h as u32);
     }
     let mut v_halfedge = vec![HalfedgeId::NONE; nv];
-    for h in 0..nh {
-        let v = he_origin[h] as usize;
-        if he_face[h].is_none() {
-            if v_halfedge[v].is_some() && he_face[v_halfedge[v].index()].is_none() {
-                return Err(OverlayError::NonManifoldResult(format!(
-                    "the uncovered part of the {} touches itself at an overlay vertex",
-                    D::NAME
-                )));
-            }
-            v_halfedge[v] = HalfedgeId(h as u32);
-        } else if v_halfedge[v].is_none() {
-            v_halfedge[v] = HalfedgeId(h as u32);
-        }
+    for (h, &o) in he_origin.iter().enumerate() {
+        v_halfedge[o as usize] = HalfedgeId(h as u32);
     }
     let topology = Topology {
         he_next,
@@ -440,6 +475,22 @@ pub(crate) fn overlay<D: Domain>(
         v_halfedge,
         f_halfedge,
     };
+    let faces = Faces::find(
+        a,
+        b,
+        (&ta, &tb),
+        &topology,
+        (&he_a, &he_b),
+        [&first_a, &first_b],
+        &kinds,
+        crossings,
+        touching,
+    )?;
+    let (face_a, face_b) = rayon::join(
+        || label(&he_a, a, &topology, faces.b_in_a),
+        || label(&he_b, b, &topology, faces.a_in_b),
+    );
+    drop((he_a, he_b));
 
     // ---- coordinates and provenance (floating point, after all decisions) ------------------
     let located = |prep: &Prepared<'_, D>, l: Loc, x: D::Point| -> Location {
@@ -464,7 +515,7 @@ pub(crate) fn overlay<D: Domain>(
             _ => Location::Outside,
         }
     };
-    let placed: Vec<(crate::kernel::Point3, Provenance)> = kinds
+    let (positions, provenance): (Vec<Point3>, Vec<Provenance>) = kinds
         .par_iter()
         .map(|k| match *k {
             Kind::Input { b: false, v } => {
@@ -507,23 +558,15 @@ pub(crate) fn overlay<D: Domain>(
                 (D::to_xyz(x), prov)
             }
         })
-        .collect();
-    let (positions, provenance): (Vec<_>, Vec<_>) = placed.into_iter().unzip();
+        .unzip();
 
     // ---- counts -------------------------------------------------------------------------------
-    let edges = nh / 2;
-    let faces = if D::CLOSED {
-        topology.face_count()
-    } else {
-        // Euler for a planar graph with C components: V − E + F = 1 + C (F counts the
-        // unbounded face once, as an arrangement does).
-        (edges + 1 + components(nv, &topology)) - nv
-    };
     let pred = stats::snapshot().since(before);
     let stats = OverlayStats {
         vertices: nv,
-        edges,
-        faces,
+        edges: nh / 2,
+        // Two planar inputs that do not touch leave one face with two boundary cycles.
+        faces: nf - usize::from(faces.hole.is_some()),
         crossings,
         exact_fallbacks: pred.exact_fallbacks,
         predicate_calls: pred.calls,
@@ -535,26 +578,162 @@ pub(crate) fn overlay<D: Domain>(
         provenance: VertexData::from_vec(provenance),
         face_a: FaceData::from_vec(face_a),
         face_b: FaceData::from_vec(face_b),
+        unbounded: faces.unbounded,
+        hole: faces.hole,
         stats,
     })
 }
 
-/// The face of one input each cycle lies in. A cycle with a piece of that input's edges
-/// on its boundary takes the face left of that piece; the others inherit across the
-/// pieces that are not on that input's edges (which do not change the face).
+/// The faces that are special in the plane: the unbounded one, and when the inputs do
+/// not touch, the one with two boundary cycles.
+struct Faces {
+    unbounded: FaceId,
+    /// (outer cycle of one input, face of the other it lies in).
+    hole: Option<(FaceId, FaceId)>,
+    /// The face of A that all of B lies in, when they do not touch (else none).
+    b_in_a: FaceId,
+    /// The face of B that all of A lies in, when they do not touch (else none).
+    a_in_b: FaceId,
+}
+
+impl Faces {
+    #[allow(clippy::too_many_arguments)]
+    fn find<D: Domain>(
+        a: &Prepared<'_, D>,
+        b: &Prepared<'_, D>,
+        (ta, tb): (&Traced, &Traced),
+        t: &Topology,
+        (he_a, he_b): (&[HalfedgeId], &[HalfedgeId]),
+        first: [&[u32]; 2],
+        kinds: &[Kind],
+        crossings: usize,
+        touching: bool,
+    ) -> Result<Faces, OverlayError> {
+        let mut out = Faces {
+            unbounded: FaceId::NONE,
+            hole: None,
+            b_in_a: FaceId::NONE,
+            a_in_b: FaceId::NONE,
+        };
+        if D::CLOSED {
+            return Ok(out);
+        }
+        let point = |v: VertexId| -> D::Point {
+            match kinds[v.index()] {
+                Kind::Input { b: false, v } => a.pos[v as usize],
+                Kind::Input { b: true, v } => b.pos[v as usize],
+                Kind::Crossing { .. } => unreachable!("only input vertices are asked"),
+            }
+        };
+        let witness = |h: HalfedgeId| -> D::Point {
+            let i = h.index();
+            if he_a[i].is_some() {
+                a.pos[a.topo.target(he_a[i]).index()]
+            } else {
+                b.pos[b.topo.target(he_b[i]).index()]
+            }
+        };
+        // The outer cycle of the component of the lexicographically smallest vertex in
+        // `range`: left of its most counterclockwise outgoing piece (every direction
+        // from that vertex lies in the half-plane x > 0, or x = 0 and y > 0).
+        let outer = |range: std::ops::Range<u32>| -> FaceId {
+            let v = range
+                .map(VertexId)
+                .min_by(|&x, &y| D::lex_cmp(point(x), point(y)))
+                .expect("inputs are not empty");
+            let p = point(v);
+            let mut best = t.vertex_halfedge(v);
+            for h in t.outgoing(v) {
+                if D::orient(p, witness(best), witness(h)) == Sign::Positive {
+                    best = h;
+                }
+            }
+            t.face(best)
+        };
+        // Crossings are inside input edges: never the smallest point.
+        let (na, inputs) = (a.real_vertices as u32, (kinds.len() - crossings) as u32);
+        if touching {
+            out.unbounded = outer(0..inputs);
+            return Ok(out);
+        }
+        // Not touching: every vertex of B is unmerged, numbered na.. in B's order.
+        debug_assert_eq!(inputs as usize, a.real_vertices + b.real_vertices);
+        let (oa, ob) = (outer(0..na), outer(na..inputs));
+        // The region of `x` containing location `l`: a real face, or the overlay face
+        // on the fill side of the boundary of the fill region `l` is in.
+        let region = |x: &Prepared<'_, D>, first: &[u32], l: Loc| -> Result<(FaceId, FaceId), OverlayError> {
+            let f0 = match l {
+                Loc::Face(f) => f,
+                Loc::Edge(h) => x.topo.face(h),
+                Loc::Vertex(_) => {
+                    return Err(OverlayError::Lost {
+                        mesh: 'A',
+                        face: FaceId::NONE,
+                    })
+                }
+            };
+            if x.is_real_face(f0) {
+                let h = x.topo.face_halfedge(f0);
+                return Ok((f0, t.face(HalfedgeId(first[h.index()]))));
+            }
+            let mut seen = FxHashMap::default();
+            let mut stack = vec![f0];
+            seen.insert(f0.0, ());
+            while let Some(f) = stack.pop() {
+                for h in x.topo.face_halfedges(f) {
+                    if x.is_real_edge(h.edge()) {
+                        return Ok((FaceId::NONE, t.face(HalfedgeId(first[h.index()]))));
+                    }
+                    let g = x.topo.face(h.twin());
+                    // (The frame's sides have nothing beyond.)
+                    if g.is_some() && seen.insert(g.0, ()).is_none() {
+                        stack.push(g);
+                    }
+                }
+            }
+            Err(OverlayError::Lost {
+                mesh: 'A',
+                face: FaceId::NONE,
+            })
+        };
+        let (fa, in_a) = region(a, first[0], tb.loc[0])?;
+        if fa.is_some() || in_a != oa {
+            // B inside a triangle or a hole of A.
+            out.b_in_a = fa;
+            out.hole = Some((ob, in_a));
+            out.unbounded = oa;
+            return Ok(out);
+        }
+        let (fb, in_b) = region(b, first[1], ta.loc[0])?;
+        if fb.is_some() || in_b != ob {
+            out.a_in_b = fb;
+            out.hole = Some((oa, in_b));
+            out.unbounded = ob;
+            return Ok(out);
+        }
+        // Side by side: the unbounded face has both outer cycles.
+        out.hole = Some((ob, oa));
+        out.unbounded = oa;
+        Ok(out)
+    }
+}
+
+/// The face of one input each overlay face lies in. A face with a piece of that input's
+/// edges on its boundary takes the input's face left of that piece; the others inherit
+/// across the pieces that are not on that input's edges (which do not change the face).
+/// Faces never reached (the other input's, when the two do not touch) take `elsewhere`.
 fn label<D: Domain>(
     src: &[HalfedgeId],
     prep: &Prepared<'_, D>,
-    he_cycle: &[u32],
-    cycles: &[u32],
-    he_next: &[HalfedgeId],
+    t: &Topology,
+    elsewhere: FaceId,
 ) -> Vec<FaceId> {
-    let nc = cycles.len();
-    let mut lab = vec![FaceId::NONE; nc];
-    let mut known = vec![false; nc];
+    let nf = t.face_count();
+    let mut lab = vec![FaceId::NONE; nf];
+    let mut known = vec![false; nf];
     for (h, s) in src.iter().enumerate() {
         if s.is_some() {
-            let c = he_cycle[h] as usize;
+            let c = t.face(HalfedgeId(h as u32)).index();
             if !known[c] {
                 let f = prep.topo.face(*s);
                 lab[c] = if prep.is_real_face(f) { f } else { FaceId::NONE };
@@ -567,55 +746,35 @@ fn label<D: Domain>(
         if src[h].is_some() {
             continue;
         }
-        let (c, d) = (he_cycle[h] as usize, he_cycle[h ^ 1] as usize);
+        let (c, d) = (
+            t.face(HalfedgeId(h as u32)).index(),
+            t.face(HalfedgeId(h as u32 ^ 1)).index(),
+        );
         if known[c] && !known[d] {
             known[d] = true;
             lab[d] = lab[c];
             stack.push(d);
-            // Spread from the newly labelled cycle by walking it.
+            // Spread from the newly labelled face by walking its boundary.
             while let Some(c) = stack.pop() {
-                let h0 = cycles[c] as usize;
-                let mut g = h0;
-                loop {
-                    if src[g].is_none() {
-                        let d = he_cycle[g ^ 1] as usize;
+                for g in t.face_halfedges(FaceId(c as u32)) {
+                    if src[g.index()].is_none() {
+                        let d = t.face(g.twin()).index();
                         if !known[d] {
                             known[d] = true;
                             lab[d] = lab[c];
                             stack.push(d);
                         }
                     }
-                    g = he_next[g].index();
-                    if g == h0 {
-                        break;
-                    }
                 }
             }
         }
     }
+    for (l, k) in lab.iter_mut().zip(&known) {
+        if !k {
+            *l = elsewhere;
+        }
+    }
     lab
-}
-
-/// Connected components of the subdivision's graph (union-find over edges).
-fn components(nv: usize, t: &Topology) -> usize {
-    let mut parent: Vec<u32> = (0..nv as u32).collect();
-    fn find(p: &mut [u32], mut x: u32) -> u32 {
-        while p[x as usize] != x {
-            p[x as usize] = p[p[x as usize] as usize];
-            x = p[x as usize];
-        }
-        x
-    }
-    let mut count = nv;
-    for e in t.edges() {
-        let h = e.halfedge();
-        let (x, y) = (find(&mut parent, t.origin(h).0), find(&mut parent, t.target(h).0));
-        if x != y {
-            parent[x as usize] = y;
-            count -= 1;
-        }
-    }
-    count
 }
 
 /// Sorts the half-edges leaving point `p` counterclockwise by their witnesses, exactly.
@@ -628,26 +787,25 @@ fn components(nv: usize, t: &Topology) -> usize {
 fn sort_around<D: Domain>(
     p: D::Point,
     slots: &mut [u32],
-    wit: &[u32],
-    point: &impl Fn(u32) -> D::Point,
+    witness: &impl Fn(u32) -> D::Point,
     keyed: &mut Vec<(u8, u32, D::Point)>,
 ) {
     if slots.len() < 3 {
         return;
     }
-    let r = point(wit[slots[0] as usize]);
+    let r = witness(slots[0]);
     // The reference itself is classified without a predicate call: orient(p, r, r) is
     // exactly degenerate and would cost an exact evaluation.
     let s = slots[1..]
         .iter()
-        .map(|&h| point(wit[h as usize]))
+        .map(|&h| witness(h))
         .find(|&w| !D::orient(p, r, w).is_zero());
     let Some(s) = s else { return };
     let sr = D::orient(p, s, r);
     keyed.clear();
     keyed.push((0, slots[0], r));
     for &h in &slots[1..] {
-        let w = point(wit[h as usize]);
+        let w = witness(h);
         let class = match D::orient(p, r, w) {
             Sign::Positive => 1,
             Sign::Negative => 3,

@@ -5,7 +5,7 @@ use super::error::OverlayError;
 use super::provenance::Provenance;
 use super::Overlay;
 use crate::kernel::Point3;
-use crate::mesh::{Topology, VertexData, VertexId};
+use crate::mesh::{FaceId, HalfedgeId, Topology, VertexData, VertexId};
 
 /// One triangle topology K on which both inputs' geometries live.
 #[derive(Clone, Debug)]
@@ -24,28 +24,46 @@ pub struct CommonMesh {
 impl Overlay {
     /// Triangulates the faces that lie inside both inputs.
     ///
+    /// Where the common part is pinched at a vertex (two planar inputs whose common
+    /// region touches itself at one point), that vertex appears once per fan of common
+    /// faces around it, so the result is always a manifold triangle mesh; the copies
+    /// share the overlay vertex (see `overlay_vertex`) and its provenance.
+    ///
     /// # Errors
-    /// [`OverlayError::NothingInCommon`] if no face lies inside both inputs;
-    /// [`OverlayError::NonManifoldResult`] if those faces do not form a manifold mesh
-    /// (e.g. two planar inputs whose common part is pinched at a vertex).
+    /// [`OverlayError::NothingInCommon`] if no face lies inside both inputs.
     pub fn common_mesh(&self) -> Result<CommonMesh, OverlayError> {
         let t = &self.topology;
-        let mut new_id = vec![u32::MAX; t.vertex_count()];
+        let common = |f: FaceId| f.is_some() && self.face_a[f].is_some() && self.face_b[f].is_some();
+        // One common vertex per fan: per outgoing half-edge of a common face, the id of
+        // its origin's copy. Fans are runs of common faces in the rotation about a vertex.
+        let mut corner = vec![u32::MAX; t.halfedge_count()];
         let mut back = Vec::new();
+        let mut ring: Vec<HalfedgeId> = Vec::new();
+        for v in t.vertices() {
+            ring.clear();
+            ring.extend(t.outgoing(v));
+            let n = ring.len();
+            // Start after a non-common face, if there is one (else one fan all round).
+            let s = (0..n).find(|&i| !common(t.face(ring[i]))).map_or(0, |i| i + 1);
+            let mut open = false;
+            for k in 0..n {
+                let h = ring[(s + k) % n];
+                if common(t.face(h)) {
+                    if !open {
+                        back.push(v);
+                        open = true;
+                    }
+                    corner[h.index()] = back.len() as u32 - 1;
+                } else {
+                    open = false;
+                }
+            }
+        }
         let mut triangles = Vec::new();
         let mut corners = Vec::new();
-        for f in t.faces() {
-            if self.face_a[f].is_none() || self.face_b[f].is_none() {
-                continue;
-            }
+        for f in t.faces().filter(|&f| common(f)) {
             corners.clear();
-            for v in t.face_vertices(f) {
-                if new_id[v.index()] == u32::MAX {
-                    new_id[v.index()] = back.len() as u32;
-                    back.push(v);
-                }
-                corners.push(new_id[v.index()]);
-            }
+            corners.extend(t.face_halfedges(f).map(|h| corner[h.index()]));
             for i in 1..corners.len() - 1 {
                 triangles.push([corners[0], corners[i], corners[i + 1]]);
             }

@@ -13,7 +13,7 @@ use crate::mesh::VertexId;
 /// A domain: points, one exact predicate, and float constructions.
 pub trait Domain: Copy + Send + Sync + 'static {
     /// A point of the domain (input coordinates, never rounded).
-    type Point: Copy + Send + Sync + std::fmt::Debug + PartialEq;
+    type Point: Copy + Send + Sync + std::fmt::Debug + PartialOrd;
 
     /// Name for messages ("plane", "sphere").
     const NAME: &'static str;
@@ -52,6 +52,13 @@ pub trait Domain: Copy + Send + Sync + 'static {
 
     /// The point as a 3-D position (plane: z = 0; sphere: the unit direction).
     fn to_xyz(p: Self::Point) -> Point3;
+
+    /// Lexicographic order of the coordinates, exact. In the plane the minimum of a
+    /// connected set of segments is an endpoint on its outer boundary, with every other
+    /// direction from it inside a half-plane: that finds the unbounded face.
+    fn lex_cmp(a: Self::Point, b: Self::Point) -> std::cmp::Ordering {
+        a.partial_cmp(&b).unwrap_or(std::cmp::Ordering::Equal)
+    }
 }
 
 /// The plane z = 0.

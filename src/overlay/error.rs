@@ -86,7 +86,9 @@ pub enum OverlayError {
     /// common mesh.
     #[error("the inputs have no face in common: their common mesh would be empty")]
     NothingInCommon,
-    /// The overlay is not a 2-manifold subdivision (e.g. the inputs touch at one point).
+    /// The result could not be formed as a subdivision: an input is not connected, or a
+    /// planar input could not be closed against the frame (never expected for valid
+    /// embeddings; reported rather than returning a wrong mesh).
     #[error("the overlay is not a manifold subdivision: {0}")]
     NonManifoldResult(String),
 }

@@ -72,8 +72,9 @@ pub struct OverlayStats {
 /// The overlay subdivision of two embeddings.
 #[derive(Clone, Debug)]
 pub struct Overlay {
-    /// The subdivision: convex faces (the covered ones); in the plane, uncovered regions
-    /// are boundary loops.
+    /// The subdivision. Every half-edge has a face: in the plane the uncovered regions
+    /// (holes and the unbounded face) are faces too, labelled [`FaceId::NONE`] in both
+    /// inputs, so the topology has no boundary. Faces inside both inputs are convex.
     pub topology: Topology,
     /// Vertex positions in the domain (plane: z = 0; sphere: unit directions),
     /// constructed in floating point after every decision was made exactly.
@@ -84,6 +85,15 @@ pub struct Overlay {
     pub face_a: FaceData<FaceId>,
     /// The face of B each face lies in ([`FaceId::NONE`] outside B, plane only).
     pub face_b: FaceData<FaceId>,
+    /// The unbounded face (plane; its boundary runs clockwise around everything), or
+    /// [`FaceId::NONE`] on the sphere.
+    pub unbounded: FaceId,
+    /// When two planar inputs do not touch at all, one lies inside a face of the other
+    /// (or beside it, in the unbounded face) and that face has two boundary cycles: the
+    /// pair `(hole, face)` says the face `hole` (the clockwise outer cycle of one input)
+    /// is a second boundary of `face`, and both are one face of the subdivision
+    /// (`stats.faces` counts it once). `None` whenever the inputs touch, and on the sphere.
+    pub hole: Option<(FaceId, FaceId)>,
     /// Counts and timing.
     pub stats: OverlayStats,
 }
@@ -98,14 +108,48 @@ impl Overlay {
     pub fn stats(&self) -> OverlayStats {
         self.stats
     }
+
+    /// The bounded faces, each by its (counterclockwise) boundary cycle: every face but
+    /// the unbounded one and the second cycle of a face with a hole. In the plane there
+    /// are `stats.faces − 1` of them (covered or not), on the sphere `stats.faces`.
+    pub fn bounded_faces(&self) -> impl Iterator<Item = FaceId> + '_ {
+        let hole = self.hole.map_or(FaceId::NONE, |h| h.0);
+        self.topology
+            .faces()
+            .filter(move |&f| f != self.unbounded && f != hole)
+    }
+
+    /// Writes the subdivision as a polygonal OFF: every vertex, and the bounded faces
+    /// ([`Self::bounded_faces`]) as polygons.
+    ///
+    /// # Errors
+    /// Any write error.
+    pub fn write_off_to<W: std::io::Write>(&self, w: &mut W) -> std::io::Result<()> {
+        let t = &self.topology;
+        let faces: Vec<FaceId> = self.bounded_faces().collect();
+        writeln!(w, "OFF")?;
+        writeln!(w, "{} {} {}", t.vertex_count(), faces.len(), t.edge_count())?;
+        for p in self.positions.values() {
+            writeln!(w, "{:?} {:?} {:?}", p[0], p[1], p[2])?;
+        }
+        for f in faces {
+            write!(w, "{}", t.face_halfedges(f).count())?;
+            for v in t.face_vertices(f) {
+                write!(w, " {}", v.index())?;
+            }
+            writeln!(w)?;
+        }
+        Ok(())
+    }
 }
 
 /// Overlays two triangulations embedded in the plane (every z exactly 0).
 ///
 /// # Errors
 /// [`OverlayError`] when an input is not an embedding (a flipped or degenerate
-/// triangle, a boundary that is not simple), has a non-finite or non-planar coordinate,
-/// or the result is not a manifold subdivision (inputs touching at a single point).
+/// triangle, a boundary that is not simple, not connected) or has a non-finite or
+/// non-planar coordinate. Inputs may overlap, touch at single points, or not meet at
+/// all: the result is the full subdivision either way (see [`Overlay::hole`]).
 ///
 /// # Complexity
 /// O(n + k) for n input elements and k crossings, plus O(b log b) for closing each
