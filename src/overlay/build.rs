@@ -180,8 +180,103 @@ pub(crate) fn overlay<D: Domain>(
         cross_start[i + 1] += cross_start[i];
     }
     let crossings = cross_start[b.real_edges] as usize;
+    let c0 = kinds.len(); // the first crossing vertex
     let mut by_b: Vec<(u32, u32)> = vec![(0, 0); crossings]; // (A-edge, overlay vertex)
-    let mut fill = cross_start.clone();
+    {
+        let mut fill = cross_start.clone();
+        for &e in &ta.order {
+            let (s, t) = ta.range[e as usize];
+            for ev in &ta.events[s as usize..t as usize] {
+                if let Event::Cross(bh) = *ev {
+                    if b.is_real_edge(bh.edge()) {
+                        let slot = &mut fill[bh.edge().index()];
+                        by_b[*slot as usize] = (e, kinds.len() as u32);
+                        *slot += 1;
+                        kinds.push(Kind::Crossing {
+                            a: EdgeId(e),
+                            b: bh.edge(),
+                        });
+                    }
+                }
+            }
+        }
+    }
+    for e in 0..b.real_edges {
+        by_b[cross_start[e] as usize..cross_start[e + 1] as usize].sort_unstable();
+    }
+    let v = Vertices {
+        kinds,
+        ov_b,
+        inputs: c0,
+        by_b,
+        cross_start,
+    };
+    // Floating-point placement needs only the vertices: it runs beside the assembly.
+    let ((positions, provenance), assembled) =
+        rayon::join(|| place(a, b, &ta, &tb, &v), || assemble(a, b, &ta, &tb, &v));
+    let Assembled {
+        topology,
+        face_a,
+        face_b,
+        faces,
+    } = assembled?;
+
+    // ---- counts -------------------------------------------------------------------------------
+    let pred = stats::snapshot().since(before);
+    let stats = OverlayStats {
+        vertices: topology.vertex_count(),
+        edges: topology.edge_count(),
+        // Two planar inputs that do not touch leave one face with two boundary cycles.
+        faces: topology.face_count() - usize::from(faces.hole.is_some()),
+        crossings,
+        exact_fallbacks: pred.exact_fallbacks,
+        predicate_calls: pred.calls,
+        seconds: clock.elapsed().as_secs_f64(),
+    };
+    Ok(Overlay {
+        topology,
+        positions: VertexData::from_vec(positions),
+        provenance: VertexData::from_vec(provenance),
+        face_a: FaceData::from_vec(face_a),
+        face_b: FaceData::from_vec(face_b),
+        unbounded: faces.unbounded,
+        hole: faces.hole,
+        stats,
+    })
+}
+
+/// The overlay's vertices: inputs (A's, then B's not merged into A's), then crossings in
+/// A's trace order, with the crossings grouped by B-edge.
+struct Vertices {
+    kinds: Vec<Kind>,
+    /// Overlay vertex of each vertex of B.
+    ov_b: Vec<u32>,
+    /// Number of input vertices (the first crossing's id).
+    inputs: usize,
+    /// (A-edge, crossing vertex) per B-edge `e` in `by_b[cross_start[e]..cross_start[e + 1]]`,
+    /// sorted by A-edge.
+    by_b: Vec<(u32, u32)>,
+    cross_start: Vec<u32>,
+}
+
+/// The combinatorial result.
+struct Assembled {
+    topology: Topology,
+    face_a: Vec<FaceId>,
+    face_b: Vec<FaceId>,
+    faces: Faces,
+}
+
+/// Cuts the input edges into pieces at their events and links the pieces into faces.
+fn assemble<D: Domain>(
+    a: &Prepared<'_, D>,
+    b: &Prepared<'_, D>,
+    ta: &Traced,
+    tb: &Traced,
+    vx: &Vertices,
+) -> Result<Assembled, OverlayError> {
+    let (kinds, ov_b, c0) = (&vx.kinds, &vx.ov_b, vx.inputs);
+    let (na, crossings) = (a.real_vertices, kinds.len() - c0);
 
     // ---- pieces ------------------------------------------------------------------------
     // Half-edge 2i runs u → v of piece i; per half-edge the input half-edge it lies on
@@ -190,7 +285,6 @@ pub(crate) fn overlay<D: Domain>(
     // edges' first pieces in its own rotation, so only *complex* vertices (merged, or on
     // an edge of the other) need an angular sort; around a crossing the order is fixed
     // by one sign.
-    let c0 = kinds.len(); // the first crossing vertex
     let mut complex = vec![false; c0];
     for (u, l) in ta.loc[..na].iter().enumerate() {
         complex[u] = match *l {
@@ -223,6 +317,7 @@ pub(crate) fn overlay<D: Domain>(
     let is_complex = |v: u32| (v as usize) < c0 && complex[v as usize];
     let mut seq: Vec<u32> = Vec::new();
 
+    let mut next_crossing = c0 as u32; // crossings were numbered in this same order
     for &e in &ta.order {
         let h = EdgeId(e).halfedge();
         let (a0, a1) = (a.topo.origin(h), a.topo.target(h));
@@ -233,15 +328,8 @@ pub(crate) fn overlay<D: Domain>(
             match *ev {
                 Event::Cross(bh) => {
                     if b.is_real_edge(bh.edge()) {
-                        let id = kinds.len() as u32;
-                        kinds.push(Kind::Crossing {
-                            a: EdgeId(e),
-                            b: bh.edge(),
-                        });
-                        let slot = &mut fill[bh.edge().index()];
-                        by_b[*slot as usize] = (e, id);
-                        *slot += 1;
-                        seq.push(id);
+                        seq.push(next_crossing);
+                        next_crossing += 1;
                     }
                 }
                 Event::Vertex(bv) => seq.push(ov_b[bv.index()]),
@@ -267,9 +355,7 @@ pub(crate) fn overlay<D: Domain>(
         }
         first_a[h.twin().index()] = he_origin.len() as u32 - 1;
     }
-    for e in 0..b.real_edges {
-        by_b[cross_start[e] as usize..cross_start[e + 1] as usize].sort_unstable();
-    }
+    let (by_b, cross_start) = (&vx.by_b, &vx.cross_start);
     for &e in &tb.order {
         let h = EdgeId(e).halfedge();
         let (b0, b1) = (b.topo.origin(h), b.topo.target(h));
@@ -329,7 +415,6 @@ pub(crate) fn overlay<D: Domain>(
         }
     }
     drop(shared);
-    drop(by_b);
     let nh = he_origin.len();
     let nv = kinds.len();
 
@@ -453,7 +538,6 @@ pub(crate) fn overlay<D: Domain>(
             }
         }
     }
-    let nf = f_halfedge.len();
 
     // Vertices and edges of A and of B touch iff the overlay graph is connected (each
     // input is connected); otherwise (plane only) one lies in a face of the other.
@@ -478,11 +562,11 @@ pub(crate) fn overlay<D: Domain>(
     let faces = Faces::find(
         a,
         b,
-        (&ta, &tb),
+        (ta, tb),
         &topology,
         (&he_a, &he_b),
         [&first_a, &first_b],
-        &kinds,
+        kinds,
         crossings,
         touching,
     )?;
@@ -490,9 +574,23 @@ pub(crate) fn overlay<D: Domain>(
         || label(&he_a, a, &topology, faces.b_in_a),
         || label(&he_b, b, &topology, faces.a_in_b),
     );
-    drop((he_a, he_b));
+    Ok(Assembled {
+        topology,
+        face_a,
+        face_b,
+        faces,
+    })
+}
 
-    // ---- coordinates and provenance (floating point, after all decisions) ------------------
+/// Coordinates and provenance of every vertex, in floating point after every decision.
+fn place<D: Domain>(
+    a: &Prepared<'_, D>,
+    b: &Prepared<'_, D>,
+    ta: &Traced,
+    tb: &Traced,
+    vx: &Vertices,
+) -> (Vec<Point3>, Vec<Provenance>) {
+    let nb = b.real_vertices;
     let located = |prep: &Prepared<'_, D>, l: Loc, x: D::Point| -> Location {
         match l {
             Loc::Vertex(v) if v.index() < prep.real_vertices => Location::Vertex(v),
@@ -515,7 +613,7 @@ pub(crate) fn overlay<D: Domain>(
             _ => Location::Outside,
         }
     };
-    let (positions, provenance): (Vec<Point3>, Vec<Provenance>) = kinds
+    vx.kinds
         .par_iter()
         .map(|k| match *k {
             Kind::Input { b: false, v } => {
@@ -558,30 +656,7 @@ pub(crate) fn overlay<D: Domain>(
                 (D::to_xyz(x), prov)
             }
         })
-        .unzip();
-
-    // ---- counts -------------------------------------------------------------------------------
-    let pred = stats::snapshot().since(before);
-    let stats = OverlayStats {
-        vertices: nv,
-        edges: nh / 2,
-        // Two planar inputs that do not touch leave one face with two boundary cycles.
-        faces: nf - usize::from(faces.hole.is_some()),
-        crossings,
-        exact_fallbacks: pred.exact_fallbacks,
-        predicate_calls: pred.calls,
-        seconds: clock.elapsed().as_secs_f64(),
-    };
-    Ok(Overlay {
-        topology,
-        positions: VertexData::from_vec(positions),
-        provenance: VertexData::from_vec(provenance),
-        face_a: FaceData::from_vec(face_a),
-        face_b: FaceData::from_vec(face_b),
-        unbounded: faces.unbounded,
-        hole: faces.hole,
-        stats,
-    })
+        .unzip()
 }
 
 /// The faces that are special in the plane: the unbounded one, and when the inputs do
