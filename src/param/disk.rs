@@ -21,12 +21,12 @@
 //! CGAL's centre-(½, ½)-radius-½ circle is accounted for; faces stay counterclockwise.
 
 use super::error::ParamError;
-use super::solve::{ColumnSystem, Factorization};
+use super::multifrontal::{self, restrict_ordering, Graph};
+use super::solve::{solve_rows, Factorization, RowSystem, Structure};
 use super::TopologySummary;
 use crate::kernel::vec::{cross, dot, norm, sub};
 use crate::kernel::{plane::orient2d, Point2, Point3, Sign};
 use crate::mesh::{FaceId, HalfedgeId, Mesh, Topology, VertexData, VertexId};
-use faer::Mat;
 
 /// Interior weights of the linear system.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default, serde::Serialize)]
@@ -130,6 +130,19 @@ pub struct DiskParam {
 /// assert_eq!(param.uv.values()[1], [1.0, 0.0]); // smallest boundary vertex at angle 0
 /// ```
 pub fn parameterize_disk(mesh: &Mesh, opts: &DiskOptions) -> Result<DiskParam, ParamError> {
+    parameterize_disk_ordered(mesh, opts, None)
+}
+
+/// [`parameterize_disk`] with a fill-reducing ordering of the mesh's vertices (see
+/// [`vertex_ordering`]); the result is the same up to rounding.
+///
+/// # Errors
+/// As [`parameterize_disk`].
+pub fn parameterize_disk_ordered(
+    mesh: &Mesh,
+    opts: &DiskOptions,
+    ordering: Option<&[u32]>,
+) -> Result<DiskParam, ParamError> {
     let topo = &mesh.topology;
     require_triangles(topo)?;
     TopologySummary::of(topo).require_disk()?;
@@ -139,7 +152,8 @@ pub fn parameterize_disk(mesh: &Mesh, opts: &DiskOptions) -> Result<DiskParam, P
     for (&v, &p) in boundary.iter().zip(&circle) {
         fixed[v] = Some(p);
     }
-    let (uv, factorization) = solve_fixed(topo, Some(&mesh.positions), opts.weights, &fixed)?;
+    let (uv, factorization) =
+        solve_fixed_ordered(topo, Some(&mesh.positions), opts.weights, &fixed, ordering)?;
     let flipped = flipped_faces(topo, &uv);
     let result = DiskParam {
         uv,
@@ -156,7 +170,8 @@ pub fn parameterize_disk(mesh: &Mesh, opts: &DiskOptions) -> Result<DiskParam, P
         FlipPolicy::Keep => Ok(result),
         FlipPolicy::Error => Err(flip_error(opts.weights, &result.flipped)),
         FlipPolicy::FallBackToMeanValue => {
-            let (uv, factorization) = solve_fixed(topo, Some(&mesh.positions), Weights::MeanValue, &fixed)?;
+            let (uv, factorization) =
+                solve_fixed_ordered(topo, Some(&mesh.positions), Weights::MeanValue, &fixed, ordering)?;
             let flipped = flipped_faces(topo, &uv);
             if !flipped.is_empty() {
                 return Err(flip_error(Weights::MeanValue, &flipped));
@@ -213,6 +228,23 @@ pub fn solve_fixed(
     weights: Weights,
     fixed: &VertexData<Option<Point2>>,
 ) -> Result<(VertexData<Point2>, Factorization), ParamError> {
+    solve_fixed_ordered(topology, positions, weights, fixed, None)
+}
+
+/// [`solve_fixed`] with a fill-reducing `ordering` of all vertices (`ordering[k]` is the
+/// vertex eliminated `k`-th, e.g. from [`vertex_ordering`]); the fixed vertices are
+/// skipped. An ordering that is not a permutation of the vertices is ignored (AMD is
+/// computed instead).
+///
+/// # Errors
+/// As [`solve_fixed`].
+pub fn solve_fixed_ordered(
+    topology: &Topology,
+    positions: Option<&VertexData<Point3>>,
+    weights: Weights,
+    fixed: &VertexData<Option<Point2>>,
+    ordering: Option<&[u32]>,
+) -> Result<(VertexData<Point2>, Factorization), ParamError> {
     let nv = topology.vertex_count();
     if fixed.len() != nv {
         return Err(ParamError::CountMismatch {
@@ -266,14 +298,15 @@ pub fn solve_fixed(
             },
         }
     };
-    let mut rows: Vec<(usize, f64)> = Vec::with_capacity(16);
     let mut weights_buf: Vec<(HalfedgeId, f64)> = Vec::with_capacity(16);
-    let symmetric = weights != Weights::MeanValue;
-    // Assemble all rows once; decide Cholesky vs LU from the signs of the weights.
-    let mut row_data: Vec<(u32, f64)> = Vec::with_capacity(7 * n);
-    let mut row_ptr: Vec<usize> = Vec::with_capacity(n + 1);
-    row_ptr.push(0);
-    let mut rhs = Mat::<f64>::zeros(n, 2);
+    // Assemble all rows once (diagonal first); the signs of the weights decide the solver.
+    let mut sys = RowSystem {
+        ptr: Vec::with_capacity(n + 1),
+        col: Vec::with_capacity(7 * n),
+        val: Vec::with_capacity(7 * n),
+        rhs: vec![[0.0; 2]; n],
+    };
+    sys.ptr.push(0);
     let mut all_positive = true;
     for (i, &v) in free.iter().enumerate() {
         weights_buf.clear();
@@ -287,51 +320,52 @@ pub fn solve_fixed(
             diag += w;
             weights_buf.push((h, w));
         }
-        row_data.push((i as u32, diag));
+        sys.col.push(i as u32);
+        sys.val.push(diag);
         for &(h, w) in &weights_buf {
             let t = topology.target(h);
             match index[t.index()] {
                 FIXED => {
                     // Validated above: a fixed vertex has a position.
                     let p = fixed[t].unwrap_or([0.0, 0.0]);
-                    rhs[(i, 0)] += w * p[0];
-                    rhs[(i, 1)] += w * p[1];
+                    sys.rhs[i][0] += w * p[0];
+                    sys.rhs[i][1] += w * p[1];
                 }
-                j => row_data.push((j, -w)),
+                j => {
+                    sys.col.push(j);
+                    sys.val.push(-w);
+                }
             }
         }
-        row_ptr.push(row_data.len());
+        sys.ptr.push(sys.col.len());
     }
-    let use_cholesky = symmetric && all_positive;
-    let mut system = ColumnSystem::with_capacity(n, row_data.len());
-    for i in 0..n {
-        rows.clear();
-        for &(j, x) in &row_data[row_ptr[i]..row_ptr[i + 1]] {
-            if !use_cholesky || j as usize >= i {
-                rows.push((j as usize, x));
-            }
-        }
-        system.push_column(&mut rows);
-    }
-    drop(row_data);
-    let factorization = if use_cholesky {
-        system.solve_cholesky_lower(&mut rhs)?;
-        Factorization::Cholesky
-    } else {
-        system.solve_lu_rows(&mut rhs)?;
-        Factorization::Lu
+    let structure = match (weights, all_positive) {
+        (Weights::Uniform | Weights::Cotangent, true) => Structure::SymmetricPositive,
+        (Weights::MeanValue, true) => Structure::MMatrix,
+        _ => Structure::General,
     };
+    let free_ordering = ordering.map(|perm| restrict_ordering(perm, &index));
+    let (x, factorization) = solve_rows(&sys, structure, free_ordering.as_deref())?;
+    drop(sys);
     let uv = topology
         .vertices()
         .map(|v| match fixed[v] {
             Some(p) => p,
-            None => {
-                let i = index[v.index()] as usize;
-                [rhs[(i, 0)], rhs[(i, 1)]]
-            }
+            None => x[index[v.index()] as usize],
         })
         .collect();
     Ok((uv, factorization))
+}
+
+/// A fill-reducing elimination order of all `vertex_count` vertices of a triangle list
+/// (AMD on its edge graph), for [`parameterize_disk_ordered`] and [`solve_fixed_ordered`].
+/// It needs only the triangles, so a caller can compute it while the topology is being
+/// built.
+///
+/// # Complexity
+/// O(V + F) to build the graph, then AMD (near linear in practice).
+pub fn vertex_ordering(vertex_count: usize, triangles: &[[u32; 3]]) -> Vec<u32> {
+    multifrontal::amd(&Graph::from_triangles(vertex_count, triangles))
 }
 
 /// The boundary loop of a topology with at least one boundary, walked along the boundary
@@ -491,7 +525,7 @@ mod tests {
         }
         let (uv, f) =
             solve_fixed(&m.topology, Some(&m.positions), Weights::MeanValue, &fixed).expect("solve");
-        assert_eq!(f, Factorization::Lu);
+        assert_eq!(f, Factorization::LuNoPivoting);
         let c = uv[VertexId(0)];
         assert!((c[0] - 0.2).abs() < 1e-14 && (c[1] + 0.1).abs() < 1e-14, "{c:?}");
         let (uv, _) = solve_fixed(&m.topology, None, Weights::Uniform, &fixed).expect("solve");

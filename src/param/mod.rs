@@ -11,6 +11,7 @@ pub mod check;
 pub mod disk;
 pub mod distortion;
 pub mod error;
+pub mod multifrontal;
 pub mod solve;
 pub mod sphere;
 

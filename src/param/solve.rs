@@ -1,15 +1,25 @@
-//! Sparse linear solves for fixed-boundary parameterizations, on `faer`.
+//! Sparse linear solves for fixed-boundary parameterizations.
 //!
 //! A fixed-boundary parameterization solves `A x = b` for the free vertices, where row `i`
-//! is `Σ_j w_ij (x_i − x_j) = 0` with the fixed neighbours moved to `b`. The matrix is
-//! assembled row by row straight from the half-edge structure into compressed columns
-//! (no triplet sort): column `i` of the stored matrix holds row `i` of `A`, i.e. the stored
-//! matrix is `Aᵀ`. For symmetric weights `Aᵀ = A` and only its lower triangle is stored for
-//! a sparse Cholesky (`LLᵀ`, AMD ordering); otherwise the stored `Aᵀ` is factored by sparse
-//! LU (partial pivoting, COLAMD ordering) and the transposed solve gives `A⁻¹ b`. Both
-//! right-hand sides (u and v) are solved with one factorization.
+//! is `Σ_j w_ij (x_i − x_j) = 0` with the fixed neighbours moved to `b`; both right-hand
+//! sides (u and v) are solved with one factorization. [`solve_rows`] takes the rows as
+//! assembled from the half-edge structure ([`RowSystem`]) and picks the factorization from
+//! what the caller knows about the weights ([`Structure`]):
+//!
+//! - symmetric with positive weights (uniform, cotangent without obtuse edges): the
+//!   multifrontal Cholesky of [`super::multifrontal`];
+//! - positive but not symmetric (mean value): an M-matrix, factored by the multifrontal LU
+//!   *without pivoting* on the same symbolic analysis (see that module for why this is
+//!   safe);
+//! - anything else, and as the fallback whenever a pivot of the above fails or the
+//!   residual stays large after one step of iterative refinement: faer's sparse LU with
+//!   partial pivoting ([`ColumnSystem::solve_lu_rows`]), on the transposed storage where
+//!   column `i` holds row `i` of `A`. The result is never worse than that LU alone.
+//!
+//! [`Factorization`] records which one solved the system.
 
 use super::error::ParamError;
+use super::multifrontal::{self, amd, Graph, Kind, Permuted, Symbolic};
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::sparse::linalg::cholesky::{
     factorize_symbolic_cholesky, CholeskySymbolicParams, SymmetricOrdering,
@@ -26,10 +36,197 @@ const PAR: Par = Par::Seq;
 /// Which factorization solved a system.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
 pub enum Factorization {
-    /// Sparse Cholesky of a symmetric positive definite matrix.
+    /// Multifrontal sparse Cholesky of a symmetric positive definite matrix.
     Cholesky,
-    /// Sparse LU with partial pivoting.
+    /// Multifrontal sparse LU without pivoting of an M-matrix (mean value weights).
+    LuNoPivoting,
+    /// faer's sparse LU with partial pivoting (general matrices, and the fallback).
     Lu,
+}
+
+impl Factorization {
+    /// Lower-case name, as in `--stats`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Factorization::Cholesky => "cholesky",
+            Factorization::LuNoPivoting => "lu-no-pivoting",
+            Factorization::Lu => "lu",
+        }
+    }
+}
+
+/// What the caller knows about a [`RowSystem`]'s matrix; decides the factorization.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Structure {
+    /// Symmetric, positive off-diagonal weights, diagonally dominant: symmetric positive
+    /// definite (Cholesky).
+    SymmetricPositive,
+    /// Structurally symmetric M-matrix: positive weights, row diagonally dominant (LU
+    /// without pivoting).
+    MMatrix,
+    /// Anything else (LU with partial pivoting).
+    General,
+}
+
+/// A square system by rows: row `i` of `A` is `col[ptr[i]..ptr[i + 1]]` with the values
+/// `val` alike (diagonal included, no duplicates; the pattern must be structurally
+/// symmetric for the multifrontal paths), and `rhs[i]` holds the two right-hand sides.
+#[derive(Clone, Debug, Default)]
+pub struct RowSystem {
+    /// Row pointers, length `n + 1`.
+    pub ptr: Vec<usize>,
+    /// Column indices.
+    pub col: Vec<u32>,
+    /// Values.
+    pub val: Vec<f64>,
+    /// Right-hand sides (u, v) per row.
+    pub rhs: Vec<[f64; 2]>,
+}
+
+impl RowSystem {
+    /// Number of unknowns.
+    pub fn len(&self) -> usize {
+        self.rhs.len()
+    }
+
+    /// True when there are no unknowns.
+    pub fn is_empty(&self) -> bool {
+        self.rhs.is_empty()
+    }
+
+    /// `b − A x`, and the scale `‖A‖∞ ‖x‖∞ + ‖b‖∞` that makes it relative.
+    fn residual(&self, x: &[[f64; 2]]) -> (Vec<[f64; 2]>, f64) {
+        let (mut norm_a, mut norm_x, mut norm_b) = (0.0f64, 0.0f64, 0.0f64);
+        let r = (0..self.len())
+            .map(|i| {
+                let mut acc = self.rhs[i];
+                let mut row = 0.0;
+                for t in self.ptr[i]..self.ptr[i + 1] {
+                    let (c, v) = (self.col[t] as usize, self.val[t]);
+                    acc[0] -= v * x[c][0];
+                    acc[1] -= v * x[c][1];
+                    row += v.abs();
+                }
+                norm_a = norm_a.max(row);
+                norm_x = norm_x.max(x[i][0].abs()).max(x[i][1].abs());
+                norm_b = norm_b.max(self.rhs[i][0].abs()).max(self.rhs[i][1].abs());
+                acc
+            })
+            .collect();
+        (r, norm_a * norm_x + norm_b)
+    }
+
+    fn column_system(&self) -> ColumnSystem {
+        let n = self.len();
+        let mut s = ColumnSystem::with_capacity(n, self.col.len());
+        let mut buf: Vec<(usize, f64)> = Vec::with_capacity(16);
+        for i in 0..n {
+            buf.clear();
+            buf.extend((self.ptr[i]..self.ptr[i + 1]).map(|t| (self.col[t] as usize, self.val[t])));
+            s.push_column(&mut buf);
+        }
+        s
+    }
+}
+
+/// Largest relative residual `‖b − A x‖∞ / (‖A‖∞ ‖x‖∞ + ‖b‖∞)` accepted from the
+/// multifrontal paths (after at most one step of iterative refinement). A backward-stable
+/// solve gives a few units of roundoff (~1e-16); this only catches a breakdown.
+pub const MAX_RELATIVE_RESIDUAL: f64 = 1e-12;
+
+/// Solves a fixed-boundary system for both right-hand sides; see the module doc for the
+/// choice of factorization. `ordering` (`perm[new] = old` over `0..n`) replaces the AMD
+/// ordering computed here; it is ignored if it is not a permutation.
+///
+/// # Errors
+/// [`ParamError::Solver`] when even the pivoting LU fails (a singular matrix).
+///
+/// # Complexity
+/// One symbolic analysis and one numeric factorization; O(nnz(L)) per solve.
+pub fn solve_rows(
+    sys: &RowSystem,
+    structure: Structure,
+    ordering: Option<&[u32]>,
+) -> Result<(Vec<[f64; 2]>, Factorization), ParamError> {
+    let n = sys.len();
+    if n == 0 {
+        return Ok((Vec::new(), Factorization::Cholesky));
+    }
+    let kind = match structure {
+        Structure::SymmetricPositive => Some(Kind::Cholesky),
+        Structure::MMatrix => Some(Kind::Lu),
+        Structure::General => None,
+    };
+    if let Some(kind) = kind {
+        if let Some(x) = multifrontal_solve(sys, kind, ordering) {
+            let f = match kind {
+                Kind::Cholesky => Factorization::Cholesky,
+                Kind::Lu => Factorization::LuNoPivoting,
+            };
+            return Ok((x, f));
+        }
+    }
+    let mut rhs = Mat::from_fn(n, 2, |i, j| sys.rhs[i][j]);
+    sys.column_system().solve_lu_rows(&mut rhs)?;
+    Ok((
+        (0..n).map(|i| [rhs[(i, 0)], rhs[(i, 1)]]).collect(),
+        Factorization::Lu,
+    ))
+}
+
+/// The multifrontal path: `None` when it cannot vouch for its result (a failed pivot, a
+/// pattern it cannot use, a residual that one refinement step does not bring below
+/// [`MAX_RELATIVE_RESIDUAL`]).
+fn multifrontal_solve(sys: &RowSystem, kind: Kind, ordering: Option<&[u32]>) -> Option<Vec<[f64; 2]>> {
+    let n = sys.len();
+    if sys.ptr.len() != n + 1 {
+        return None;
+    }
+    let mut graph = Graph {
+        ptr: Vec::with_capacity(n + 1),
+        idx: Vec::with_capacity(sys.col.len().saturating_sub(n)),
+    };
+    graph.ptr.push(0);
+    for i in 0..n {
+        graph.idx.extend(
+            sys.col[sys.ptr[i]..sys.ptr[i + 1]]
+                .iter()
+                .filter(|&&c| c as usize != i),
+        );
+        graph.ptr.push(graph.idx.len());
+    }
+    let symbolic = ordering
+        .and_then(|p| Symbolic::new(&graph, p))
+        .or_else(|| Symbolic::new(&graph, &amd(&graph)))?;
+    let a = Permuted::new(&symbolic, &sys.ptr, &sys.col, &sys.val)?;
+    let factor = multifrontal::factor(&symbolic, &a, kind).ok()?;
+    let perm = symbolic.perm();
+    let iperm = symbolic.iperm();
+    let solve = |b: &[[f64; 2]]| -> Vec<[f64; 2]> {
+        let mut y: Vec<[f64; 2]> = perm.iter().map(|&old| b[old as usize]).collect();
+        multifrontal::solve_in_place(&symbolic, &factor, &mut y);
+        iperm.iter().map(|&new| y[new as usize]).collect()
+    };
+    let mut x = solve(&sys.rhs);
+    for step in 0..2 {
+        let (r, scale) = sys.residual(&x);
+        let worst = r.iter().fold(0.0f64, |m, ri| m.max(ri[0].abs()).max(ri[1].abs()));
+        if !worst.is_finite() {
+            return None;
+        }
+        if worst <= MAX_RELATIVE_RESIDUAL * scale {
+            return Some(x);
+        }
+        if step == 1 {
+            return None;
+        }
+        let d = solve(&r);
+        for (xi, di) in x.iter_mut().zip(&d) {
+            xi[0] += di[0];
+            xi[1] += di[1];
+        }
+    }
+    None
 }
 
 /// A square sparse matrix stored by compressed columns; column `i` holds the equation of
@@ -209,5 +406,64 @@ mod tests {
         let mut rhs = Mat::from_fn(2, 1, |i, _| if i == 0 { 3.0 } else { 1.0 });
         s.solve_lu_rows(&mut rhs).expect("nonsingular");
         assert!((rhs[(0, 0)] - 1.0).abs() < 1e-15 && (rhs[(1, 0)] - 1.0).abs() < 1e-15);
+    }
+
+    /// Rows of tridiag(−1, d, −1) (diagonal first), right-hand sides (1, i).
+    fn tridiagonal(n: usize, d: f64) -> RowSystem {
+        let mut sys = RowSystem {
+            ptr: vec![0],
+            ..RowSystem::default()
+        };
+        for i in 0..n {
+            sys.col.push(i as u32);
+            sys.val.push(d);
+            for j in [i.wrapping_sub(1), i + 1] {
+                if j < n {
+                    sys.col.push(j as u32);
+                    sys.val.push(-1.0);
+                }
+            }
+            sys.ptr.push(sys.col.len());
+            sys.rhs.push([1.0, i as f64]);
+        }
+        sys
+    }
+
+    #[test]
+    fn solve_rows_picks_the_factorization_and_falls_back() {
+        let check = |sys: &RowSystem, x: &[[f64; 2]]| {
+            let (r, scale) = sys.residual(x);
+            let worst = r.iter().fold(0.0f64, |m, ri| m.max(ri[0].abs()).max(ri[1].abs()));
+            assert!(worst <= 1e-14 * scale, "residual {worst:e}");
+        };
+        let spd = tridiagonal(50, 2.0);
+        let (x, f) = solve_rows(&spd, Structure::SymmetricPositive, None).expect("spd");
+        assert_eq!(f, Factorization::Cholesky);
+        check(&spd, &x);
+        let (x, f) = solve_rows(&spd, Structure::MMatrix, None).expect("m-matrix");
+        assert_eq!(f, Factorization::LuNoPivoting);
+        check(&spd, &x);
+        let (x, f) = solve_rows(&spd, Structure::General, None).expect("general");
+        assert_eq!(f, Factorization::Lu);
+        check(&spd, &x);
+        // A given ordering is used; a bad one is ignored.
+        let reversed: Vec<u32> = (0..50).rev().collect();
+        let (x, f) = solve_rows(&spd, Structure::SymmetricPositive, Some(&reversed)).expect("spd");
+        assert_eq!(f, Factorization::Cholesky);
+        check(&spd, &x);
+        let (_, f) = solve_rows(&spd, Structure::SymmetricPositive, Some(&[0, 0, 1])).expect("spd");
+        assert_eq!(f, Factorization::Cholesky);
+        // Indefinite (diagonal 1.5 < 2): Cholesky and LU without pivoting break down (or
+        // cannot vouch for the result); pivoting LU solves it.
+        let indefinite = tridiagonal(50, 1.5);
+        for structure in [Structure::SymmetricPositive, Structure::MMatrix] {
+            let (x, f) = solve_rows(&indefinite, structure, None).expect("nonsingular");
+            assert_eq!(f, Factorization::Lu, "{structure:?}");
+            check(&indefinite, &x);
+        }
+        assert_eq!(
+            solve_rows(&RowSystem::default(), Structure::General, None).map(|r| r.0.len()),
+            Ok(0)
+        );
     }
 }

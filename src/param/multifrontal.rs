@@ -1,0 +1,1160 @@
+//! A multifrontal sparse direct solver for the fixed-boundary systems of [`super::disk`]:
+//! supernodal Cholesky for symmetric positive definite matrices, and LU *without pivoting*
+//! for structurally symmetric M-matrices (mean value weights), both on one symbolic
+//! analysis of the mesh graph.
+//!
+//! # Why not faer's sparse factorizations
+//! On a 100k-vertex disk the factor has about 50k supernodes, 46k of them tiny (front
+//! order below 16). faer's supernodal Cholesky spends a few µs of set-up per supernode,
+//! more than the arithmetic of all small fronts together, and its sparse LU (partial
+//! pivoting, COLAMD) takes several times the Cholesky time. Here small fronts cost little
+//! more than their arithmetic, large fronts go through faer's dense kernels (`matmul`,
+//! triangular solves: that is where the flops are), and the mean value matrix, which is
+//! structurally symmetric, is factored on the Cholesky pattern. Measured on the 100k disk
+//! of `benches/param.rs`: Cholesky numerics about half of faer's, mean value LU about a
+//! sixth of faer's LU (symbolic phase included).
+//!
+//! # Why no pivoting is safe for mean value weights
+//! The mean value matrix `M` (rows `Σ_j w_ij (x_i − x_j)` with `w_ij > 0`, fixed
+//! neighbours moved to the right-hand side) is a row diagonally dominant M-matrix, strictly
+//! so in every row next to the boundary, and nonsingular when every component reaches the
+//! boundary; so is `P M Pᵀ` for any permutation `P`. Gaussian elimination without pivoting
+//! keeps every Schur complement of such a matrix an M-matrix: pivots stay positive and the
+//! entries do not grow. Pivots are checked anyway: one that is not positive and finite
+//! makes [`factor`] fail, and the caller falls back to a pivoting LU.
+//!
+//! # Layout
+//! [`Symbolic`] holds a fill-reducing permutation (AMD from faer, or one given), the
+//! elimination tree in postorder, relaxed supernodes and their row structures. [`factor`]
+//! runs the multifrontal method in postorder with the update matrices on one stack. Per
+//! supernode of `k` columns and `r` rows below its diagonal block the factor keeps the
+//! `(k + r) × k` column panel of `L` (column-major; its top `k × k` block holds `L₁₁` and,
+//! for LU, `U₁₁` above the diagonal) and, for LU, the `k × r` row panel of `U` (row-major).
+
+use faer::linalg::matmul::triangular::BlockStructure;
+use faer::reborrow::{Reborrow, ReborrowMut};
+use faer::{Accum, MatMut, Par};
+
+/// Sentinel for "no parent".
+const NONE: u32 = u32::MAX;
+
+/// Column block size of the dense partial factorization.
+const NB: usize = 48;
+
+/// Below this many entries in the off-diagonal part of a column block (`rows × columns`)
+/// the block is finished by scalar loops; above it by faer's dense kernels, whose set-up
+/// only pays off on larger blocks.
+const DENSE_KERNEL_MIN: usize = 2048;
+
+/// A pivot that is not positive and finite: the matrix is not numerically positive
+/// definite (Cholesky), or elimination without pivoting broke down (LU).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct PivotFailure {
+    /// The unknown (original numbering) whose pivot failed.
+    pub unknown: usize,
+}
+
+/// A symmetric sparsity pattern by rows: `idx[ptr[i]..ptr[i + 1]]` are the neighbours of
+/// `i` (no diagonal, any order, every unordered pair listed in both rows).
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct Graph {
+    /// Row pointers, length `n + 1` (`[0]` for the empty graph).
+    pub ptr: Vec<usize>,
+    /// Neighbour indices.
+    pub idx: Vec<u32>,
+}
+
+impl Graph {
+    /// Number of vertices.
+    pub fn len(&self) -> usize {
+        self.ptr.len().saturating_sub(1)
+    }
+
+    /// True without vertices.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    #[inline]
+    fn nbrs(&self, i: usize) -> &[u32] {
+        &self.idx[self.ptr[i]..self.ptr[i + 1]]
+    }
+
+    /// The edge graph of a triangle list over `n` vertices (corners `≥ n` are ignored).
+    ///
+    /// # Complexity
+    /// O(n + F), two counting passes and a sort of each (short) row.
+    pub fn from_triangles(n: usize, triangles: &[[u32; 3]]) -> Graph {
+        let mut ptr = vec![0usize; n + 1];
+        let valid = |t: &[u32; 3]| t.iter().all(|&c| (c as usize) < n);
+        for t in triangles.iter().filter(|t| valid(t)) {
+            for &c in t {
+                ptr[c as usize + 1] += 2;
+            }
+        }
+        for i in 0..n {
+            ptr[i + 1] += ptr[i];
+        }
+        let mut fill = ptr.clone();
+        let mut idx = vec![0u32; ptr[n]];
+        for t in triangles.iter().filter(|t| valid(t)) {
+            for k in 0..3 {
+                let (a, b, c) = (t[k], t[(k + 1) % 3], t[(k + 2) % 3]);
+                let slot = &mut fill[a as usize];
+                idx[*slot] = b;
+                idx[*slot + 1] = c;
+                *slot += 2;
+            }
+        }
+        // Sort and deduplicate each row (an interior edge appears in two triangles).
+        let mut out_ptr = Vec::with_capacity(n + 1);
+        out_ptr.push(0usize);
+        let mut w = 0;
+        for i in 0..n {
+            let (lo, hi) = (ptr[i], ptr[i + 1]);
+            idx[lo..hi].sort_unstable();
+            let mut last = NONE;
+            for t in lo..hi {
+                let j = idx[t];
+                if j != last && j as usize != i {
+                    idx[w] = j;
+                    w += 1;
+                    last = j;
+                }
+            }
+            out_ptr.push(w);
+        }
+        idx.truncate(w);
+        Graph { ptr: out_ptr, idx }
+    }
+}
+
+/// An ordering `perm` (`perm[new] = old`) of a graph restricted to the vertices with
+/// `index[v] != u32::MAX`, renumbered to `index[v]`, in the same relative order. (If
+/// `index` numbers the kept vertices `0..m`, the result orders `0..m`.)
+pub fn restrict_ordering(perm: &[u32], index: &[u32]) -> Vec<u32> {
+    perm.iter()
+        .filter_map(|&v| match index.get(v as usize) {
+            Some(&i) if i != NONE => Some(i),
+            _ => None,
+        })
+        .collect()
+}
+
+/// Approximate minimum degree ordering of `g` (faer's AMD): `perm[new] = old`. Falls back
+/// to the identity if faer refuses (allocation failure).
+///
+/// # Complexity
+/// Near O(nnz) in practice.
+pub fn amd(g: &Graph) -> Vec<u32> {
+    let n = g.len();
+    if n == 0 {
+        return Vec::new();
+    }
+    let idx: Vec<usize> = g.idx.iter().map(|&x| x as usize).collect();
+    let identity = || (0..n as u32).collect();
+    // faer's constructor asserts these; graphs are built here, so a violation is a bug
+    // that may cost the ordering but must not panic.
+    let valid = g.ptr.len() == n + 1
+        && g.ptr.first() == Some(&0)
+        && g.ptr.windows(2).all(|w| w[0] <= w[1])
+        && g.ptr.last() == Some(&idx.len())
+        && idx.iter().all(|&i| i < n);
+    if !valid {
+        return identity();
+    }
+    let sym = faer::sparse::SymbolicSparseColMatRef::new_unsorted_checked(n, n, &g.ptr, None, &idx);
+    let mut perm = vec![0usize; n];
+    let mut inv = vec![0usize; n];
+    let req = faer::sparse::linalg::amd::order_maybe_unsorted_scratch::<usize>(n, idx.len());
+    let Ok(mut mem) = faer::dyn_stack::MemBuffer::try_new(req) else {
+        return identity();
+    };
+    match faer::sparse::linalg::amd::order_maybe_unsorted(
+        &mut perm,
+        &mut inv,
+        sym,
+        Default::default(),
+        faer::dyn_stack::MemStack::new(&mut mem),
+    ) {
+        Ok(_) => perm.into_iter().map(|x| x as u32).collect(),
+        Err(_) => identity(),
+    }
+}
+
+/// The symbolic analysis: ordering, supernodes, row structures, storage offsets.
+#[derive(Clone, Debug)]
+pub struct Symbolic {
+    n: usize,
+    /// `perm[new] = old`.
+    perm: Vec<u32>,
+    /// `iperm[old] = new`.
+    iperm: Vec<u32>,
+    /// Supernode `s` has the columns `sn[s]..sn[s + 1]`.
+    sn: Vec<u32>,
+    /// Row structure of supernode `s` below its diagonal block:
+    /// `rows[row_ptr[s]..row_ptr[s + 1]]`, increasing.
+    row_ptr: Vec<usize>,
+    rows: Vec<u32>,
+    /// Children of supernode `s`, increasing (the order in which they are finished).
+    child_ptr: Vec<usize>,
+    children: Vec<u32>,
+    /// Offsets of the `L` column panels (`(k + r)·k` values each).
+    l_ptr: Vec<usize>,
+    /// Offsets of the `U` row panels (`k·r` values each; LU only).
+    u_ptr: Vec<usize>,
+    /// Largest front order `k + r`.
+    max_front: usize,
+}
+
+impl Symbolic {
+    /// Analyses the graph `g` (the off-diagonal pattern of the matrix) under the ordering
+    /// `perm` (`perm[new] = old`), which is postordered here. `None` if `perm` is not a
+    /// permutation of `0..g.len()`.
+    ///
+    /// # Complexity
+    /// O(nnz(L)) time (column counts by row subtrees), O(n + nnz(A) + Σ r) memory.
+    pub fn new(g: &Graph, perm: &[u32]) -> Option<Symbolic> {
+        let n = g.len();
+        if perm.len() != n || g.idx.iter().any(|&j| j as usize >= n) {
+            return None;
+        }
+        let mut iperm = vec![NONE; n];
+        for (new, &old) in perm.iter().enumerate() {
+            match iperm.get_mut(old as usize) {
+                Some(slot) if *slot == NONE => *slot = new as u32,
+                _ => return None,
+            }
+        }
+        // Elimination tree (Liu's algorithm, path compression through `ancestor`).
+        let mut parent = vec![NONE; n];
+        let mut ancestor = vec![NONE; n];
+        for (j, &pj) in perm.iter().enumerate() {
+            for &w in g.nbrs(pj as usize) {
+                let mut i = iperm[w as usize] as usize;
+                if i >= j {
+                    continue;
+                }
+                loop {
+                    let next = ancestor[i];
+                    ancestor[i] = j as u32;
+                    if next == NONE {
+                        parent[i] = j as u32;
+                        break;
+                    }
+                    if next as usize == j {
+                        break;
+                    }
+                    i = next as usize;
+                }
+            }
+        }
+        drop(ancestor);
+        // Postorder the tree (children in increasing order) and relabel everything by it;
+        // the fill does not change, and subtrees become contiguous.
+        let post = postorder(&parent);
+        let mut rank = vec![0u32; n];
+        for (k, &v) in post.iter().enumerate() {
+            rank[v as usize] = k as u32;
+        }
+        let perm: Vec<u32> = post.iter().map(|&v| perm[v as usize]).collect();
+        for (new, &old) in perm.iter().enumerate() {
+            iperm[old as usize] = new as u32;
+        }
+        let parent: Vec<u32> = post
+            .iter()
+            .map(|&v| match parent[v as usize] {
+                NONE => NONE,
+                p => rank[p as usize],
+            })
+            .collect();
+        drop((rank, post));
+        // Off-diagonal column counts by row subtrees: row i of L holds the tree nodes on the
+        // paths from each neighbour j < i up to i.
+        let mut count = vec![0u32; n];
+        let mut mark = vec![NONE; n];
+        for i in 0..n {
+            mark[i] = i as u32;
+            for &w in g.nbrs(perm[i] as usize) {
+                let mut k = iperm[w as usize] as usize;
+                if k >= i {
+                    continue;
+                }
+                while mark[k] != i as u32 {
+                    mark[k] = i as u32;
+                    count[k] += 1;
+                    k = parent[k] as usize;
+                }
+            }
+        }
+        // Fundamental supernodes: j joins j − 1 when j − 1 is its only child and the
+        // structures nest; then relaxed amalgamation.
+        let mut nchild = vec![0u32; n];
+        for &p in &parent {
+            if p != NONE {
+                nchild[p as usize] += 1;
+            }
+        }
+        let mut sn: Vec<u32> = vec![0];
+        for j in 1..n {
+            let joins = parent[j - 1] == j as u32 && nchild[j] == 1 && count[j - 1] == count[j] + 1;
+            if !joins {
+                sn.push(j as u32);
+            }
+        }
+        if n == 0 {
+            sn.clear();
+        } else {
+            sn.push(n as u32);
+        }
+        drop(nchild);
+        let sn = amalgamate(&sn, &parent, &count);
+        drop(count);
+        let ns = sn.len().saturating_sub(1);
+        let mut col_sn = vec![0u32; n];
+        for s in 0..ns {
+            for c in sn[s]..sn[s + 1] {
+                col_sn[c as usize] = s as u32;
+            }
+        }
+        // Supernode tree (children in increasing order).
+        let mut child_ptr = vec![0usize; ns + 1];
+        let sn_parent: Vec<u32> = (0..ns)
+            .map(|s| match parent[sn[s + 1] as usize - 1] {
+                NONE => NONE,
+                p => col_sn[p as usize],
+            })
+            .collect();
+        for &p in &sn_parent {
+            if p != NONE {
+                child_ptr[p as usize + 1] += 1;
+            }
+        }
+        for s in 0..ns {
+            child_ptr[s + 1] += child_ptr[s];
+        }
+        let mut children = vec![0u32; child_ptr[ns]];
+        let mut fill = child_ptr.clone();
+        for (s, &p) in sn_parent.iter().enumerate() {
+            if p != NONE {
+                children[fill[p as usize]] = s as u32;
+                fill[p as usize] += 1;
+            }
+        }
+        drop((fill, sn_parent, col_sn));
+        // Row structures: the matrix rows of the block's columns past the block, and the
+        // children's structures past the block.
+        let mut row_ptr = Vec::with_capacity(ns + 1);
+        row_ptr.push(0usize);
+        let mut rows: Vec<u32> = Vec::new();
+        mark.fill(NONE);
+        for s in 0..ns {
+            let (b, e) = (sn[s] as usize, sn[s + 1] as usize);
+            let start = rows.len();
+            for &pj in &perm[b..e] {
+                for &w in g.nbrs(pj as usize) {
+                    let i = iperm[w as usize];
+                    if i as usize >= e && mark[i as usize] != s as u32 {
+                        mark[i as usize] = s as u32;
+                        rows.push(i);
+                    }
+                }
+            }
+            for &c in &children[child_ptr[s]..child_ptr[s + 1]] {
+                let c = c as usize;
+                for t in row_ptr[c]..row_ptr[c + 1] {
+                    let i = rows[t];
+                    if i as usize >= e && mark[i as usize] != s as u32 {
+                        mark[i as usize] = s as u32;
+                        rows.push(i);
+                    }
+                }
+            }
+            rows[start..].sort_unstable();
+            row_ptr.push(rows.len());
+        }
+        let mut l_ptr = Vec::with_capacity(ns + 1);
+        let mut u_ptr = Vec::with_capacity(ns + 1);
+        l_ptr.push(0usize);
+        u_ptr.push(0usize);
+        let mut max_front = 0;
+        for s in 0..ns {
+            let k = (sn[s + 1] - sn[s]) as usize;
+            let r = row_ptr[s + 1] - row_ptr[s];
+            l_ptr.push(l_ptr[s] + (k + r) * k);
+            u_ptr.push(u_ptr[s] + k * r);
+            max_front = max_front.max(k + r);
+        }
+        Some(Symbolic {
+            n,
+            perm,
+            iperm,
+            sn,
+            row_ptr,
+            rows,
+            child_ptr,
+            children,
+            l_ptr,
+            u_ptr,
+            max_front,
+        })
+    }
+
+    /// Number of unknowns.
+    pub fn len(&self) -> usize {
+        self.n
+    }
+
+    /// True without unknowns.
+    pub fn is_empty(&self) -> bool {
+        self.n == 0
+    }
+
+    /// Number of supernodes.
+    pub fn supernodes(&self) -> usize {
+        self.sn.len().saturating_sub(1)
+    }
+
+    /// Values stored for `L` (the factor's size, explicit zeros of amalgamation included;
+    /// LU stores about twice this).
+    pub fn factor_len(&self) -> usize {
+        self.l_ptr.last().copied().unwrap_or(0)
+    }
+
+    /// The final (postordered) ordering, `perm[new] = old`.
+    pub fn perm(&self) -> &[u32] {
+        &self.perm
+    }
+
+    /// Its inverse, `iperm[old] = new`.
+    pub fn iperm(&self) -> &[u32] {
+        &self.iperm
+    }
+}
+
+/// Relaxed amalgamation: a supernode merges into its parent when it is the parent's last
+/// child (their columns are contiguous) and the merged panel stays mostly nonzero, by
+/// CHOLMOD's (and faer's) thresholds: always up to 4 columns, up to 16 with under 80 %
+/// explicit zeros, up to 48 with under 10 %, beyond with under 5 %. Fewer, larger fronts
+/// cost less set-up than their extra zeros cost arithmetic.
+fn amalgamate(sn: &[u32], parent: &[u32], count: &[u32]) -> Vec<u32> {
+    let ns = sn.len().saturating_sub(1);
+    if ns == 0 {
+        return sn.to_vec();
+    }
+    let mut col_sn = vec![0u32; parent.len()];
+    for s in 0..ns {
+        for c in sn[s]..sn[s + 1] {
+            col_sn[c as usize] = s as u32;
+        }
+    }
+    // Per current supernode: first column, columns, rows below the block, explicit zeros.
+    let mut first: Vec<u32> = sn[..ns].to_vec();
+    let mut cols: Vec<u64> = (0..ns).map(|s| u64::from(sn[s + 1] - sn[s])).collect();
+    let rows: Vec<u64> = (0..ns)
+        .map(|s| u64::from(count[sn[s + 1] as usize - 1]))
+        .collect();
+    let mut zeros: Vec<u64> = vec![0; ns];
+    let mut merged = vec![false; ns];
+    let stored = |k: u64, r: u64| k * (k + 1) / 2 + k * r;
+    for s in 0..ns {
+        let p = match parent[sn[s + 1] as usize - 1] {
+            NONE => continue,
+            p => col_sn[p as usize] as usize,
+        };
+        if sn[p] != sn[s + 1] {
+            continue; // not the parent's last child
+        }
+        let k = cols[s] + cols[p];
+        let r = rows[p];
+        let total = stored(k, r);
+        let kept = (stored(cols[s], rows[s]) - zeros[s]) + (stored(cols[p], rows[p]) - zeros[p]);
+        let z = total.saturating_sub(kept);
+        let frac = z as f64 / total as f64;
+        if k <= 4 || (k <= 16 && frac < 0.8) || (k <= 48 && frac < 0.1) || frac < 0.05 {
+            merged[s] = true;
+            first[p] = first[s];
+            cols[p] = k;
+            zeros[p] = z;
+        }
+    }
+    let mut out: Vec<u32> = (0..ns).filter(|&s| !merged[s]).map(|s| first[s]).collect();
+    out.push(sn[ns]);
+    out
+}
+
+/// Postorder of a forest given by parents (roots and children in increasing order).
+fn postorder(parent: &[u32]) -> Vec<u32> {
+    let n = parent.len();
+    let mut head = vec![0usize; n + 1];
+    for &p in parent {
+        if p != NONE {
+            head[p as usize + 1] += 1;
+        }
+    }
+    for i in 0..n {
+        head[i + 1] += head[i];
+    }
+    let mut kids = vec![0u32; head[n]];
+    let mut fill = head.clone();
+    for (v, &p) in parent.iter().enumerate() {
+        if p != NONE {
+            kids[fill[p as usize]] = v as u32;
+            fill[p as usize] += 1;
+        }
+    }
+    let mut post = Vec::with_capacity(n);
+    let mut stack: Vec<(u32, usize)> = Vec::new();
+    for root in (0..n).filter(|&v| parent[v] == NONE) {
+        stack.push((root as u32, head[root]));
+        while let Some(top) = stack.last_mut() {
+            let v = top.0 as usize;
+            if top.1 < head[v + 1] {
+                let c = kids[top.1];
+                top.1 += 1;
+                stack.push((c, head[c as usize]));
+            } else {
+                post.push(v as u32);
+                stack.pop();
+            }
+        }
+    }
+    post
+}
+
+/// A square matrix with the pattern of the analysed graph plus the diagonal, in the
+/// solver's order: row `i` lists `(j, a_ij, a_ji)` for the `j` of its pattern, increasing.
+#[derive(Clone, Debug, Default)]
+pub struct Permuted {
+    ptr: Vec<usize>,
+    col: Vec<u32>,
+    /// `a_ij` (the row part).
+    row_val: Vec<f64>,
+    /// `a_ji` (the column part).
+    col_val: Vec<f64>,
+}
+
+impl Permuted {
+    /// Permutes a matrix given by rows in the original numbering (`col[ptr[i]..ptr[i + 1]]`
+    /// and `val` alike; the diagonal included, no duplicates). `None` unless it has the
+    /// analysed pattern (structurally symmetric, within the graph, full diagonal).
+    ///
+    /// # Complexity
+    /// O(nnz), one sort of each (short) row.
+    pub fn new(sym: &Symbolic, ptr: &[usize], col: &[u32], val: &[f64]) -> Option<Permuted> {
+        let n = sym.n;
+        if ptr.len() != n + 1 || col.len() != val.len() || ptr.last() != Some(&col.len()) {
+            return None;
+        }
+        let mut out_ptr = Vec::with_capacity(n + 1);
+        out_ptr.push(0usize);
+        let mut out_col: Vec<u32> = Vec::with_capacity(col.len());
+        let mut row_val: Vec<f64> = Vec::with_capacity(col.len());
+        let mut buf: Vec<(u32, f64)> = Vec::with_capacity(16);
+        for new in 0..n {
+            let old = sym.perm[new] as usize;
+            let (lo, hi) = (*ptr.get(old)?, *ptr.get(old + 1)?);
+            buf.clear();
+            for t in lo..hi {
+                let c = *sym.iperm.get(*col.get(t)? as usize)?;
+                buf.push((c, val[t]));
+            }
+            buf.sort_unstable_by_key(|e| e.0);
+            if buf.windows(2).any(|w| w[0].0 == w[1].0)
+                || buf.binary_search_by_key(&(new as u32), |e| e.0).is_err()
+            {
+                return None;
+            }
+            out_col.extend(buf.iter().map(|e| e.0));
+            row_val.extend(buf.iter().map(|e| e.1));
+            out_ptr.push(out_col.len());
+        }
+        // Column part by a counting-sort transpose: scanning rows in increasing order puts
+        // the transposed entries of row j in increasing column order, i.e. in the order of
+        // row j's own (symmetric) pattern.
+        let mut next: Vec<usize> = out_ptr[..n].to_vec();
+        let mut col_val = vec![0.0; row_val.len()];
+        for i in 0..n {
+            for t in out_ptr[i]..out_ptr[i + 1] {
+                let j = out_col[t] as usize;
+                let slot = next[j];
+                if slot >= out_ptr[j + 1] || out_col[slot] as usize != i {
+                    return None; // not structurally symmetric
+                }
+                col_val[slot] = row_val[t];
+                next[j] += 1;
+            }
+        }
+        Some(Permuted {
+            ptr: out_ptr,
+            col: out_col,
+            row_val,
+            col_val,
+        })
+    }
+}
+
+/// Which factorization.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Kind {
+    /// `A = L Lᵀ` (symmetric positive definite `A`; only its lower part is read).
+    Cholesky,
+    /// `A = L U` with `L` unit lower triangular, no pivoting.
+    Lu,
+}
+
+/// A numeric factorization, for [`solve_in_place`].
+#[derive(Clone, Debug)]
+pub struct Factor {
+    kind: Kind,
+    l: Vec<f64>,
+    u: Vec<f64>,
+}
+
+impl Factor {
+    /// Which factorization this is.
+    pub fn kind(&self) -> Kind {
+        self.kind
+    }
+}
+
+/// Reusable buffers of the numeric phase.
+struct Work {
+    front: Vec<f64>,
+    map: Vec<u32>,
+    stack: Vec<f64>,
+    starts: Vec<usize>,
+    loc: Vec<usize>,
+}
+
+/// Assembles the front of supernode `s` into `w.front` (`m × m`, column-major, zeroed
+/// here): the matrix entries of the block's columns (and, for LU, rows), then the children's
+/// update matrices, which are the top entries of the stack (popped).
+fn assemble(sym: &Symbolic, s: usize, a: &Permuted, kind: Kind, w: &mut Work) {
+    let (b, e) = (sym.sn[s] as usize, sym.sn[s + 1] as usize);
+    let k = e - b;
+    let rows = &sym.rows[sym.row_ptr[s]..sym.row_ptr[s + 1]];
+    let m = k + rows.len();
+    let (f, map) = (&mut w.front, &mut w.map);
+    for t in 0..k {
+        map[b + t] = t as u32;
+    }
+    for (p, &g) in rows.iter().enumerate() {
+        map[g as usize] = (k + p) as u32;
+    }
+    f[..m * m].fill(0.0);
+    let lu = kind == Kind::Lu;
+    for j in b..e {
+        let lj = j - b;
+        for t in a.ptr[j]..a.ptr[j + 1] {
+            let i = a.col[t] as usize;
+            // Columns left of the block were eliminated in earlier fronts; a pair inside
+            // the block is taken once, from its smaller row.
+            if i < b || (i < e && i < j) {
+                continue;
+            }
+            let li = map[i] as usize;
+            if i == j {
+                f[lj + lj * m] += a.row_val[t];
+            } else {
+                f[li + lj * m] += a.col_val[t];
+                if lu {
+                    f[lj + li * m] += a.row_val[t];
+                }
+            }
+        }
+    }
+    let kids = &sym.children[sym.child_ptr[s]..sym.child_ptr[s + 1]];
+    if kids.is_empty() {
+        return;
+    }
+    let first = w.starts.len() - kids.len();
+    for (t, &c) in kids.iter().enumerate() {
+        let c = c as usize;
+        let crow = &sym.rows[sym.row_ptr[c]..sym.row_ptr[c + 1]];
+        let rc = crow.len();
+        let st = w.starts[first + t];
+        let upd = &w.stack[st..st + rc * rc];
+        w.loc.clear();
+        w.loc.extend(crow.iter().map(|&g| map[g as usize] as usize));
+        for (q, &lq) in w.loc.iter().enumerate() {
+            let col = &upd[q * rc..(q + 1) * rc];
+            let dst = lq * m;
+            // Cholesky keeps the lower triangle only; local indices increase with global
+            // ones, so the child's lower triangle lands in the parent's.
+            let from = if lu { 0 } else { q };
+            for (&lp, &v) in w.loc[from..].iter().zip(&col[from..]) {
+                f[lp + dst] += v;
+            }
+        }
+    }
+    w.stack.truncate(w.starts[first]);
+    w.starts.truncate(first);
+}
+
+/// `F[start..end, dst] −= Σ_j F[start..end, srcs.start + j] · alpha[j]` (sources left of
+/// `dst`), four sources at a time so that the destination is read and written once per
+/// four.
+#[inline]
+fn axpy_cols(
+    f: &mut [f64],
+    m: usize,
+    dst: usize,
+    srcs: std::ops::Range<usize>,
+    start: usize,
+    end: usize,
+    alpha: &[f64],
+) {
+    let (left, right) = f.split_at_mut(dst * m);
+    let x = &mut right[start..end];
+    let base = srcs.start;
+    let mut j = srcs.start;
+    while j + 4 <= srcs.end {
+        let a = &alpha[j - base..j - base + 4];
+        let y0 = &left[j * m + start..j * m + end];
+        let y1 = &left[(j + 1) * m + start..(j + 1) * m + end];
+        let y2 = &left[(j + 2) * m + start..(j + 2) * m + end];
+        let y3 = &left[(j + 3) * m + start..(j + 3) * m + end];
+        for ((((x, &y0), &y1), &y2), &y3) in x.iter_mut().zip(y0).zip(y1).zip(y2).zip(y3) {
+            *x -= y0 * a[0] + y1 * a[1] + y2 * a[2] + y3 * a[3];
+        }
+        j += 4;
+    }
+    while j < srcs.end {
+        let a = alpha[j - base];
+        if a != 0.0 {
+            let y = &left[j * m + start..j * m + end];
+            for (x, &y) in x.iter_mut().zip(y) {
+                *x -= y * a;
+            }
+        }
+        j += 1;
+    }
+}
+
+/// Factors the first `k` columns of the `m × m` front in place (blocked, right-looking);
+/// afterwards its trailing `(m − k) × (m − k)` block is the Schur complement (lower
+/// triangle only for Cholesky). Returns the local column of a bad pivot.
+fn partial(f: &mut [f64], m: usize, k: usize, kind: Kind) -> Result<(), usize> {
+    let lu = kind == Kind::Lu;
+    let mut alpha = [0.0f64; NB];
+    let mut jb = 0;
+    while jb < k {
+        let je = (jb + NB).min(k);
+        let nb = je - jb;
+        let rest = m - je;
+        let dense = rest * nb > DENSE_KERNEL_MIN;
+        // The block's columns: all rows by scalar loops, or only the diagonal block when
+        // the dense kernels finish the rows below.
+        let panel_end = if dense { je } else { m };
+        for j in jb..je {
+            let d = f[j + j * m];
+            if !(d > 0.0 && d.is_finite()) {
+                return Err(j);
+            }
+            let (pivot, scale) = if lu {
+                (d, 1.0 / d)
+            } else {
+                let r = d.sqrt();
+                (r, 1.0 / r)
+            };
+            f[j + j * m] = pivot;
+            for x in &mut f[j * m + j + 1..j * m + panel_end] {
+                *x *= scale;
+            }
+            for c in j + 1..je {
+                let a = if lu { f[j + c * m] } else { f[c + j * m] };
+                if a != 0.0 {
+                    axpy_cols(f, m, c, j..j + 1, if lu { j + 1 } else { c }, panel_end, &[a]);
+                }
+            }
+        }
+        if rest == 0 {
+            break;
+        }
+        if dense {
+            let fm = MatMut::from_column_major_slice_mut(&mut f[..m * m], m, m);
+            let (left, right) = fm.split_at_col_mut(je);
+            let (left_top, left_bot) = left.split_at_row_mut(je);
+            let dbb = left_top.rb().submatrix(jb, jb, nb, nb);
+            let mut l21 = left_bot.submatrix_mut(0, jb, rest, nb);
+            let (top, f22) = right.split_at_row_mut(je);
+            if lu {
+                // L21 ← F21 U_bb⁻¹ (as U_bbᵀ L21ᵀ = F21ᵀ), U12 ← L_bb⁻¹ F12.
+                faer::linalg::triangular_solve::solve_lower_triangular_in_place(
+                    dbb.transpose(),
+                    l21.rb_mut().transpose_mut(),
+                    Par::Seq,
+                );
+                let mut u12 = top.submatrix_mut(jb, 0, nb, rest);
+                faer::linalg::triangular_solve::solve_unit_lower_triangular_in_place(
+                    dbb,
+                    u12.rb_mut(),
+                    Par::Seq,
+                );
+                faer::linalg::matmul::matmul(f22, Accum::Add, l21.rb(), u12.rb(), -1.0, Par::Seq);
+            } else {
+                // L21 ← F21 L_bb⁻ᵀ (as L_bb L21ᵀ = F21ᵀ), F22 −= L21 L21ᵀ (lower half).
+                faer::linalg::triangular_solve::solve_lower_triangular_in_place(
+                    dbb,
+                    l21.rb_mut().transpose_mut(),
+                    Par::Seq,
+                );
+                faer::linalg::matmul::triangular::matmul(
+                    f22,
+                    BlockStructure::TriangularLower,
+                    Accum::Add,
+                    l21.rb(),
+                    BlockStructure::Rectangular,
+                    l21.rb().transpose(),
+                    BlockStructure::Rectangular,
+                    -1.0,
+                    Par::Seq,
+                );
+            }
+        } else {
+            if lu {
+                // U's block row: F[jb..je, je..m] ← L_bb⁻¹ F[jb..je, je..m].
+                for c in je..m {
+                    for j in jb..je {
+                        let a = f[j + c * m];
+                        if a != 0.0 {
+                            let (left, right) = f.split_at_mut(c * m);
+                            let y = &left[j * m + j + 1..j * m + je];
+                            for (x, &y) in right[j + 1..je].iter_mut().zip(y) {
+                                *x -= y * a;
+                            }
+                        }
+                    }
+                }
+            }
+            for c in je..m {
+                for j in jb..je {
+                    alpha[j - jb] = if lu { f[j + c * m] } else { f[c + j * m] };
+                }
+                axpy_cols(f, m, c, jb..je, if lu { je } else { c }, m, &alpha[..nb]);
+            }
+        }
+        jb = je;
+    }
+    Ok(())
+}
+
+/// Numeric factorization of `a`.
+///
+/// # Errors
+/// [`PivotFailure`] naming the unknown of the first pivot that is not positive and finite
+/// (Cholesky: the matrix is not numerically positive definite; LU: elimination without
+/// pivoting broke down, which an M-matrix excludes).
+///
+/// # Complexity
+/// The flops of the factor (`Σ` over fronts of `k r² + k² r + k³/3`, twice that for LU),
+/// plus O(nnz(L)) assembly.
+pub fn factor(sym: &Symbolic, a: &Permuted, kind: Kind) -> Result<Factor, PivotFailure> {
+    let ns = sym.supernodes();
+    let mut l = vec![0.0; sym.factor_len()];
+    let mut u = match kind {
+        Kind::Lu => vec![0.0; sym.u_ptr[ns]],
+        Kind::Cholesky => Vec::new(),
+    };
+    let mut w = Work {
+        front: vec![0.0; sym.max_front * sym.max_front],
+        map: vec![0u32; sym.n],
+        stack: Vec::new(),
+        starts: Vec::new(),
+        loc: Vec::new(),
+    };
+    for s in 0..ns {
+        let b = sym.sn[s] as usize;
+        let k = (sym.sn[s + 1] - sym.sn[s]) as usize;
+        let r = sym.row_ptr[s + 1] - sym.row_ptr[s];
+        let m = k + r;
+        assemble(sym, s, a, kind, &mut w);
+        let f = &mut w.front;
+        partial(f, m, k, kind).map_err(|j| PivotFailure {
+            unknown: sym.perm[b + j] as usize,
+        })?;
+        l[sym.l_ptr[s]..sym.l_ptr[s + 1]].copy_from_slice(&f[..m * k]);
+        if kind == Kind::Lu {
+            let us = &mut u[sym.u_ptr[s]..sym.u_ptr[s + 1]];
+            for (j, urow) in us.chunks_exact_mut(r.max(1)).enumerate().take(k) {
+                for (p, x) in urow.iter_mut().enumerate().take(r) {
+                    *x = f[j + (k + p) * m];
+                }
+            }
+        }
+        if r > 0 {
+            w.starts.push(w.stack.len());
+            for q in 0..r {
+                w.stack.extend_from_slice(&f[(k + q) * m + k..(k + q + 1) * m]);
+            }
+        }
+    }
+    Ok(Factor { kind, l, u })
+}
+
+/// Solves `A x = b` in place for two right-hand sides stored side by side, `x[i]` for
+/// unknown `i` of the solver's order (see [`Symbolic::perm`]).
+///
+/// # Complexity
+/// O(nnz(L)) (twice for LU).
+pub fn solve_in_place(sym: &Symbolic, fac: &Factor, x: &mut [[f64; 2]]) {
+    let ns = sym.supernodes();
+    let lu = fac.kind == Kind::Lu;
+    for s in 0..ns {
+        let b = sym.sn[s] as usize;
+        let k = (sym.sn[s + 1] - sym.sn[s]) as usize;
+        let rows = &sym.rows[sym.row_ptr[s]..sym.row_ptr[s + 1]];
+        let m = k + rows.len();
+        let panel = &fac.l[sym.l_ptr[s]..sym.l_ptr[s + 1]];
+        for j in 0..k {
+            let col = &panel[j * m..(j + 1) * m];
+            let mut xj = x[b + j];
+            if !lu {
+                xj = [xj[0] / col[j], xj[1] / col[j]];
+                x[b + j] = xj;
+            }
+            for (xi, &c) in x[b + j + 1..b + k].iter_mut().zip(&col[j + 1..k]) {
+                xi[0] -= c * xj[0];
+                xi[1] -= c * xj[1];
+            }
+            for (&g, &c) in rows.iter().zip(&col[k..]) {
+                let xg = &mut x[g as usize];
+                xg[0] -= c * xj[0];
+                xg[1] -= c * xj[1];
+            }
+        }
+    }
+    for s in (0..ns).rev() {
+        let b = sym.sn[s] as usize;
+        let k = (sym.sn[s + 1] - sym.sn[s]) as usize;
+        let rows = &sym.rows[sym.row_ptr[s]..sym.row_ptr[s + 1]];
+        let r = rows.len();
+        let m = k + r;
+        let panel = &fac.l[sym.l_ptr[s]..sym.l_ptr[s + 1]];
+        for j in (0..k).rev() {
+            let mut acc = x[b + j];
+            let diag = panel[j + j * m];
+            if lu {
+                let urow = &fac.u[sym.u_ptr[s] + j * r..sym.u_ptr[s] + (j + 1) * r];
+                for (&g, &c) in rows.iter().zip(urow) {
+                    let xg = x[g as usize];
+                    acc[0] -= c * xg[0];
+                    acc[1] -= c * xg[1];
+                }
+                for c in j + 1..k {
+                    let ujc = panel[j + c * m];
+                    acc[0] -= ujc * x[b + c][0];
+                    acc[1] -= ujc * x[b + c][1];
+                }
+            } else {
+                let col = &panel[j * m..(j + 1) * m];
+                for (&g, &c) in rows.iter().zip(&col[k..]) {
+                    let xg = x[g as usize];
+                    acc[0] -= c * xg[0];
+                    acc[1] -= c * xg[1];
+                }
+                for (xi, &c) in x[b + j + 1..b + k].iter().zip(&col[j + 1..k]) {
+                    acc[0] -= c * xi[0];
+                    acc[1] -= c * xi[1];
+                }
+            }
+            x[b + j] = [acc[0] / diag, acc[1] / diag];
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+
+    /// A random structurally symmetric M-matrix on a random graph: off-diagonal `−w_ij`
+    /// with independent `w_ij, w_ji > 0`, diagonal the row sum plus `shift`. Symmetric
+    /// when `symmetric`. Returns the graph and the rows (diagonal first).
+    fn random_system(
+        n: usize,
+        degree: usize,
+        symmetric: bool,
+        shift: f64,
+        seed: u64,
+    ) -> (Graph, Vec<Vec<(u32, f64)>>) {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+        let mut adj: Vec<Vec<u32>> = vec![Vec::new(); n];
+        for i in 0..n {
+            for _ in 0..degree {
+                let j = rng.random_range(0..n);
+                if j != i && !adj[i].contains(&(j as u32)) {
+                    adj[i].push(j as u32);
+                    adj[j].push(i as u32);
+                }
+            }
+        }
+        let mut w = vec![std::collections::HashMap::new(); n];
+        for i in 0..n {
+            for &j in &adj[i] {
+                let j = j as usize;
+                if i < j {
+                    let a: f64 = rng.random_range(0.1..2.0);
+                    let b: f64 = if symmetric { a } else { rng.random_range(0.1..2.0) };
+                    w[i].insert(j, a);
+                    w[j].insert(i, b);
+                }
+            }
+        }
+        let rows = (0..n)
+            .map(|i| {
+                let mut row = vec![(i as u32, w[i].values().sum::<f64>() + shift)];
+                row.extend(adj[i].iter().map(|&j| (j, -w[i][&(j as usize)])));
+                row
+            })
+            .collect();
+        let mut g = Graph {
+            ptr: vec![0],
+            idx: Vec::new(),
+        };
+        for a in &adj {
+            g.idx.extend(a);
+            g.ptr.push(g.idx.len());
+        }
+        (g, rows)
+    }
+
+    fn csr(rows: &[Vec<(u32, f64)>]) -> (Vec<usize>, Vec<u32>, Vec<f64>) {
+        let mut ptr = vec![0];
+        let (mut col, mut val) = (Vec::new(), Vec::new());
+        for r in rows {
+            col.extend(r.iter().map(|e| e.0));
+            val.extend(r.iter().map(|e| e.1));
+            ptr.push(col.len());
+        }
+        (ptr, col, val)
+    }
+
+    /// Solves through the multifrontal path and returns the max residual relative to
+    /// ‖A‖∞‖x‖∞ + ‖b‖∞, checked against a dense LU of the same matrix.
+    fn solve_and_check(
+        g: &Graph,
+        rows: &[Vec<(u32, f64)>],
+        perm: &[u32],
+        kind: Kind,
+    ) -> Result<f64, PivotFailure> {
+        let n = g.len();
+        let sym = Symbolic::new(g, perm).expect("valid permutation");
+        let (ptr, col, val) = csr(rows);
+        let a = Permuted::new(&sym, &ptr, &col, &val).expect("pattern");
+        let fac = factor(&sym, &a, kind)?;
+        let b: Vec<[f64; 2]> = (0..n)
+            .map(|i| [(i % 7) as f64 - 3.0, 1.0 + (i % 3) as f64])
+            .collect();
+        let mut y: Vec<[f64; 2]> = sym.perm().iter().map(|&o| b[o as usize]).collect();
+        solve_in_place(&sym, &fac, &mut y);
+        let x: Vec<[f64; 2]> = sym.iperm().iter().map(|&p| y[p as usize]).collect();
+        let dense = nalgebra::DMatrix::from_fn(n, n, |i, j| {
+            rows[i].iter().find(|e| e.0 as usize == j).map_or(0.0, |e| e.1)
+        });
+        let lu = dense.clone().lu();
+        let mut worst = 0.0f64;
+        for c in 0..2 {
+            let bc = nalgebra::DVector::from_fn(n, |i, _| b[i][c]);
+            let want = lu.solve(&bc).expect("nonsingular");
+            for i in 0..n {
+                let scale = want.amax().max(1.0);
+                worst = worst.max((x[i][c] - want[i]).abs() / scale);
+            }
+        }
+        Ok(worst)
+    }
+
+    #[test]
+    fn cholesky_and_lu_match_a_dense_solve_under_several_orderings() {
+        for (n, degree, seed) in [
+            (1, 0, 1),
+            (2, 1, 2),
+            (10, 2, 3),
+            (60, 3, 4),
+            (300, 3, 5),
+            (400, 1, 6),
+        ] {
+            for symmetric in [true, false] {
+                let (g, rows) = random_system(n, degree, symmetric, 0.05, seed);
+                let identity: Vec<u32> = (0..n as u32).collect();
+                let reversed: Vec<u32> = (0..n as u32).rev().collect();
+                for perm in [amd(&g), identity, reversed] {
+                    let kinds: &[Kind] = if symmetric {
+                        &[Kind::Cholesky, Kind::Lu]
+                    } else {
+                        &[Kind::Lu]
+                    };
+                    for &kind in kinds {
+                        let err = solve_and_check(&g, &rows, &perm, kind).expect("M-matrix pivots");
+                        assert!(err < 1e-12, "n {n} sym {symmetric} {kind:?}: error {err:e}");
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn large_fronts_use_the_dense_kernels_correctly() {
+        // A dense-ish random graph makes fronts of order well above NB and DENSE_KERNEL_MIN.
+        for symmetric in [true, false] {
+            let (g, rows) = random_system(400, 12, symmetric, 0.01, 9);
+            let perm = amd(&g);
+            let sym = Symbolic::new(&g, &perm).expect("perm");
+            assert!(sym.max_front > 2 * NB, "front order {}", sym.max_front);
+            let kind = if symmetric { Kind::Cholesky } else { Kind::Lu };
+            let err = solve_and_check(&g, &rows, &perm, kind).expect("pivots");
+            assert!(err < 1e-11, "sym {symmetric}: error {err:e}");
+        }
+    }
+
+    #[test]
+    fn an_indefinite_matrix_fails_cholesky_with_the_unknown() {
+        // A negative diagonal shift large enough to make the matrix indefinite.
+        let (g, rows) = random_system(50, 3, true, -3.0, 11);
+        let perm = amd(&g);
+        let err = solve_and_check(&g, &rows, &perm, Kind::Cholesky).expect_err("indefinite");
+        assert!(err.unknown < 50);
+    }
+
+    #[test]
+    fn symbolic_rejects_what_is_not_a_permutation() {
+        let (g, _) = random_system(5, 2, true, 1.0, 12);
+        assert!(Symbolic::new(&g, &[0, 1, 2, 3]).is_none());
+        assert!(Symbolic::new(&g, &[0, 1, 2, 3, 3]).is_none());
+        assert!(Symbolic::new(&g, &[0, 1, 2, 3, 5]).is_none());
+        let empty = Graph {
+            ptr: vec![0],
+            idx: vec![],
+        };
+        let sym = Symbolic::new(&empty, &[]).expect("empty");
+        assert_eq!((sym.len(), sym.supernodes(), sym.factor_len()), (0, 0, 0));
+    }
+
+    #[test]
+    fn permuted_rejects_a_pattern_that_is_not_symmetric() {
+        let g = Graph {
+            ptr: vec![0, 1, 2],
+            idx: vec![1, 0],
+        };
+        let sym = Symbolic::new(&g, &[0, 1]).expect("perm");
+        // Row 0 has (0, 1), row 1 only its diagonal.
+        assert!(Permuted::new(&sym, &[0, 2, 3], &[0, 1, 1], &[2.0, -1.0, 2.0]).is_none());
+        // A missing diagonal.
+        assert!(Permuted::new(&sym, &[0, 1, 3], &[1, 0, 1], &[-1.0, -1.0, 2.0]).is_none());
+        assert!(Permuted::new(&sym, &[0, 2, 4], &[0, 1, 0, 1], &[2.0, -1.0, -1.0, 2.0]).is_some());
+    }
+
+    #[test]
+    fn triangle_graph_lists_each_edge_once_per_side() {
+        // Two triangles sharing the edge 1–2; corner 9 is out of range and ignored.
+        let g = Graph::from_triangles(4, &[[0, 1, 2], [2, 1, 3], [0, 1, 9]]);
+        let rows: Vec<Vec<u32>> = (0..4).map(|i| g.nbrs(i).to_vec()).collect();
+        assert_eq!(rows, vec![vec![1, 2], vec![0, 2, 3], vec![0, 1, 3], vec![1, 2]]);
+        assert_eq!(
+            restrict_ordering(&[3, 0, 2, 1], &[u32::MAX, 0, u32::MAX, 1]),
+            vec![1, 0]
+        );
+    }
+}
