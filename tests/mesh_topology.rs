@@ -705,3 +705,104 @@ proptest! {
         }
     }
 }
+
+/// A grid square `w × w` of triangles (vertex `i + (w + 1) j`), its boundary loop, and the
+/// same closed off by `with_triangles`.
+fn grid_square(w: u32) -> Topology {
+    let n = w + 1;
+    let mut faces = Vec::new();
+    for j in 0..w {
+        for i in 0..w {
+            let v = i + n * j;
+            faces.push([v, v + 1, v + n + 1]);
+            faces.push([v, v + n + 1, v + n]);
+        }
+    }
+    Topology::from_triangles((n * n) as usize, &faces).expect("grid")
+}
+
+#[test]
+fn with_triangles_cones_the_boundary_off_keeping_every_id() {
+    let t = grid_square(3);
+    let apex = t.vertex_count() as u32;
+    // Boundary half-edges run with the outside on their left: cone each to the apex.
+    let added: Vec<[u32; 3]> = t
+        .halfedges()
+        .filter(|&h| t.is_boundary_halfedge(h))
+        .map(|h| [t.origin(h).0, t.target(h).0, apex])
+        .collect();
+    let closed = t.with_triangles(1, &added).expect("cone");
+    check_invariants(&closed);
+    closed.validate().expect("valid");
+    assert_eq!(closed.boundary_loop_count(), 0);
+    assert_eq!(closed.euler_characteristic(), 2);
+    assert_eq!(closed.face_count(), t.face_count() + added.len());
+    for h in t.halfedges() {
+        assert_eq!((closed.origin(h), closed.target(h)), (t.origin(h), t.target(h)));
+        if !t.is_boundary_halfedge(h) {
+            assert_eq!(closed.face(h), t.face(h));
+            assert_eq!(closed.next(h), t.next(h));
+        }
+    }
+    // The same faces built from scratch give the same counts.
+    let mut all = t.triangles();
+    all.extend_from_slice(&added);
+    let rebuilt = Topology::from_triangles(t.vertex_count() + 1, &all).expect("rebuilt");
+    assert_eq!(
+        (rebuilt.vertex_count(), rebuilt.edge_count(), rebuilt.face_count()),
+        (closed.vertex_count(), closed.edge_count(), closed.face_count())
+    );
+}
+
+#[test]
+fn with_triangles_partial_fill_keeps_a_valid_boundary() {
+    let t = grid_square(2);
+    // One ear on the bottom side (0 → 1 is a boundary half-edge? the bottom row runs
+    // 0, 1, 2 with the outside below, so the boundary half-edge is 1 → 0).
+    let apex = t.vertex_count() as u32;
+    let h = t.find_halfedge(VertexId(1), VertexId(0)).expect("edge");
+    assert!(t.is_boundary_halfedge(h));
+    let one = t.with_triangles(1, &[[1, 0, apex]]).expect("one ear");
+    check_invariants(&one);
+    one.validate().expect("valid");
+    assert_eq!(one.boundary_loop_count(), 1);
+    assert_eq!(
+        one.boundary_loops()[0].halfedges.len(),
+        t.boundary_loops()[0].halfedges.len() + 1
+    );
+}
+
+#[test]
+fn with_triangles_rejects_what_is_not_a_manifold() {
+    let t = grid_square(2);
+    let apex = t.vertex_count() as u32;
+    // An interior edge (0 → 4 is a diagonal) used a third time.
+    assert!(matches!(
+        t.with_triangles(1, &[[0, 4, apex]]),
+        Err(MeshError::NonManifoldEdge { .. })
+    ));
+    // Two added triangles on one directed edge.
+    assert!(matches!(
+        t.with_triangles(2, &[[1, 0, apex], [1, 0, apex + 1]]),
+        Err(MeshError::InconsistentOrientation { .. })
+    ));
+    // A new vertex no triangle uses.
+    assert!(matches!(
+        t.with_triangles(2, &[[1, 0, apex]]),
+        Err(MeshError::IsolatedVertex { .. })
+    ));
+    // Out of range and repeated corners.
+    assert!(matches!(
+        t.with_triangles(0, &[[1, 0, apex]]),
+        Err(MeshError::IndexOutOfRange { .. })
+    ));
+    assert!(matches!(
+        t.with_triangles(1, &[[1, 0, 1]]),
+        Err(MeshError::DegenerateFace { .. })
+    ));
+    // A bow-tie: an ear hanging at a corner vertex only, through two new vertices.
+    assert!(matches!(
+        t.with_triangles(2, &[[0, apex, apex + 1]]),
+        Err(MeshError::NonManifoldVertex { .. })
+    ));
+}

@@ -229,6 +229,195 @@ fn to_old_handles(e: MeshError, vertices: &[VertexId], faces: &[FaceId]) -> Mesh
     }
 }
 
+impl Topology {
+    /// The topology with `extra_vertices` new vertices and the triangles `added` glued
+    /// along its boundary, keeping every existing vertex, edge, half-edge and face id (new
+    /// ones follow). An added triangle may use a boundary half-edge (it then becomes
+    /// interior), an edge of another added triangle, or a new edge.
+    ///
+    /// This is how a mesh is closed off (e.g. the overlay's frame fill) in time
+    /// proportional to what is added, instead of rebuilding the whole mesh.
+    ///
+    /// # Errors
+    /// [`MeshError`] when the result is not an oriented 2-manifold: a triangle using an
+    /// interior edge of the mesh, two triangles using one directed edge, a bow-tie vertex,
+    /// a vertex index out of range or repeated, or a new vertex no triangle uses.
+    pub fn with_triangles(&self, extra_vertices: usize, added: &[[u32; 3]]) -> Result<Topology, MeshError> {
+        use super::handles::HalfedgeId;
+        use std::collections::HashMap;
+        let nv = self.vertex_count() + extra_vertices;
+        let f0 = self.face_count();
+        let mut t = self.clone();
+        t.v_halfedge.resize(nv, HalfedgeId::NONE);
+        // Directed edge (u, v) → half-edge, for edges created here.
+        let mut made: HashMap<(u32, u32), HalfedgeId> = HashMap::with_capacity(3 * added.len());
+        // One outgoing half-edge of each new vertex.
+        let mut first_out: HashMap<u32, HalfedgeId> = HashMap::new();
+        let old = self.vertex_count() as u32;
+        let mut touched: Vec<u32> = Vec::with_capacity(3 * added.len());
+        for (i, tri) in added.iter().enumerate() {
+            let face = FaceId::new(f0 + i);
+            for (k, &v) in tri.iter().enumerate() {
+                if v as usize >= nv {
+                    return Err(MeshError::IndexOutOfRange {
+                        face,
+                        index: u64::from(v),
+                        vertex_count: nv,
+                    });
+                }
+                if tri[..k].contains(&v) {
+                    return Err(MeshError::DegenerateFace {
+                        face,
+                        vertex: VertexId(v),
+                    });
+                }
+            }
+            let mut hs = [HalfedgeId::NONE; 3];
+            for k in 0..3 {
+                let (u, v) = (tri[k], tri[(k + 1) % 3]);
+                let existing = if u < old && v < old {
+                    self.find_halfedge(VertexId(u), VertexId(v))
+                } else {
+                    None
+                };
+                let h = if let Some(h) = existing {
+                    if self.face(h).is_some() {
+                        return Err(MeshError::NonManifoldEdge {
+                            from: VertexId(u),
+                            to: VertexId(v),
+                            faces: 3,
+                        });
+                    }
+                    h
+                } else if let Some(&g) = made.get(&(v, u)) {
+                    g.twin()
+                } else if let Some(&g) = made.get(&(u, v)) {
+                    return Err(MeshError::InconsistentOrientation {
+                        from: VertexId(u),
+                        to: VertexId(v),
+                        first: t.face(g),
+                        second: face,
+                    });
+                } else {
+                    let h = HalfedgeId(t.he_origin.len() as u32);
+                    t.he_origin.extend([VertexId(u), VertexId(v)]);
+                    t.he_face.extend([FaceId::NONE, FaceId::NONE]);
+                    t.he_next.extend([HalfedgeId::NONE, HalfedgeId::NONE]);
+                    t.he_prev.extend([HalfedgeId::NONE, HalfedgeId::NONE]);
+                    made.insert((u, v), h);
+                    first_out.entry(u).or_insert(h);
+                    first_out.entry(v).or_insert(h.twin());
+                    h
+                };
+                if t.he_face[h.index()].is_some() {
+                    return Err(MeshError::InconsistentOrientation {
+                        from: VertexId(u),
+                        to: VertexId(v),
+                        first: t.he_face[h.index()],
+                        second: face,
+                    });
+                }
+                t.he_face[h.index()] = face;
+                hs[k] = h;
+                touched.push(u);
+            }
+            for k in 0..3 {
+                let (h, n) = (hs[k], hs[(k + 1) % 3]);
+                t.he_next[h.index()] = n;
+                t.he_prev[n.index()] = h;
+            }
+            t.f_halfedge.push(hs[0]);
+        }
+        // The new boundary: the half-edges still without a face that leave or enter a
+        // touched vertex, linked as in the builder (one outgoing boundary half-edge per
+        // vertex; an untouched vertex keeps its own).
+        touched.sort_unstable();
+        touched.dedup();
+        let mut boundary: Vec<HalfedgeId> = Vec::new();
+        let mut listed = std::collections::HashSet::new();
+        let mut out: HashMap<u32, HalfedgeId> = HashMap::new();
+        let new_halfedges = (2 * self.edge_count()..t.he_origin.len()).map(HalfedgeId::new);
+        let old_around = touched
+            .iter()
+            .filter(|&&v| v < old)
+            .flat_map(|&v| self.outgoing(VertexId(v)).flat_map(|h| [h, h.twin()]));
+        for h in old_around.chain(new_halfedges) {
+            if t.he_face[h.index()].is_none() && listed.insert(h) {
+                boundary.push(h);
+            }
+        }
+        for &h in &boundary {
+            let v = t.he_origin[h.index()].0;
+            if out.insert(v, h).is_some_and(|g| g != h) {
+                return Err(MeshError::NonManifoldVertex {
+                    vertex: VertexId(v),
+                    fans: 2,
+                });
+            }
+        }
+        for &h in &boundary {
+            // h runs u → w along the boundary; the next boundary half-edge leaves w.
+            let w = t.he_origin[h.index() ^ 1].0;
+            let n = match out.get(&w) {
+                Some(&n) => n,
+                None if touched.binary_search(&w).is_err() => self.vertex_halfedge(VertexId(w)),
+                None => {
+                    return Err(MeshError::NonManifoldVertex {
+                        vertex: VertexId(w),
+                        fans: 2,
+                    })
+                }
+            };
+            t.he_next[h.index()] = n;
+            t.he_prev[n.index()] = h;
+        }
+        // Vertex half-edges (boundary ones where there is a boundary) and one fan each.
+        for &v in &touched {
+            let h = match out.get(&v) {
+                Some(&h) => h,
+                None if t.v_halfedge[v as usize].is_some() => t.v_halfedge[v as usize],
+                None => first_out[&v],
+            };
+            t.v_halfedge[v as usize] = h;
+        }
+        if let Some(v) = t.v_halfedge.iter().position(|h| h.is_none()) {
+            return Err(MeshError::IsolatedVertex {
+                vertex: VertexId::new(v),
+            });
+        }
+        let mut degree: HashMap<u32, usize> = HashMap::new();
+        for h in 0..t.he_origin.len() {
+            if h >= 2 * self.edge_count() {
+                *degree.entry(t.he_origin[h].0).or_default() += 1;
+            }
+        }
+        for &v in &touched {
+            let want = degree.get(&v).copied().unwrap_or(0)
+                + if v < old {
+                    self.outgoing(VertexId(v)).count()
+                } else {
+                    0
+                };
+            let h0 = t.v_halfedge[v as usize];
+            let (mut h, mut orbit) = (h0, 0usize);
+            loop {
+                orbit += 1;
+                h = t.he_prev[h.index()].twin();
+                if h == h0 || orbit > want {
+                    break;
+                }
+            }
+            if orbit != want {
+                return Err(MeshError::NonManifoldVertex {
+                    vertex: VertexId(v),
+                    fans: 2,
+                });
+            }
+        }
+        Ok(t)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

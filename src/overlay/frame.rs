@@ -45,8 +45,14 @@ fn read_points<D: Domain>(mesh: &Mesh, name: char) -> Result<Vec<D::Point>, Over
         .collect()
 }
 
-fn check_triangles<D: Domain>(topo: &Topology, pos: &[D::Point], name: char) -> Result<(), OverlayError> {
-    for f in topo.faces() {
+/// Checks faces `from..` of `topo`: triangles, positively oriented.
+fn check_triangles<D: Domain>(
+    topo: &Topology,
+    pos: &[D::Point],
+    name: char,
+    from: usize,
+) -> Result<(), OverlayError> {
+    for f in topo.faces().skip(from) {
         let h = topo.face_halfedge(f);
         if topo.next(topo.next(topo.next(h))) != h {
             return Err(OverlayError::NotTriangles { mesh: name, face: f });
@@ -94,7 +100,7 @@ pub(crate) fn prepare_sphere(mesh: &Mesh, name: char) -> Result<Prepared<'_, Sph
             });
         }
     }
-    check_triangles::<Sphere>(topo, &pos, name)?;
+    check_triangles::<Sphere>(topo, &pos, name, 0)?;
     // Cover count at a generic direction: try pseudo-random directions until one lies
     // on no arc of a face containing it (then every containment is strict and the count
     // is exact). A handful of tries suffices unless the mesh is built to defeat it.
@@ -177,7 +183,7 @@ pub(crate) fn prepare_plane(
 ) -> Result<Prepared<'static, Plane>, OverlayError> {
     let topo = &mesh.topology;
     let mut pos = read_points::<Plane>(mesh, name)?;
-    check_triangles::<Plane>(topo, &pos, name)?;
+    check_triangles::<Plane>(topo, &pos, name, 0)?;
     let n = topo.vertex_count();
 
     // Constrained triangulation of the boundary vertices and the frame.
@@ -275,21 +281,21 @@ pub(crate) fn prepare_plane(
         }
     }
 
-    let mut triangles = topo.triangles();
+    let mut triangles = Vec::new();
     for f in cdt.inner_faces() {
         if outside[f.fix().index()] {
             triangles.push(f.vertices().map(|v| vertex_of[v.fix().index()].0));
         }
     }
     pos.extend_from_slice(&frame);
-    let closed = Topology::from_triangles(n + 3, &triangles).map_err(|e| {
+    let closed = topo.with_triangles(3, &triangles).map_err(|e| {
         OverlayError::NonManifoldResult(format!("closing mesh {name} against the frame failed: {e}"))
     })?;
     debug_assert!(topo
         .edges()
         .all(|e| closed.origin(e.halfedge()) == topo.origin(e.halfedge())
             && closed.target(e.halfedge()) == topo.target(e.halfedge())));
-    check_triangles::<Plane>(&closed, &pos, name)?;
+    check_triangles::<Plane>(&closed, &pos, name, topo.face_count())?;
     Ok(Prepared {
         real_vertices: n,
         real_edges: topo.edge_count(),
