@@ -467,3 +467,50 @@ fn aligned_features_merge_in_the_overlay() {
         );
     }
 }
+
+/// Real meshes whose features must travel far: the Stanford bunny and Spot (cow), both
+/// embedded by `stereo`, their six axis-extreme vertices (about the centroid) paired.
+/// Open (issue 4): the warp stalls with 0 of 6 placed (largest remaining angle ~0.7 rad)
+/// because stereo embeddings carry slivers near the removed star, which every field step
+/// folds; an embedding with better-shaped triangles (a distortion-reducing relax) or a
+/// warp that moves slivers rigidly is needed.
+#[test]
+#[ignore = "open: the warp stalls on far-apart features of real meshes (stereo embeddings)"]
+fn far_apart_features_on_real_meshes() {
+    let dir = common::shared_meshes_dir();
+    let (Ok(a), Ok(b)) = (io::load(dir.join("bunny.off")), io::load(dir.join("spot.obj"))) else {
+        eprintln!("shared meshes not found; skipped");
+        return;
+    };
+    let extremes = |m: &Mesh| -> Vec<VertexId> {
+        let p = m.positions.values();
+        let c = p.iter().fold([0.0; 3], |s, x| vec::add(s, *x));
+        let c = vec::scale(c, 1.0 / p.len() as f64);
+        let mut out = Vec::new();
+        for axis in 0..3 {
+            for sign in [1.0, -1.0] {
+                let best = (0..p.len())
+                    .max_by(|&i, &j| {
+                        (sign * (p[i][axis] - c[axis])).total_cmp(&(sign * (p[j][axis] - c[axis])))
+                    })
+                    .expect("vertices");
+                out.push(VertexId(best as u32));
+            }
+        }
+        out
+    };
+    let pairs = pairs_of(&extremes(&a).into_iter().zip(extremes(&b)).collect::<Vec<_>>());
+    let (da, db) = (embed(&a, SphereMethod::Stereo), embed(&b, SphereMethod::Stereo));
+    let (out, _) = align(
+        &a.topology,
+        &da,
+        &b.topology,
+        &db,
+        &pairs,
+        &AlignOptions::default(),
+        &mut |_, _| {},
+    )
+    .expect("alignment of far-apart features");
+    assert_meets(&da, &out, &pairs);
+    check_sphere(&b.topology, &out).expect("aligned B is an embedding");
+}
