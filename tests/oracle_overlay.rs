@@ -66,14 +66,6 @@ const CLASSES: [&str; 14] = [
 /// Classes without a counterpart on the sphere (where both inputs cover everything).
 const PLANE_ONLY: [&str; 4] = ["side-by-side", "touching-side", "touching-corner", "nested"];
 
-/// The same mesh with every position mapped by `f`.
-fn moved(m: &Mesh, f: impl Fn(Point3) -> Point3) -> Mesh {
-    Mesh {
-        topology: m.topology.clone(),
-        positions: m.positions.map(|&p| f(p)),
-    }
-}
-
 fn generate(d: Domain, n: usize, seed: u64, opts: &GenOptions<'_>) -> Result<Mesh, GenError> {
     match d {
         Domain::Plane => gen::plane(n, seed, opts),
@@ -176,32 +168,14 @@ fn make_pair(d: Domain, class: usize, seed: u64) -> Result<(Mesh, Mesh), GenErro
                 "touching-side" => (1.0, 0.0),
                 _ => (1.0, 1.0),
             };
-            (a, moved(&b, |p| [p[0] + dx, p[1] + dy, 0.0]))
+            (a, common::moved(&b, |p| [p[0] + dx, p[1] + dy, 0.0]))
         }
         "nested" => {
-            // B shrunk into the incircle of A's first triangle, so they do not touch.
+            // B shrunk into A's first triangle, so they do not touch.
             let a = generate(d, n1, s, &plain)?;
             let b = generate(d, n2, s + 1, &plain)?;
-            let t = a
-                .topology
-                .triangle(shapespace::mesh::FaceId(0))
-                .map(|v| a.positions[v]);
-            let c = [
-                (t[0][0] + t[1][0] + t[2][0]) / 3.0,
-                (t[0][1] + t[1][1] + t[2][1]) / 3.0,
-            ];
-            let r = (0..3)
-                .map(|i| {
-                    let (p, q) = (t[i], t[(i + 1) % 3]);
-                    let (ux, uy) = (q[0] - p[0], q[1] - p[1]);
-                    ((c[0] - p[0]) * uy - (c[1] - p[1]) * ux).abs() / ux.hypot(uy)
-                })
-                .fold(f64::INFINITY, f64::min);
-            let k = r / 2.0;
-            (
-                a,
-                moved(&b, |p| [c[0] + (p[0] - 0.5) * k, c[1] + (p[1] - 0.5) * k, 0.0]),
-            )
+            let b = common::shrunk_into_first_triangle(&a, &b);
+            (a, b)
         }
         _ => {
             let a = generate(d, n1, s, &plain)?;

@@ -24,6 +24,8 @@
 //!   common mesh's area is that of the faces inside both inputs (sphere: 4π);
 //! - overlay(A, B) and overlay(B, A) have the same counts.
 
+mod common;
+
 use std::f64::consts::PI;
 
 use proptest::prelude::*;
@@ -875,20 +877,9 @@ proptest! {
         let Some(b) = square_mesh(n2, s2, snap) else { return Ok(()) };
         let b = if how < 4 {
             let (dx, dy) = [(2.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.5, 0.5)][how];
-            moved(&b, |p| [p[0] + dx, p[1] + dy, 0.0])
+            common::moved(&b, |p| [p[0] + dx, p[1] + dy, 0.0])
         } else {
-            // Into a box inside A's first triangle: its centroid ± a quarter of the
-            // smallest distance to a side.
-            let t = a.topology.triangle(FaceId(0)).map(|v| a.positions[v]);
-            let c = [(t[0][0] + t[1][0] + t[2][0]) / 3.0, (t[0][1] + t[1][1] + t[2][1]) / 3.0];
-            let r = (0..3)
-                .map(|i| {
-                    let (p, q) = (t[i], t[(i + 1) % 3]);
-                    let (ux, uy) = (q[0] - p[0], q[1] - p[1]);
-                    ((c[0] - p[0]) * uy - (c[1] - p[1]) * ux).abs() / ux.hypot(uy)
-                })
-                .fold(f64::INFINITY, f64::min);
-            moved(&b, |p| [c[0] + (p[0] - 0.5) * r / 2.0, c[1] + (p[1] - 0.5) * r / 2.0, 0.0])
+            common::shrunk_into_first_triangle(&a, &b)
         };
         let o = check(Dom::Plane, &a, &b).expect("overlay");
         let touching = how == 1 || how == 2 || how == 3;
@@ -900,14 +891,6 @@ proptest! {
             let inside = c.provenance.values().iter().all(|p| matches!(p.a, Location::Face { face, .. } if face == FaceId(0)));
             prop_assert!(inside, "a common vertex outside A's first triangle");
         }
-    }
-}
-
-/// The same mesh with every position mapped by `f`.
-fn moved(m: &Mesh, f: impl Fn(Point3) -> Point3) -> Mesh {
-    Mesh {
-        topology: m.topology.clone(),
-        positions: m.positions.map(|&p| f(p)),
     }
 }
 

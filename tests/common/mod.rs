@@ -66,3 +66,37 @@ pub fn oracle(name: &str) -> Option<PathBuf> {
     eprintln!("skipped: oracle {name} not built (run tests/oracles/build.sh)");
     None
 }
+
+/// The same mesh with every position mapped by `f`.
+pub fn moved(m: &shapespace::mesh::Mesh, f: impl Fn([f64; 3]) -> [f64; 3]) -> shapespace::mesh::Mesh {
+    shapespace::mesh::Mesh {
+        topology: m.topology.clone(),
+        positions: m.positions.map(|&p| f(p)),
+    }
+}
+
+/// Planar `b` (inside the unit square) shrunk into A's first triangle: centred at its
+/// centroid, scaled to half the distance from there to the nearest side, so the two do
+/// not touch.
+pub fn shrunk_into_first_triangle(
+    a: &shapespace::mesh::Mesh,
+    b: &shapespace::mesh::Mesh,
+) -> shapespace::mesh::Mesh {
+    let t = a
+        .topology
+        .triangle(shapespace::mesh::FaceId(0))
+        .map(|v| a.positions[v]);
+    let c = [
+        (t[0][0] + t[1][0] + t[2][0]) / 3.0,
+        (t[0][1] + t[1][1] + t[2][1]) / 3.0,
+    ];
+    let r = (0..3)
+        .map(|i| {
+            let (p, q) = (t[i], t[(i + 1) % 3]);
+            let (ux, uy) = (q[0] - p[0], q[1] - p[1]);
+            ((c[0] - p[0]) * uy - (c[1] - p[1]) * ux).abs() / ux.hypot(uy)
+        })
+        .fold(f64::INFINITY, f64::min);
+    let k = r / 2.0;
+    moved(b, |p| [c[0] + (p[0] - 0.5) * k, c[1] + (p[1] - 0.5) * k, 0.0])
+}
