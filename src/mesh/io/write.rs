@@ -6,9 +6,13 @@
 //! reader ever sees a partial file. The `write_*_to` functions write the same bytes to
 //! any [`Write`] without the atomic dance.
 //!
-//! Text formats write coordinates in Rust's shortest round-trip notation, and PLY writes
-//! `double`s, so reading a written file gives bit-identical positions. Faces are written
-//! as the topology's corner loops (polygons stay polygons).
+//! Text formats write coordinates as the shortest decimal that reads back to the same
+//! `f64` (the digits of Rust's `{:?}`, by the `zmij` algorithm, which is several times
+//! faster than `core::fmt`; large and small magnitudes use `e` notation, e.g. `1e-7`,
+//! `1e+20`), and PLY writes `double`s, so reading a written file gives bit-identical
+//! positions. Faces are written as the topology's corner loops (polygons stay polygons).
+//! The text of large meshes is formatted in parallel chunks (rayon) and then written in
+//! order.
 
 use crate::kernel::Point3;
 use crate::mesh::{Mesh, Topology, VertexData};
@@ -151,25 +155,15 @@ pub fn write_off_to<W: Write>(
     positions: &VertexData<Point3>,
 ) -> io::Result<()> {
     mismatch(topology, positions)?;
-    writeln!(w, "OFF")?;
     writeln!(
         w,
-        "{} {} {}",
+        "OFF\n{} {} {}",
         topology.vertex_count(),
         topology.face_count(),
         topology.edge_count()
     )?;
-    for p in positions.values() {
-        writeln!(w, "{:?} {:?} {:?}", p[0], p[1], p[2])?;
-    }
-    for f in topology.faces() {
-        write!(w, "{}", topology.face_halfedges(f).count())?;
-        for v in topology.face_vertices(f) {
-            write!(w, " {}", v.index())?;
-        }
-        writeln!(w)?;
-    }
-    Ok(())
+    write_chunks(w, &vertex_text(positions.values(), b""))?;
+    write_chunks(w, &face_text(topology, FaceStyle::Off))
 }
 
 /// Writes an OBJ file atomically (`v` and `f` lines, 1-based indices).
@@ -197,17 +191,94 @@ pub fn write_obj_to<W: Write>(
 ) -> io::Result<()> {
     mismatch(topology, positions)?;
     writeln!(w, "# written by shapespace")?;
-    for p in positions.values() {
-        writeln!(w, "v {:?} {:?} {:?}", p[0], p[1], p[2])?;
-    }
-    for f in topology.faces() {
-        write!(w, "f")?;
-        for v in topology.face_vertices(f) {
-            write!(w, " {}", v.index() + 1)?;
+    write_chunks(w, &vertex_text(positions.values(), b"v "))?;
+    write_chunks(w, &face_text(topology, FaceStyle::Obj))
+}
+
+/// Elements per formatting chunk: large enough that a chunk's set-up is negligible, small
+/// enough to spread a 100k-vertex mesh over the threads.
+const CHUNK: usize = 16 * 1024;
+
+fn write_chunks<W: Write>(w: &mut W, chunks: &[Vec<u8>]) -> io::Result<()> {
+    chunks.iter().try_for_each(|c| w.write_all(c))
+}
+
+/// `prefix x y z\n` per position, in chunks of [`CHUNK`] lines formatted in parallel.
+fn vertex_text(positions: &[Point3], prefix: &[u8]) -> Vec<Vec<u8>> {
+    use rayon::prelude::*;
+    positions
+        .par_chunks(CHUNK)
+        .map(|chunk| {
+            let mut out = Vec::with_capacity(chunk.len() * (prefix.len() + 3 * 21));
+            let mut buf = zmij::Buffer::new();
+            for p in chunk {
+                out.extend_from_slice(prefix);
+                for (k, &x) in p.iter().enumerate() {
+                    if k > 0 {
+                        out.push(b' ');
+                    }
+                    out.extend_from_slice(buf.format(x).as_bytes());
+                }
+                out.push(b'\n');
+            }
+            out
+        })
+        .collect()
+}
+
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum FaceStyle {
+    /// `n i0 … i(n−1)`, 0-based.
+    Off,
+    /// `f i0 … i(n−1)`, 1-based.
+    Obj,
+}
+
+/// One line per face, in chunks of [`CHUNK`] faces formatted in parallel.
+fn face_text(topology: &Topology, style: FaceStyle) -> Vec<Vec<u8>> {
+    use rayon::prelude::*;
+    let nf = topology.face_count();
+    let starts: Vec<usize> = (0..nf).step_by(CHUNK).collect();
+    starts
+        .par_iter()
+        .map(|&start| {
+            let end = (start + CHUNK).min(nf);
+            let mut out = Vec::with_capacity((end - start) * 24);
+            for f in start..end {
+                let f = crate::mesh::FaceId(f as u32);
+                match style {
+                    FaceStyle::Off => push_uint(&mut out, topology.face_halfedges(f).count() as u64),
+                    FaceStyle::Obj => out.push(b'f'),
+                }
+                for v in topology.face_vertices(f) {
+                    out.push(b' ');
+                    let base = match style {
+                        FaceStyle::Off => 0,
+                        FaceStyle::Obj => 1,
+                    };
+                    push_uint(&mut out, v.index() as u64 + base);
+                }
+                out.push(b'\n');
+            }
+            out
+        })
+        .collect()
+}
+
+/// Appends the decimal digits of `x`.
+#[inline]
+fn push_uint(out: &mut Vec<u8>, mut x: u64) {
+    let mut digits = [0u8; 20];
+    let mut i = digits.len();
+    loop {
+        i -= 1;
+        digits[i] = b'0' + (x % 10) as u8;
+        x /= 10;
+        if x == 0 {
+            break;
         }
-        writeln!(w)?;
     }
-    Ok(())
+    out.extend_from_slice(&digits[i..]);
 }
 
 /// Writes a binary little-endian PLY file atomically: `double` x, y, z per vertex and a
