@@ -10,10 +10,14 @@
 //! (binary PLY), a [`MeshError`] names the offending face or vertex.
 //!
 //! Readers work line by line (or record by record) on any [`BufRead`], so memory is the
-//! size of the result, not of the file. A header that announces more elements than the
-//! file can hold never causes a large allocation: preallocation is capped by the input
-//! size (or by a small constant when the size is unknown) and vectors grow only with data
-//! actually read.
+//! size of the result, not of the file. The exception is OFF read from a path or from
+//! bytes ([`read_soup`], [`load`], [`from_bytes`]): the file is read whole and parsed in
+//! parallel chunks when it has the common layout, with the streaming reader as the
+//! fallback that gives the same result or error ([`off::read_bytes`]); memory is then the
+//! file plus the result. A header that announces more elements than the file can hold
+//! never causes a large allocation: preallocation is capped by the input size (or by a
+//! small constant when the size is unknown) and vectors grow only with data actually
+//! read.
 //!
 //! Polygons with more than three corners are triangulated by a fan from their first
 //! corner. That is only correct for convex planar polygons, so after all positions are
@@ -192,7 +196,10 @@ pub fn read_from<R: BufRead>(format: Format, reader: R) -> Result<Soup, IoError>
 /// # Errors
 /// [`IoError`] for malformed input.
 pub fn from_bytes(format: Format, bytes: &[u8]) -> Result<Soup, IoError> {
-    read_hinted(format, bytes, Some(bytes.len() as u64))
+    match format {
+        Format::Off => off::read_bytes(bytes),
+        _ => read_hinted(format, bytes, Some(bytes.len() as u64)),
+    }
 }
 
 /// Reads an OFF file from a buffered reader; see [`off`].
@@ -238,6 +245,10 @@ pub fn read_soup(path: impl AsRef<Path>) -> Result<Soup, LoadError> {
         source,
     };
     let format = Format::from_path(path).map_err(wrap)?;
+    if format == Format::Off {
+        let bytes = std::fs::read(path).map_err(|e| wrap(e.into()))?;
+        return off::read_bytes(&bytes).map_err(wrap);
+    }
     let file = std::fs::File::open(path).map_err(|e| wrap(e.into()))?;
     let size = file.metadata().ok().map(|m| m.len());
     let reader = std::io::BufReader::with_capacity(1 << 16, file);

@@ -8,24 +8,134 @@
 //! last face (e.g. edges) is ignored. Refused with a located error: `4OFF`/`nOFF` (other
 //! dimensions), `OFF BINARY`, a missing keyword, short vertex or face lines, bad numbers,
 //! negative indices, and a file that ends before the announced counts.
+//!
+//! # Two readers, one result
+//! [`read`] streams line by line from any [`BufRead`]. [`read_bytes`] takes a whole file
+//! in memory and first tries a parallel parse of the common layout (after the header: one
+//! vertex per line, then one *triangle* per line, no blank or comment lines, until the
+//! announced counts): the lines are counted per chunk, which tells each chunk which of its
+//! lines are vertices and which are faces, and the chunks are parsed on all threads. On
+//! anything else — a comment, a blank line, a polygon, a malformed line, a short file — it
+//! hands the same bytes to [`read`], so results and error messages are the streaming
+//! reader's in every case.
 
 use super::lex::{is_blank, parse_f64, parse_u64, show, strip_comment, Lines, Tokens};
 use super::polygon::FaceSink;
 use super::{capped_capacity, IoError, Location, Soup};
 use std::io::BufRead;
 
-/// Reads an OFF file. `size` (the input length, if known) caps preallocation.
+/// Reads an OFF file held in memory: the parallel parse when the file has the common
+/// layout, else [`read`] (see the module doc). Same result either way.
 ///
 /// # Errors
-/// [`IoError::Parse`] with the line, [`IoError::Polygon`], or [`IoError::Io`].
-pub fn read<R: BufRead>(reader: R, size: Option<u64>) -> Result<Soup, IoError> {
-    let mut lines = Lines::new(reader);
-    let mut buf = Vec::with_capacity(256);
+/// As [`read`].
+pub fn read_bytes(bytes: &[u8]) -> Result<Soup, IoError> {
+    match read_parallel(bytes) {
+        Some(soup) => Ok(soup),
+        None => read(bytes, Some(bytes.len() as u64)),
+    }
+}
 
+/// One chunk's vertices and triangles.
+type Part = (Vec<[f64; 3]>, Vec<[u32; 3]>);
+
+/// Bytes per chunk of the parallel parse.
+const CHUNK_BYTES: usize = 256 * 1024;
+
+/// The parallel parse of [`read_bytes`]; `None` whenever the streaming reader has to decide.
+fn read_parallel(bytes: &[u8]) -> Option<Soup> {
+    use rayon::prelude::*;
+    let mut lines = Lines::new(bytes);
+    let mut buf = Vec::with_capacity(256);
+    let (nv, nf) = read_header(&mut lines, &mut buf).ok()?;
+    let body = &bytes[usize::try_from(lines.offset).ok()?..];
+    // Chunks end just after a newline (the last one at the end of the input).
+    let mut bounds = vec![0usize];
+    while let Some(&last) = bounds.last() {
+        if last >= body.len() {
+            break;
+        }
+        let target = (last + CHUNK_BYTES).min(body.len());
+        let end = match body[target..].iter().position(|&b| b == b'\n') {
+            Some(i) => target + i + 1,
+            None => body.len(),
+        };
+        bounds.push(end);
+    }
+    let chunks: Vec<&[u8]> = bounds.windows(2).map(|w| &body[w[0]..w[1]]).collect();
+    // Lines per chunk (a final line without newline counts), hence each chunk's first line.
+    let counts: Vec<u64> = chunks
+        .par_iter()
+        .map(|c| c.iter().filter(|&&b| b == b'\n').count() as u64 + u64::from(c.last() != Some(&b'\n')))
+        .collect();
+    let total = nv.checked_add(nf)?;
+    if counts.iter().sum::<u64>() < total {
+        return None;
+    }
+    let mut first = Vec::with_capacity(chunks.len());
+    let mut acc = 0u64;
+    for &c in &counts {
+        first.push(acc);
+        acc += c;
+    }
+    let parts: Vec<Option<Part>> = chunks
+        .par_iter()
+        .zip(first.par_iter())
+        .map(|(chunk, &line0)| parse_chunk(chunk, line0, nv, total))
+        .collect();
+    let mut positions = Vec::with_capacity(usize::try_from(nv).ok()?);
+    let mut triangles = Vec::with_capacity(usize::try_from(nf).ok()?);
+    for part in parts {
+        let (p, t) = part?;
+        positions.extend_from_slice(&p);
+        triangles.extend_from_slice(&t);
+    }
+    (positions.len() as u64 == nv && triangles.len() as u64 == nf).then_some(Soup { positions, triangles })
+}
+
+/// Parses the lines of one chunk: body line `i` (counted from `line0`) is vertex `i` for
+/// `i < nv`, face `i − nv` for `i < total`, ignored after. `None` for anything the
+/// streaming reader must judge.
+fn parse_chunk(chunk: &[u8], line0: u64, nv: u64, total: u64) -> Option<Part> {
+    let mut positions = Vec::new();
+    let mut triangles = Vec::new();
+    // A chunk ends just after a newline (or at the end of the input): no empty last line.
+    let chunk = chunk.strip_suffix(b"\n").unwrap_or(chunk);
+    for (k, line) in chunk.split(|&b| b == b'\n').enumerate() {
+        let i = line0 + k as u64;
+        if i >= total {
+            break;
+        }
+        if line.contains(&b'#') || is_blank(line) {
+            return None;
+        }
+        let mut toks = Tokens::new(line);
+        if i < nv {
+            let mut p = [0.0f64; 3];
+            for slot in &mut p {
+                *slot = parse_f64(toks.next()?)?;
+            }
+            positions.push(p);
+        } else {
+            if parse_u64(toks.next()?)? != 3 {
+                return None;
+            }
+            let mut t = [0u32; 3];
+            for slot in &mut t {
+                *slot = u32::try_from(parse_u64(toks.next()?)?).ok()?;
+            }
+            triangles.push(t);
+        }
+    }
+    Some((positions, triangles))
+}
+
+/// Reads the keyword and the counts `(vertices, faces)`, leaving `lines` after them.
+fn read_header<R: BufRead>(lines: &mut Lines<R>, buf: &mut Vec<u8>) -> Result<(u64, u64), IoError> {
     // Header keyword, possibly followed by the counts.
     let mut counts: Vec<u64> = Vec::with_capacity(3);
     loop {
-        let Some(line) = lines.next_line(&mut buf)? else {
+        let Some(line) = lines.next_line(buf)? else {
             return Err(lines.error("empty file: expected the OFF keyword"));
         };
         let line = strip_comment(line);
@@ -52,7 +162,7 @@ pub fn read<R: BufRead>(reader: R, size: Option<u64>) -> Result<Soup, IoError> {
         break;
     }
     while counts.is_empty() {
-        let Some(line) = lines.next_line(&mut buf)? else {
+        let Some(line) = lines.next_line(buf)? else {
             return Err(lines.error("unexpected end of file: expected the vertex and face counts"));
         };
         for tok in Tokens::new(strip_comment(line)) {
@@ -71,6 +181,17 @@ pub fn read<R: BufRead>(reader: R, size: Option<u64>) -> Result<Soup, IoError> {
     if nv >= u64::from(u32::MAX) {
         return Err(lines.error(format!("{nv} vertices: at most {} are supported", u32::MAX - 1)));
     }
+    Ok((nv, nf))
+}
+
+/// Reads an OFF file. `size` (the input length, if known) caps preallocation.
+///
+/// # Errors
+/// [`IoError::Parse`] with the line, [`IoError::Polygon`], or [`IoError::Io`].
+pub fn read<R: BufRead>(reader: R, size: Option<u64>) -> Result<Soup, IoError> {
+    let mut lines = Lines::new(reader);
+    let mut buf = Vec::with_capacity(256);
+    let (nv, nf) = read_header(&mut lines, &mut buf)?;
 
     // "0 0 0\n" is the shortest vertex line, "3 0 0 0\n" the shortest face line.
     let mut positions = Vec::with_capacity(capped_capacity(nv, 6, size));
@@ -142,4 +263,136 @@ pub fn read<R: BufRead>(reader: R, size: Option<u64>) -> Result<Soup, IoError> {
     }
     let triangles = faces.finish(&positions)?;
     Ok(Soup { positions, triangles })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    type Key = Result<(Vec<[u64; 3]>, Vec<[u32; 3]>), String>;
+
+    /// Both readers' results, comparable (positions bitwise, errors by message).
+    fn both(text: &[u8]) -> [Key; 2] {
+        let key = |r: Result<Soup, IoError>| {
+            r.map(|s| {
+                (
+                    s.positions.iter().map(|p| p.map(f64::to_bits)).collect(),
+                    s.triangles,
+                )
+            })
+            .map_err(|e| e.to_string())
+        };
+        [key(read_bytes(text)), key(read(text, None))]
+    }
+
+    fn agree(text: &[u8]) {
+        let [fast, slow] = both(text);
+        assert_eq!(fast, slow, "{:?}", String::from_utf8_lossy(text));
+    }
+
+    #[test]
+    fn the_parallel_parse_takes_plain_files_and_agrees_with_streaming() {
+        let plain: &[&[u8]] = &[
+            b"OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n",
+            b"OFF 3 1\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2",
+            b"COFF\r\n3 1 3\r\n0 0 0 1 1 1\r\n1e0 0 0\r\n0 1 nan\r\n3 0 1 2 255 0 0\r\n",
+            b"OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n2 0 1\n# edges follow\n\n",
+            b"# a comment before the keyword\n\nOFF\n# and before the counts\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n",
+        ];
+        for text in plain {
+            assert!(
+                read_parallel(text).is_some(),
+                "{:?}",
+                String::from_utf8_lossy(text)
+            );
+            agree(text);
+        }
+        let fallback: &[&[u8]] = &[
+            b"OFF\n3 1 0\n0 0 0\n\n1 0 0\n0 1 0\n3 0 1 2\n",
+            b"OFF\n3 1 0\n0 0 0 # origin\n1 0 0\n0 1 0\n3 0 1 2\n",
+            b"OFF\n4 1 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n4 0 1 2 3\n",
+            b"OFF\n3 1 0\n0 0 0\n1 0 0\n0 1\n3 0 1 2\n",
+            b"OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 -2\n",
+            b"OFF\n3 2 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n",
+            b"OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 4294967296\n",
+            b"OFF\n3 18446744073709551615 0\n0 0 0\n",
+            b"OFF\n",
+            b"",
+        ];
+        for text in fallback {
+            assert!(
+                read_parallel(text).is_none(),
+                "{:?}",
+                String::from_utf8_lossy(text)
+            );
+            agree(text);
+        }
+    }
+
+    /// A grid of `k × k` vertices, two triangles per cell: large enough for many chunks.
+    fn grid_text(k: u32) -> Vec<u8> {
+        let mut s = format!("OFF\n{} {} 0\n", k * k, 2 * (k - 1) * (k - 1));
+        for y in 0..k {
+            for x in 0..k {
+                s += &format!(
+                    "{} {} {}\n",
+                    f64::from(x) * 0.1,
+                    f64::from(y) / 3.0,
+                    f64::from(x * y).sqrt()
+                );
+            }
+        }
+        for y in 0..k - 1 {
+            for x in 0..k - 1 {
+                let v = y * k + x;
+                s += &format!(
+                    "3 {} {} {}\n3 {} {} {}\n",
+                    v,
+                    v + 1,
+                    v + k + 1,
+                    v,
+                    v + k + 1,
+                    v + k
+                );
+            }
+        }
+        s.into_bytes()
+    }
+
+    #[test]
+    fn many_chunks_agree_and_mutations_agree() {
+        let text = grid_text(300);
+        assert!(text.len() > 4 * CHUNK_BYTES);
+        assert!(read_parallel(&text).is_some());
+        agree(&text);
+        // Deterministic single-byte mutations near chunk boundaries and elsewhere: both
+        // readers must give the same soup or the same located error.
+        let mut state = 0x2545_F491_4F6C_DD1Du64;
+        let mut next = move |n: usize| {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state % n as u64) as usize
+        };
+        let small = grid_text(12);
+        for round in 0..400 {
+            let mut t = if round % 40 == 0 {
+                text.clone()
+            } else {
+                small.clone()
+            };
+            for _ in 0..1 + next(3) {
+                let at = next(t.len());
+                let b = b"0123456789 -.e#\n\r\t3xn"[next(21)];
+                match next(3) {
+                    0 => t[at] = b,
+                    1 => t.insert(at, b),
+                    _ => {
+                        t.remove(at);
+                    }
+                }
+            }
+            agree(&t);
+        }
+    }
 }
