@@ -424,9 +424,14 @@ pub fn circle_positions(
 }
 
 /// Faces whose image is not positively oriented (exact `orient2d`), in face order.
+///
+/// # Complexity
+/// O(F) orientation tests, in parallel (rayon).
 pub fn flipped_faces(topology: &Topology, uv: &VertexData<Point2>) -> Vec<FaceId> {
-    topology
-        .faces()
+    use rayon::prelude::*;
+    (0..topology.face_count() as u32)
+        .into_par_iter()
+        .map(FaceId)
         .filter(|&f| {
             let [a, b, c] = topology.triangle(f);
             orient2d(uv[a], uv[b], uv[c]) != Sign::Positive

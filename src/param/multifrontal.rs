@@ -840,10 +840,116 @@ fn partial(f: &mut [f64], m: usize, k: usize, kind: Kind) -> Result<(), usize> {
     Ok(())
 }
 
-/// Numeric factorization of `a`.
+impl Work {
+    fn new(n: usize, max_front: usize) -> Work {
+        Work {
+            front: vec![0.0; max_front * max_front],
+            map: vec![0u32; n],
+            stack: Vec::new(),
+            starts: Vec::new(),
+            loc: Vec::new(),
+        }
+    }
+}
+
+/// Assembles, factors and stores supernode `s`: its `L` panel into `l` and (LU) its `U`
+/// panel into `u` (both exactly the supernode's slices), its update matrix onto the stack.
+fn front(
+    sym: &Symbolic,
+    a: &Permuted,
+    kind: Kind,
+    s: usize,
+    w: &mut Work,
+    l: &mut [f64],
+    u: &mut [f64],
+) -> Result<(), PivotFailure> {
+    let b = sym.sn[s] as usize;
+    let k = (sym.sn[s + 1] - sym.sn[s]) as usize;
+    let r = sym.row_ptr[s + 1] - sym.row_ptr[s];
+    let m = k + r;
+    assemble(sym, s, a, kind, w);
+    let f = &mut w.front;
+    partial(f, m, k, kind).map_err(|j| PivotFailure {
+        unknown: sym.perm[b + j] as usize,
+    })?;
+    l.copy_from_slice(&f[..m * k]);
+    if kind == Kind::Lu && r > 0 {
+        for (j, urow) in u.chunks_exact_mut(r).enumerate() {
+            for (p, x) in urow.iter_mut().enumerate() {
+                *x = f[j + (k + p) * m];
+            }
+        }
+    }
+    if r > 0 {
+        w.starts.push(w.stack.len());
+        for q in 0..r {
+            w.stack.extend_from_slice(&f[(k + q) * m + k..(k + q + 1) * m]);
+        }
+    }
+    Ok(())
+}
+
+/// Below this much estimated work (multiply-adds) a factorization runs on one thread.
+const PARALLEL_MIN_WORK: f64 = 2e7;
+
+/// A split of the supernodal tree for two or more threads: disjoint subtrees (`tasks`, by
+/// root, in postorder) factored in parallel, then the supernodes above them (`top`) in
+/// postorder on the calling thread. Greedy: the largest subtree is split into its
+/// children's subtrees (its root goes to the top) while it holds more than a
+/// `1 / (4 · threads)` share of the work.
+fn plan(sym: &Symbolic, threads: usize, min_work: f64) -> (Vec<usize>, Vec<bool>) {
+    let ns = sym.supernodes();
+    let mut work = vec![0.0f64; ns];
+    let mut parent = vec![usize::MAX; ns];
+    for s in 0..ns {
+        let k = f64::from(sym.sn[s + 1] - sym.sn[s]);
+        let r = (sym.row_ptr[s + 1] - sym.row_ptr[s]) as f64;
+        // Dense arithmetic, plus a per-front constant for set-up and assembly.
+        work[s] += k * r * r + k * k * r + k * k * k / 3.0 + 64.0 + (k + r) * (k + r);
+        for &c in &sym.children[sym.child_ptr[s]..sym.child_ptr[s + 1]] {
+            work[s] += work[c as usize];
+            parent[c as usize] = s;
+        }
+    }
+    let mut top = vec![false; ns];
+    let roots: Vec<usize> = (0..ns).filter(|&s| parent[s] == usize::MAX).collect();
+    let total: f64 = roots.iter().map(|&r| work[r]).sum();
+    if threads < 2 || total < min_work {
+        return (Vec::new(), top);
+    }
+    let limit = total / (4.0 * threads as f64);
+    let mut tasks = roots;
+    while let Some((i, &big)) = tasks
+        .iter()
+        .enumerate()
+        .max_by(|a, b| work[*a.1].total_cmp(&work[*b.1]))
+    {
+        let kids = &sym.children[sym.child_ptr[big]..sym.child_ptr[big + 1]];
+        if work[big] <= limit || kids.is_empty() {
+            break;
+        }
+        top[big] = true;
+        tasks.swap_remove(i);
+        tasks.extend(kids.iter().map(|&c| c as usize));
+    }
+    tasks.sort_unstable();
+    (tasks, top)
+}
+
+/// First supernode of the subtree rooted at `s` (subtrees are contiguous in postorder).
+fn subtree_start(sym: &Symbolic, mut s: usize) -> usize {
+    while sym.child_ptr[s + 1] > sym.child_ptr[s] {
+        s = sym.children[sym.child_ptr[s]] as usize;
+    }
+    s
+}
+
+/// Numeric factorization of `a`. Independent subtrees of the supernodal tree are factored
+/// in parallel (rayon) when there is enough work; the result does not depend on the thread
+/// count (each front is computed by the same operations in the same order).
 ///
 /// # Errors
-/// [`PivotFailure`] naming the unknown of the first pivot that is not positive and finite
+/// [`PivotFailure`] naming the unknown of a pivot that is not positive and finite
 /// (Cholesky: the matrix is not numerically positive definite; LU: elimination without
 /// pivoting broke down, which an M-matrix excludes).
 ///
@@ -851,44 +957,114 @@ fn partial(f: &mut [f64], m: usize, k: usize, kind: Kind) -> Result<(), usize> {
 /// The flops of the factor (`Σ` over fronts of `k r² + k² r + k³/3`, twice that for LU),
 /// plus O(nnz(L)) assembly.
 pub fn factor(sym: &Symbolic, a: &Permuted, kind: Kind) -> Result<Factor, PivotFailure> {
+    factor_split(sym, a, kind, rayon::current_num_threads(), PARALLEL_MIN_WORK)
+}
+
+/// [`factor`] with the split planned for `threads` threads above `min_work`.
+fn factor_split(
+    sym: &Symbolic,
+    a: &Permuted,
+    kind: Kind,
+    threads: usize,
+    min_work: f64,
+) -> Result<Factor, PivotFailure> {
+    use rayon::prelude::*;
     let ns = sym.supernodes();
     let mut l = vec![0.0; sym.factor_len()];
     let mut u = match kind {
         Kind::Lu => vec![0.0; sym.u_ptr[ns]],
         Kind::Cholesky => Vec::new(),
     };
-    let mut w = Work {
-        front: vec![0.0; sym.max_front * sym.max_front],
-        map: vec![0u32; sym.n],
-        stack: Vec::new(),
-        starts: Vec::new(),
-        loc: Vec::new(),
-    };
-    for s in 0..ns {
-        let b = sym.sn[s] as usize;
-        let k = (sym.sn[s + 1] - sym.sn[s]) as usize;
-        let r = sym.row_ptr[s + 1] - sym.row_ptr[s];
-        let m = k + r;
-        assemble(sym, s, a, kind, &mut w);
-        let f = &mut w.front;
-        partial(f, m, k, kind).map_err(|j| PivotFailure {
-            unknown: sym.perm[b + j] as usize,
-        })?;
-        l[sym.l_ptr[s]..sym.l_ptr[s + 1]].copy_from_slice(&f[..m * k]);
-        if kind == Kind::Lu {
-            let us = &mut u[sym.u_ptr[s]..sym.u_ptr[s + 1]];
-            for (j, urow) in us.chunks_exact_mut(r.max(1)).enumerate().take(k) {
-                for (p, x) in urow.iter_mut().enumerate().take(r) {
-                    *x = f[j + (k + p) * m];
+    let (tasks, top) = plan(sym, threads, min_work);
+    let lu = kind == Kind::Lu;
+    // Parallel phase: each task factors its subtree into its own slices of `l` and `u`
+    // and returns the update matrix of its root.
+    let mut updates: Vec<Vec<f64>> = Vec::with_capacity(tasks.len());
+    if !tasks.is_empty() {
+        let mut jobs = Vec::with_capacity(tasks.len());
+        let (mut l_rest, mut u_rest): (&mut [f64], &mut [f64]) = (&mut l, &mut u);
+        let (mut l_at, mut u_at) = (0usize, 0usize);
+        for &t in &tasks {
+            let first = subtree_start(sym, t);
+            let (lo, hi) = (sym.l_ptr[first], sym.l_ptr[t + 1]);
+            let (_, tail) = std::mem::take(&mut l_rest).split_at_mut(lo - l_at);
+            let (mine, tail) = tail.split_at_mut(hi - lo);
+            l_rest = tail;
+            l_at = hi;
+            let (ulo, uhi) = if lu {
+                (sym.u_ptr[first], sym.u_ptr[t + 1])
+            } else {
+                (0, 0)
+            };
+            let (_, utail) = std::mem::take(&mut u_rest).split_at_mut(ulo - u_at);
+            let (umine, utail) = utail.split_at_mut(uhi - ulo);
+            u_rest = utail;
+            u_at = uhi;
+            jobs.push((first, t, mine, umine));
+        }
+        let results: Vec<Result<Vec<f64>, PivotFailure>> = jobs
+            .into_par_iter()
+            .map(|(first, t, l_part, u_part)| {
+                let max_front = (first..=t)
+                    .map(|s| (sym.sn[s + 1] - sym.sn[s]) as usize + sym.row_ptr[s + 1] - sym.row_ptr[s])
+                    .max()
+                    .unwrap_or(0);
+                let mut w = Work::new(sym.n, max_front);
+                let (l0, u0) = (sym.l_ptr[first], if lu { sym.u_ptr[first] } else { 0 });
+                for s in first..=t {
+                    let (ul, uh) = if lu {
+                        (sym.u_ptr[s] - u0, sym.u_ptr[s + 1] - u0)
+                    } else {
+                        (0, 0)
+                    };
+                    front(
+                        sym,
+                        a,
+                        kind,
+                        s,
+                        &mut w,
+                        &mut l_part[sym.l_ptr[s] - l0..sym.l_ptr[s + 1] - l0],
+                        &mut u_part[ul..uh],
+                    )?;
                 }
-            }
+                Ok(w.stack)
+            })
+            .collect();
+        for r in results {
+            updates.push(r?);
         }
-        if r > 0 {
-            w.starts.push(w.stack.len());
-            for q in 0..r {
-                w.stack.extend_from_slice(&f[(k + q) * m + k..(k + q + 1) * m]);
+    }
+    // Sequential phase: the top of the tree in postorder; a task's root contributes its
+    // update matrix at its place in the postorder, so the stack discipline holds.
+    let mut w = Work::new(sym.n, sym.max_front);
+    let mut next_task = 0;
+    for s in 0..ns {
+        if next_task < tasks.len() && s == tasks[next_task] {
+            let upd = std::mem::take(&mut updates[next_task]);
+            if !upd.is_empty() {
+                w.starts.push(w.stack.len());
+                w.stack.extend_from_slice(&upd);
             }
+            next_task += 1;
+            continue;
         }
+        if !tasks.is_empty() && !top[s] {
+            continue; // inside a task's subtree
+        }
+        let (ul, uh) = if lu {
+            (sym.u_ptr[s], sym.u_ptr[s + 1])
+        } else {
+            (0, 0)
+        };
+        front(
+            sym,
+            a,
+            kind,
+            s,
+            &mut w,
+            &mut l[sym.l_ptr[s]..sym.l_ptr[s + 1]],
+            &mut u[ul..uh],
+        )?;
     }
     Ok(Factor { kind, l, u })
 }
@@ -1106,6 +1282,27 @@ mod tests {
             let kind = if symmetric { Kind::Cholesky } else { Kind::Lu };
             let err = solve_and_check(&g, &rows, &perm, kind).expect("pivots");
             assert!(err < 1e-11, "sym {symmetric}: error {err:e}");
+        }
+    }
+
+    #[test]
+    fn the_parallel_split_gives_the_sequential_factor_bit_for_bit() {
+        for symmetric in [true, false] {
+            let (g, rows) = random_system(600, 3, symmetric, 0.05, 21);
+            let sym = Symbolic::new(&g, &amd(&g)).expect("perm");
+            let (ptr, col, val) = csr(&rows);
+            let a = Permuted::new(&sym, &ptr, &col, &val).expect("pattern");
+            let kind = if symmetric { Kind::Cholesky } else { Kind::Lu };
+            let (tasks, top) = plan(&sym, 4, 0.0);
+            assert!(
+                tasks.len() > 4 && top.iter().any(|&t| t),
+                "a real split: {} tasks",
+                tasks.len()
+            );
+            let seq = factor_split(&sym, &a, kind, 1, 0.0).expect("pivots");
+            let par = factor_split(&sym, &a, kind, 4, 0.0).expect("pivots");
+            let bits = |f: &Factor| f.l.iter().chain(&f.u).map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&seq), bits(&par), "sym {symmetric}");
         }
     }
 
