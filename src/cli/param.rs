@@ -3,19 +3,24 @@
 //!
 //! The output has the mesh's faces and, per vertex, `(u, v, 0)` (disk) or a direction
 //! (sphere). `--stats` prints one JSON line to stdout: `seconds` (whole command: read,
-//! embed, check, write), `flipped` (faces not positively oriented, exact), and
-//! `area_distortion` / `angle_distortion` as `{min, mean, max}` (see
-//! [`crate::param::distortion`]).
+//! embed, check, write) and its parts `read_seconds`, `build_seconds` (topology, and for
+//! the disk the fill-reducing ordering computed alongside it), `embed_seconds`,
+//! `write_seconds`; `factorization` (disk: which solver ran, see
+//! [`crate::param::solve::Factorization`]); `flipped` (faces not positively oriented,
+//! exact); and `area_distortion` / `angle_distortion` as `{min, mean, max}` (see
+//! [`crate::param::distortion`]), computed while the output is written.
 
 use std::path::PathBuf;
 use std::time::Instant;
 
 use crate::cli::CliError;
 use crate::kernel::Point3;
-use crate::mesh::io::{load, write_off};
+use crate::mesh::io::{read_soup, write_off, LoadError, Soup};
+use crate::mesh::Mesh;
+use crate::param::disk::{parameterize_disk_ordered, vertex_ordering};
 use crate::param::distortion::{disk_distortion, Summary};
 use crate::param::sphere::{embed_sphere, SphereMethod, SphereOptions};
-use crate::param::{parameterize_disk, DiskOptions, FlipPolicy, Spacing, Weights};
+use crate::param::{DiskOptions, FlipPolicy, Spacing, Weights};
 
 /// Parameter domain.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
@@ -95,7 +100,11 @@ struct Stats {
     vertices: usize,
     faces: usize,
     seconds: f64,
+    read_seconds: f64,
+    build_seconds: f64,
     embed_seconds: f64,
+    write_seconds: f64,
+    factorization: Option<&'static str>,
     flipped: usize,
     area_distortion: Summary,
     angle_distortion: Summary,
@@ -110,9 +119,26 @@ struct Stats {
 /// to fail.
 pub fn run(args: &ParamArgs) -> Result<(), CliError> {
     let t0 = Instant::now();
-    let mesh = load(&args.mesh).map_err(CliError::input)?;
+    let Soup { positions, triangles } = read_soup(&args.mesh).map_err(CliError::input)?;
+    let read_seconds = t0.elapsed().as_secs_f64();
+    // The disk's fill-reducing ordering needs only the triangles: compute it on another
+    // thread while the topology is built and validated.
+    let t = Instant::now();
+    let nv = positions.len();
+    let (mesh, ordering) = rayon::join(
+        || Mesh::from_triangles(positions, &triangles),
+        || (args.domain == Domain::Disk).then(|| vertex_ordering(nv, &triangles)),
+    );
+    drop(triangles);
+    let mesh = mesh.map_err(|source| {
+        CliError::input(LoadError::Mesh {
+            path: args.mesh.clone(),
+            source,
+        })
+    })?;
+    let build_seconds = t.elapsed().as_secs_f64();
     let fail = |e: &dyn std::fmt::Display| CliError::input(format!("{}: {e}", args.mesh.display()));
-    let (out, method, flipped, area, angle, embed_seconds) = match args.domain {
+    let (out, method, flipped, factorization, distortion, embed_seconds) = match args.domain {
         Domain::Disk => {
             let method = args.method.unwrap_or(Method::Tutte);
             let weights = match method {
@@ -138,26 +164,27 @@ pub fn run(args: &ParamArgs) -> Result<(), CliError> {
                 },
             };
             let t = Instant::now();
-            let param = parameterize_disk(&mesh, &opts).map_err(|e| match e {
-                crate::param::ParamError::Flipped { .. } => {
-                    CliError::negative(format!("{}: {e}", args.mesh.display()))
-                }
-                e => fail(&e),
-            })?;
+            let param =
+                parameterize_disk_ordered(&mesh, &opts, ordering.as_deref()).map_err(|e| match e {
+                    crate::param::ParamError::Flipped { .. } => {
+                        CliError::negative(format!("{}: {e}", args.mesh.display()))
+                    }
+                    e => fail(&e),
+                })?;
             let embed_seconds = t.elapsed().as_secs_f64();
-            let (area, angle) = if args.stats {
-                let d = disk_distortion(&mesh, &param.uv);
-                (d.area_summary, d.angle_summary)
-            } else {
-                (Summary::of([]), Summary::of([]))
-            };
             let out = param.uv.map(|p| [p[0], p[1], 0.0]);
+            let uv = param.uv;
+            let mesh_ref = &mesh;
+            let distortion: Box<dyn FnOnce() -> (Summary, Summary) + Send + '_> = Box::new(move || {
+                let d = disk_distortion(mesh_ref, &uv);
+                (d.area_summary, d.angle_summary)
+            });
             (
                 out,
                 param.weights_used.name(),
                 param.flipped.len(),
-                area,
-                angle,
+                Some(param.factorization.name()),
+                distortion,
                 embed_seconds,
             )
         }
@@ -196,17 +223,26 @@ pub fn run(args: &ParamArgs) -> Result<(), CliError> {
                 })
                 .count();
             let out: crate::mesh::VertexData<Point3> = emb.directions;
-            (
-                out,
-                method.name(),
-                flipped,
-                emb.distortion.area_summary,
-                emb.distortion.angle_summary,
-                embed_seconds,
-            )
+            let (area, angle) = (emb.distortion.area_summary, emb.distortion.angle_summary);
+            let distortion: Box<dyn FnOnce() -> (Summary, Summary) + Send + '_> =
+                Box::new(move || (area, angle));
+            (out, method.name(), flipped, None, distortion, embed_seconds)
         }
     };
-    write_off(&args.output, &mesh.topology, &out).map_err(CliError::input)?;
+    // Measure the distortion (only for --stats) while the output is written.
+    let t = Instant::now();
+    let (written, (area, angle)) = rayon::join(
+        || write_off(&args.output, &mesh.topology, &out),
+        || {
+            if args.stats {
+                distortion()
+            } else {
+                (Summary::of([]), Summary::of([]))
+            }
+        },
+    );
+    written.map_err(CliError::input)?;
+    let write_seconds = t.elapsed().as_secs_f64();
     if args.stats {
         let stats = Stats {
             domain: match args.domain {
@@ -217,7 +253,11 @@ pub fn run(args: &ParamArgs) -> Result<(), CliError> {
             vertices: mesh.topology.vertex_count(),
             faces: mesh.topology.face_count(),
             seconds: t0.elapsed().as_secs_f64(),
+            read_seconds,
+            build_seconds,
             embed_seconds,
+            write_seconds,
+            factorization,
             flipped,
             area_distortion: area,
             angle_distortion: angle,
