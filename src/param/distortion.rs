@@ -5,7 +5,10 @@
 //!
 //! - **area distortion** `r_f = (A'_f / ΣA') / (A_f / ΣA)`: the face's share of the domain
 //!   over its share of the surface (1 = area preserving; the normalisation makes the
-//!   measure independent of the domain's size);
+//!   measure independent of the domain's size). Its area-weighted mean is 1 by
+//!   construction, so its plain mean says little; **`|ln r_f|`** (0 = area preserving,
+//!   `e^x` = off by that factor either way, capped at [`LOG_CAP`] for faces that rounding
+//!   made flat) is the symmetric measure whose mean is a distortion: [`Distortion::area_log`];
 //! - **angle distortion** `K_f = σ₁ / σ₂ ≥ 1`, the ratio of the singular values of the
 //!   affine map from the 3-D triangle to its image (the quasi-conformal dilatation:
 //!   1 = conformal, i.e. all three angles kept). For the sphere the image is the flat
@@ -55,6 +58,19 @@ impl Summary {
     }
 }
 
+/// Cap of `|ln r_f|`: a face whose image has (numerically) zero area counts as shrunk by
+/// `e^40 ≈ 2·10^17`, not infinitely.
+pub const LOG_CAP: f64 = 40.0;
+
+/// `|ln r|`, capped at [`LOG_CAP`].
+pub fn log_ratio(r: f64) -> f64 {
+    if r > 0.0 {
+        r.ln().abs().min(LOG_CAP)
+    } else {
+        LOG_CAP
+    }
+}
+
 /// Per-face distortion and its summaries.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Distortion {
@@ -64,6 +80,9 @@ pub struct Distortion {
     pub angle: FaceData<f64>,
     /// Summary of `area` over the faces with positive 3-D area.
     pub area_summary: Summary,
+    /// Summary of `|ln r_f|` ([`log_ratio`]) over the same faces: the symmetric area
+    /// distortion (0 = area preserving); its mean is the number to compare embeddings by.
+    pub area_log: Summary,
     /// Summary of `angle` over the same faces.
     pub angle_summary: Summary,
     /// Faces of zero 3-D area, left out of the summaries.
@@ -136,11 +155,13 @@ fn measure(
         }
     }
     let area_summary = Summary::of(area.iter().copied().filter(|x| !x.is_nan()));
+    let area_log = Summary::of(area.iter().copied().filter(|x| !x.is_nan()).map(log_ratio));
     let angle_summary = Summary::of(k.iter().copied().filter(|x| !x.is_nan()));
     Distortion {
         area: FaceData::from_vec(area),
         angle: FaceData::from_vec(k),
         area_summary,
+        area_log,
         angle_summary,
         degenerate_faces,
     }
