@@ -1,7 +1,9 @@
 //! Sphere embedding time and distortion per method on every shared closed genus-0 mesh
 //! (issue 4, item 8). `cargo bench --bench sphere` prints one table row per mesh and
 //! method: wall time (one run, release), the map used, relaxation sweeps, exact validity,
-//! and area / angle distortion (min / mean / max, see `param::distortion`).
+//! the mean symmetric area distortion `mean |ln r_f|` (0 = area preserving; the number to
+//! compare by), and area ratio / angle distortion (min / mean / max, see
+//! `param::distortion`).
 //!
 //! `SHAPESPACE_BENCH_MESHES=a.off,b.obj` restricts the meshes by file name.
 
@@ -38,7 +40,7 @@ fn main() {
         return;
     }
     println!(
-        "{:<18} {:>7} {:>7} {:>9} {:<22} {:>6} {:>5}  {:<26} {:<26}",
+        "{:<18} {:>7} {:>7} {:>9} {:<22} {:>6} {:>5} {:>9}  {:<26} {:<26}",
         "mesh",
         "faces",
         "method",
@@ -46,7 +48,8 @@ fn main() {
         "map",
         "sweeps",
         "valid",
-        "area min/mean/max",
+        "|ln r|",
+        "area r min/mean/max",
         "angle min/mean/max"
     );
     for path in meshes() {
@@ -87,11 +90,12 @@ fn main() {
                     let valid = check_sphere(&mesh.topology, &e.directions).is_ok();
                     let (a, g) = (e.distortion.area_summary, e.distortion.angle_summary);
                     println!(
-                        "{name:<18} {:>7} {:>7} {secs:>9.3} {map:<22} {:>6} {:>5}  {:<26} {:<26}",
+                        "{name:<18} {:>7} {:>7} {secs:>9.3} {map:<22} {:>6} {:>5} {:>9.3}  {:<26} {:<26}",
                         mesh.topology.face_count(),
                         method.name(),
                         e.relax.map_or(0, |r| r.iterations),
                         valid,
+                        e.distortion.area_log.mean,
                         format!("{:.3}/{:.3}/{:.1}", a.min, a.mean, a.max),
                         format!("{:.3}/{:.3}/{:.1}", g.min, g.mean, g.max),
                     );

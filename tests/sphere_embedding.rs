@@ -42,6 +42,10 @@ fn fast_opts() -> SphereOptions {
     }
 }
 
+/// Also: on every shared genus-0 mesh, `relax` (stereo, then the stretch-weighted guarded
+/// relaxation) ends with a lower mean area distortion `mean |ln r_f|` than `stereo` alone.
+/// (The plain mean of the ratio `r_f` is no distortion measure: its area-weighted mean is
+/// 1 whatever the map.)
 #[test]
 fn every_method_on_every_shared_genus0_mesh_is_an_exact_embedding() {
     let mut seen = 0;
@@ -52,6 +56,7 @@ fn every_method_on_every_shared_genus0_mesh_is_an_exact_embedding() {
         }
         seen += 1;
         let file = name(&path);
+        let mut stereo_area_log = None;
         for method in METHODS {
             let t = std::time::Instant::now();
             let result = embed_sphere(&mesh, method, &fast_opts(), &mut |_, _| {});
@@ -61,6 +66,21 @@ fn every_method_on_every_shared_genus0_mesh_is_an_exact_embedding() {
                         .unwrap_or_else(|e| panic!("{file} {}: not an embedding: {e}", method.name()));
                     assert_eq!(emb.directions.len(), mesh.positions.len());
                     assert!(emb.distortion.area_summary.mean.is_finite());
+                    let area_log = emb.distortion.area_log.mean;
+                    match method {
+                        SphereMethod::Stereo => stereo_area_log = Some(area_log),
+                        SphereMethod::Relax => {
+                            let stereo = stereo_area_log.expect("stereo ran first");
+                            let report = emb.relax.expect("relax report");
+                            assert!(
+                                area_log < stereo && !report.reverted,
+                                "{file}: relax mean |ln r| {area_log:.4} not below stereo's {stereo:.4} \
+                                 ({report:?})"
+                            );
+                            eprintln!("{file:>18}  relax: mean |ln r| {stereo:.3} -> {area_log:.3}");
+                        }
+                        SphereMethod::Star => {}
+                    }
                     eprintln!(
                         "{file:>18} {:>6}: ok in {:.2?}, map {:?}, area {:.3?}, angle {:.3?}",
                         method.name(),
@@ -263,7 +283,14 @@ proptest! {
         let mesh = random_genus0(seed, n, amp);
         for method in METHODS {
             match embed_sphere(&mesh, method, &fast_opts(), &mut |_, _| {}) {
-                Ok(e) => prop_assert!(check_sphere(&mesh.topology, &e.directions).is_ok()),
+                Ok(e) => {
+                    prop_assert!(check_sphere(&mesh.topology, &e.directions).is_ok());
+                    // The relaxation never returns a larger mean area distortion than its start.
+                    if let Some(r) = e.relax {
+                        let (start, end) = (r.area_log_start.expect("geometry"), r.area_log_end.expect("geometry"));
+                        prop_assert!(end <= start, "{start} -> {end}");
+                    }
+                }
                 Err(SphereError::NotStarShaped { .. }) if method == SphereMethod::Star => {}
                 Err(e) => prop_assert!(false, "{}: {e}", method.name()),
             }

@@ -7,8 +7,10 @@
 //! the disk the fill-reducing ordering computed alongside it), `embed_seconds`,
 //! `write_seconds`; `factorization` (disk: which solver ran, see
 //! [`crate::param::solve::Factorization`]); `flipped` (faces not positively oriented,
-//! exact); and `area_distortion` / `angle_distortion` as `{min, mean, max}` (see
-//! [`crate::param::distortion`]), computed while the output is written.
+//! exact); `area_distortion` (the ratio `r_f`), `area_log_distortion` (`|ln r_f|`, the
+//! symmetric measure: 0 = area preserving) and `angle_distortion` as `{min, mean, max}`
+//! (see [`crate::param::distortion`]), computed while the output is written; and for
+//! `relax` the sweeps run.
 
 use std::path::PathBuf;
 use std::time::Instant;
@@ -107,7 +109,9 @@ struct Stats {
     factorization: Option<&'static str>,
     flipped: usize,
     area_distortion: Summary,
+    area_log_distortion: Summary,
     angle_distortion: Summary,
+    relax_sweeps: Option<usize>,
 }
 
 /// Runs `shapespace param`.
@@ -138,7 +142,7 @@ pub fn run(args: &ParamArgs) -> Result<(), CliError> {
     })?;
     let build_seconds = t.elapsed().as_secs_f64();
     let fail = |e: &dyn std::fmt::Display| CliError::input(format!("{}: {e}", args.mesh.display()));
-    let (out, method, flipped, factorization, distortion, embed_seconds) = match args.domain {
+    let (out, method, flipped, factorization, distortion, embed_seconds, relax_sweeps) = match args.domain {
         Domain::Disk => {
             let method = args.method.unwrap_or(Method::Tutte);
             let weights = match method {
@@ -175,9 +179,9 @@ pub fn run(args: &ParamArgs) -> Result<(), CliError> {
             let out = param.uv.map(|p| [p[0], p[1], 0.0]);
             let uv = param.uv;
             let mesh_ref = &mesh;
-            let distortion: Box<dyn FnOnce() -> (Summary, Summary) + Send + '_> = Box::new(move || {
+            let distortion: Box<dyn FnOnce() -> [Summary; 3] + Send + '_> = Box::new(move || {
                 let d = disk_distortion(mesh_ref, &uv);
-                (d.area_summary, d.angle_summary)
+                [d.area_summary, d.area_log, d.angle_summary]
             });
             (
                 out,
@@ -186,6 +190,7 @@ pub fn run(args: &ParamArgs) -> Result<(), CliError> {
                 Some(param.factorization.name()),
                 distortion,
                 embed_seconds,
+                None,
             )
         }
         Domain::Sphere => {
@@ -222,22 +227,31 @@ pub fn run(args: &ParamArgs) -> Result<(), CliError> {
                     !crate::kernel::sphere::orient(d[a], d[b], d[c]).is_positive()
                 })
                 .count();
+            let d = &emb.distortion;
+            let summaries = [d.area_summary, d.area_log, d.angle_summary];
+            let distortion: Box<dyn FnOnce() -> [Summary; 3] + Send + '_> = Box::new(move || summaries);
+            let sweeps = emb.relax.map(|r| r.iterations);
             let out: crate::mesh::VertexData<Point3> = emb.directions;
-            let (area, angle) = (emb.distortion.area_summary, emb.distortion.angle_summary);
-            let distortion: Box<dyn FnOnce() -> (Summary, Summary) + Send + '_> =
-                Box::new(move || (area, angle));
-            (out, method.name(), flipped, None, distortion, embed_seconds)
+            (
+                out,
+                method.name(),
+                flipped,
+                None,
+                distortion,
+                embed_seconds,
+                sweeps,
+            )
         }
     };
     // Measure the distortion (only for --stats) while the output is written.
     let t = Instant::now();
-    let (written, (area, angle)) = rayon::join(
+    let (written, [area, area_log, angle]) = rayon::join(
         || write_off(&args.output, &mesh.topology, &out),
         || {
             if args.stats {
                 distortion()
             } else {
-                (Summary::of([]), Summary::of([]))
+                [Summary::of([]); 3]
             }
         },
     );
@@ -260,7 +274,9 @@ pub fn run(args: &ParamArgs) -> Result<(), CliError> {
             factorization,
             flipped,
             area_distortion: area,
+            area_log_distortion: area_log,
             angle_distortion: angle,
+            relax_sweeps,
         };
         let line = serde_json::to_string(&stats).map_err(CliError::input)?;
         println!("{line}");
