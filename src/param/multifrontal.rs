@@ -163,20 +163,33 @@ pub fn amd(g: &Graph) -> Vec<u32> {
     if !valid {
         return identity();
     }
+    let sorted = (0..n).all(|i| idx[g.ptr[i]..g.ptr[i + 1]].windows(2).all(|w| w[0] < w[1]));
     let sym = faer::sparse::SymbolicSparseColMatRef::new_unsorted_checked(n, n, &g.ptr, None, &idx);
     let mut perm = vec![0usize; n];
     let mut inv = vec![0usize; n];
-    let req = faer::sparse::linalg::amd::order_maybe_unsorted_scratch::<usize>(n, idx.len());
+    // Without aggressive absorption: on the 100k disk of `benches/param.rs` as fast, and
+    // 3 % fewer flops in the factor.
+    let control = faer::sparse::linalg::amd::Control {
+        aggressive: false,
+        ..Default::default()
+    };
+    use faer::sparse::linalg::amd;
+    let req = if sorted {
+        amd::order_scratch::<usize>(n, idx.len())
+    } else {
+        amd::order_maybe_unsorted_scratch::<usize>(n, idx.len())
+    };
     let Ok(mut mem) = faer::dyn_stack::MemBuffer::try_new(req) else {
         return identity();
     };
-    match faer::sparse::linalg::amd::order_maybe_unsorted(
-        &mut perm,
-        &mut inv,
-        sym,
-        Default::default(),
-        faer::dyn_stack::MemStack::new(&mut mem),
-    ) {
+    let stack = faer::dyn_stack::MemStack::new(&mut mem);
+    // Sorted rows (the triangle graph) skip faer's sorting copy.
+    let done = if sorted {
+        amd::order(&mut perm, &mut inv, sym, control, stack)
+    } else {
+        amd::order_maybe_unsorted(&mut perm, &mut inv, sym, control, stack)
+    };
+    match done {
         Ok(_) => perm.into_iter().map(|x| x as u32).collect(),
         Err(_) => identity(),
     }
@@ -215,6 +228,33 @@ impl Symbolic {
     /// # Complexity
     /// O(nnz(L)) time (column counts by row subtrees), O(n + nnz(A) + Σ r) memory.
     pub fn new(g: &Graph, perm: &[u32]) -> Option<Symbolic> {
+        let (perm, iperm, parent) = Self::tree(g, perm)?;
+        Some(Self::structure(g, perm, iperm, &parent))
+    }
+
+    /// [`Symbolic::new`] and [`Permuted::new`] of the matrix `(ptr, col, val)` at once: the
+    /// permuted matrix is built on another thread while the column counts, supernodes and
+    /// row structures are computed (both need only the postordered permutation).
+    pub fn with_matrix(
+        g: &Graph,
+        perm: &[u32],
+        ptr: &[usize],
+        col: &[u32],
+        val: &[f64],
+    ) -> Option<(Symbolic, Permuted)> {
+        let (perm, iperm, parent) = Self::tree(g, perm)?;
+        let (p2, i2) = (perm.clone(), iperm.clone());
+        let (sym, a) = rayon::join(
+            || Self::structure(g, perm, iperm, &parent),
+            || Permuted::build(&p2, &i2, ptr, col, val),
+        );
+        Some((sym, a?))
+    }
+
+    /// The elimination tree in postorder: the postordered permutation, its inverse, and
+    /// the parents in that order.
+    #[allow(clippy::type_complexity)]
+    fn tree(g: &Graph, perm: &[u32]) -> Option<(Vec<u32>, Vec<u32>, Vec<u32>)> {
         let n = g.len();
         if perm.len() != n || g.idx.iter().any(|&j| j as usize >= n) {
             return None;
@@ -269,6 +309,12 @@ impl Symbolic {
             })
             .collect();
         drop((rank, post));
+        Some((perm, iperm, parent))
+    }
+
+    /// Column counts, supernodes and row structures of the postordered tree.
+    fn structure(g: &Graph, perm: Vec<u32>, iperm: Vec<u32>, parent: &[u32]) -> Symbolic {
+        let n = g.len();
         // Off-diagonal column counts by row subtrees: row i of L holds the tree nodes on the
         // paths from each neighbour j < i up to i.
         let mut count = vec![0u32; n];
@@ -290,7 +336,7 @@ impl Symbolic {
         // Fundamental supernodes: j joins j − 1 when j − 1 is its only child and the
         // structures nest; then relaxed amalgamation.
         let mut nchild = vec![0u32; n];
-        for &p in &parent {
+        for &p in parent {
             if p != NONE {
                 nchild[p as usize] += 1;
             }
@@ -308,7 +354,7 @@ impl Symbolic {
             sn.push(n as u32);
         }
         drop(nchild);
-        let sn = amalgamate(&sn, &parent, &count);
+        let sn = amalgamate(&sn, parent, &count);
         drop(count);
         let ns = sn.len().saturating_sub(1);
         let mut col_sn = vec![0u32; n];
@@ -385,7 +431,7 @@ impl Symbolic {
             u_ptr.push(u_ptr[s] + k * r);
             max_front = max_front.max(k + r);
         }
-        Some(Symbolic {
+        Symbolic {
             n,
             perm,
             iperm,
@@ -397,7 +443,7 @@ impl Symbolic {
             l_ptr,
             u_ptr,
             max_front,
-        })
+        }
     }
 
     /// Number of unknowns.
@@ -542,7 +588,11 @@ impl Permuted {
     /// # Complexity
     /// O(nnz), one sort of each (short) row.
     pub fn new(sym: &Symbolic, ptr: &[usize], col: &[u32], val: &[f64]) -> Option<Permuted> {
-        let n = sym.n;
+        Self::build(&sym.perm, &sym.iperm, ptr, col, val)
+    }
+
+    fn build(perm: &[u32], iperm: &[u32], ptr: &[usize], col: &[u32], val: &[f64]) -> Option<Permuted> {
+        let n = perm.len();
         if ptr.len() != n + 1 || col.len() != val.len() || ptr.last() != Some(&col.len()) {
             return None;
         }
@@ -551,12 +601,12 @@ impl Permuted {
         let mut out_col: Vec<u32> = Vec::with_capacity(col.len());
         let mut row_val: Vec<f64> = Vec::with_capacity(col.len());
         let mut buf: Vec<(u32, f64)> = Vec::with_capacity(16);
-        for new in 0..n {
-            let old = sym.perm[new] as usize;
+        for (new, &old) in perm.iter().enumerate() {
+            let old = old as usize;
             let (lo, hi) = (*ptr.get(old)?, *ptr.get(old + 1)?);
             buf.clear();
             for t in lo..hi {
-                let c = *sym.iperm.get(*col.get(t)? as usize)?;
+                let c = *iperm.get(*col.get(t)? as usize)?;
                 buf.push((c, val[t]));
             }
             buf.sort_unstable_by_key(|e| e.0);

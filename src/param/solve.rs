@@ -19,7 +19,7 @@
 //! [`Factorization`] records which one solved the system.
 
 use super::error::ParamError;
-use super::multifrontal::{self, amd, Graph, Kind, Permuted, Symbolic};
+use super::multifrontal::{self, amd, Graph, Kind, Symbolic};
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::sparse::linalg::cholesky::{
     factorize_symbolic_cholesky, CholeskySymbolicParams, SymmetricOrdering,
@@ -195,10 +195,8 @@ fn multifrontal_solve(sys: &RowSystem, kind: Kind, ordering: Option<&[u32]>) -> 
         );
         graph.ptr.push(graph.idx.len());
     }
-    let symbolic = ordering
-        .and_then(|p| Symbolic::new(&graph, p))
-        .or_else(|| Symbolic::new(&graph, &amd(&graph)))?;
-    let a = Permuted::new(&symbolic, &sys.ptr, &sys.col, &sys.val)?;
+    let analyse = |perm: &[u32]| Symbolic::with_matrix(&graph, perm, &sys.ptr, &sys.col, &sys.val);
+    let (symbolic, a) = ordering.and_then(analyse).or_else(|| analyse(&amd(&graph)))?;
     let factor = multifrontal::factor(&symbolic, &a, kind).ok()?;
     let perm = symbolic.perm();
     let iperm = symbolic.iperm();
