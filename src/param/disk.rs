@@ -27,6 +27,7 @@ use super::TopologySummary;
 use crate::kernel::vec::{cross, dot, norm, sub};
 use crate::kernel::{plane::orient2d, Point2, Point3, Sign};
 use crate::mesh::{FaceId, HalfedgeId, Mesh, Topology, VertexData, VertexId};
+use rayon::prelude::*;
 
 /// Interior weights of the linear system.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default, serde::Serialize)]
@@ -298,46 +299,88 @@ pub fn solve_fixed_ordered(
             },
         }
     };
-    let mut weights_buf: Vec<(HalfedgeId, f64)> = Vec::with_capacity(16);
-    // Assemble all rows once (diagonal first); the signs of the weights decide the solver.
+    // Assemble all rows once (diagonal first), in parallel blocks of free vertices; the
+    // signs of the weights decide the solver.
+    struct Block {
+        lens: Vec<usize>,
+        col: Vec<u32>,
+        val: Vec<f64>,
+        rhs: Vec<[f64; 2]>,
+        all_positive: bool,
+        non_finite: Option<VertexId>,
+    }
+    const BLOCK: usize = 4096;
+    let blocks: Vec<Block> = free
+        .par_chunks(BLOCK)
+        .enumerate()
+        .map(|(b, vs)| {
+            let mut out = Block {
+                lens: Vec::with_capacity(vs.len()),
+                col: Vec::with_capacity(7 * vs.len()),
+                val: Vec::with_capacity(7 * vs.len()),
+                rhs: vec![[0.0; 2]; vs.len()],
+                all_positive: true,
+                non_finite: None,
+            };
+            let mut weights_buf: Vec<(HalfedgeId, f64)> = Vec::with_capacity(16);
+            for (k, &v) in vs.iter().enumerate() {
+                let i = b * BLOCK + k;
+                weights_buf.clear();
+                let mut diag = 0.0;
+                for h in topology.outgoing(v) {
+                    let w = w_of(h);
+                    if !w.is_finite() {
+                        out.non_finite = Some(v);
+                        return out;
+                    }
+                    out.all_positive &= w > 0.0;
+                    diag += w;
+                    weights_buf.push((h, w));
+                }
+                let start = out.col.len();
+                out.col.push(i as u32);
+                out.val.push(diag);
+                for &(h, w) in &weights_buf {
+                    let t = topology.target(h);
+                    match index[t.index()] {
+                        FIXED => {
+                            // Validated above: a fixed vertex has a position.
+                            let p = fixed[t].unwrap_or([0.0, 0.0]);
+                            out.rhs[k][0] += w * p[0];
+                            out.rhs[k][1] += w * p[1];
+                        }
+                        j => {
+                            out.col.push(j);
+                            out.val.push(-w);
+                        }
+                    }
+                }
+                out.lens.push(out.col.len() - start);
+            }
+            out
+        })
+        .collect();
+    let nnz: usize = blocks.iter().map(|b| b.col.len()).sum();
     let mut sys = RowSystem {
         ptr: Vec::with_capacity(n + 1),
-        col: Vec::with_capacity(7 * n),
-        val: Vec::with_capacity(7 * n),
-        rhs: vec![[0.0; 2]; n],
+        col: Vec::with_capacity(nnz),
+        val: Vec::with_capacity(nnz),
+        rhs: Vec::with_capacity(n),
     };
     sys.ptr.push(0);
     let mut all_positive = true;
-    for (i, &v) in free.iter().enumerate() {
-        weights_buf.clear();
-        let mut diag = 0.0;
-        for h in topology.outgoing(v) {
-            let w = w_of(h);
-            if !w.is_finite() {
-                return Err(ParamError::NonFinite { vertex: v });
-            }
-            all_positive &= w > 0.0;
-            diag += w;
-            weights_buf.push((h, w));
+    for block in blocks {
+        if let Some(v) = block.non_finite {
+            return Err(ParamError::NonFinite { vertex: v });
         }
-        sys.col.push(i as u32);
-        sys.val.push(diag);
-        for &(h, w) in &weights_buf {
-            let t = topology.target(h);
-            match index[t.index()] {
-                FIXED => {
-                    // Validated above: a fixed vertex has a position.
-                    let p = fixed[t].unwrap_or([0.0, 0.0]);
-                    sys.rhs[i][0] += w * p[0];
-                    sys.rhs[i][1] += w * p[1];
-                }
-                j => {
-                    sys.col.push(j);
-                    sys.val.push(-w);
-                }
-            }
+        all_positive &= block.all_positive;
+        for len in block.lens {
+            let last = sys.ptr[sys.ptr.len() - 1];
+            sys.ptr.push(last + len);
         }
-        sys.ptr.push(sys.col.len());
+        sys.col.extend_from_slice(&block.col);
+        sys.val.extend_from_slice(&block.val);
+        sys.rhs.extend_from_slice(&block.rhs);
     }
     let structure = match (weights, all_positive) {
         (Weights::Uniform | Weights::Cotangent, true) => Structure::SymmetricPositive,
@@ -428,7 +471,6 @@ pub fn circle_positions(
 /// # Complexity
 /// O(F) orientation tests, in parallel (rayon).
 pub fn flipped_faces(topology: &Topology, uv: &VertexData<Point2>) -> Vec<FaceId> {
-    use rayon::prelude::*;
     (0..topology.face_count() as u32)
         .into_par_iter()
         .map(FaceId)
