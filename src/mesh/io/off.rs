@@ -36,9 +36,6 @@ pub fn read_bytes(bytes: &[u8]) -> Result<Soup, IoError> {
     }
 }
 
-/// One chunk's vertices and triangles.
-type Part = (Vec<[f64; 3]>, Vec<[u32; 3]>);
-
 /// Bytes per chunk of the parallel parse.
 const CHUNK_BYTES: usize = 256 * 1024;
 
@@ -78,29 +75,43 @@ fn read_parallel(bytes: &[u8]) -> Option<Soup> {
         first.push(acc);
         acc += c;
     }
-    let parts: Vec<Option<Part>> = chunks
-        .par_iter()
-        .zip(first.par_iter())
-        .map(|(chunk, &line0)| parse_chunk(chunk, line0, nv, total))
-        .collect();
-    let mut positions = Vec::with_capacity(usize::try_from(nv).ok()?);
-    let mut triangles = Vec::with_capacity(usize::try_from(nf).ok()?);
-    for part in parts {
-        let (p, t) = part?;
-        positions.extend_from_slice(&p);
-        triangles.extend_from_slice(&t);
+    // Each chunk's vertices and faces have known places in the result: parse straight into
+    // disjoint slices of it.
+    let mut positions = vec![[0.0f64; 3]; usize::try_from(nv).ok()?];
+    let mut triangles = vec![[0u32; 3]; usize::try_from(nf).ok()?];
+    let mut jobs = Vec::with_capacity(chunks.len());
+    let (mut pos_rest, mut tri_rest): (&mut [[f64; 3]], &mut [[u32; 3]]) = (&mut positions, &mut triangles);
+    for ((&chunk, &line0), &count) in chunks.iter().zip(&first).zip(&counts) {
+        let end = (line0 + count).min(total);
+        let vertices = (end.min(nv) - line0.min(nv)) as usize;
+        let faces = end.saturating_sub(line0.max(nv)) as usize;
+        let (p, rest) = std::mem::take(&mut pos_rest).split_at_mut(vertices);
+        pos_rest = rest;
+        let (t, rest) = std::mem::take(&mut tri_rest).split_at_mut(faces);
+        tri_rest = rest;
+        jobs.push((chunk, line0, p, t));
     }
-    (positions.len() as u64 == nv && triangles.len() as u64 == nf).then_some(Soup { positions, triangles })
+    let ok = jobs
+        .into_par_iter()
+        .all(|(chunk, line0, p, t)| parse_chunk(chunk, line0, nv, total, p, t).is_some());
+    ok.then_some(Soup { positions, triangles })
 }
 
 /// Parses the lines of one chunk: body line `i` (counted from `line0`) is vertex `i` for
-/// `i < nv`, face `i − nv` for `i < total`, ignored after. `None` for anything the
-/// streaming reader must judge.
-fn parse_chunk(chunk: &[u8], line0: u64, nv: u64, total: u64) -> Option<Part> {
-    let mut positions = Vec::new();
-    let mut triangles = Vec::new();
+/// `i < nv`, face `i − nv` for `i < total`, ignored after; the chunk's vertices go to
+/// `positions` and its faces to `triangles`, which they must fill exactly. `None` for
+/// anything the streaming reader must judge.
+fn parse_chunk(
+    chunk: &[u8],
+    line0: u64,
+    nv: u64,
+    total: u64,
+    positions: &mut [[f64; 3]],
+    triangles: &mut [[u32; 3]],
+) -> Option<()> {
     // A chunk ends just after a newline (or at the end of the input): no empty last line.
     let chunk = chunk.strip_suffix(b"\n").unwrap_or(chunk);
+    let (mut pv, mut pt) = (positions.iter_mut(), triangles.iter_mut());
     for (k, line) in chunk.split(|&b| b == b'\n').enumerate() {
         let i = line0 + k as u64;
         if i >= total {
@@ -111,23 +122,21 @@ fn parse_chunk(chunk: &[u8], line0: u64, nv: u64, total: u64) -> Option<Part> {
         }
         let mut toks = Tokens::new(line);
         if i < nv {
-            let mut p = [0.0f64; 3];
-            for slot in &mut p {
+            let p = pv.next()?;
+            for slot in p.iter_mut() {
                 *slot = parse_f64(toks.next()?)?;
             }
-            positions.push(p);
         } else {
             if parse_u64(toks.next()?)? != 3 {
                 return None;
             }
-            let mut t = [0u32; 3];
-            for slot in &mut t {
+            let t = pt.next()?;
+            for slot in t.iter_mut() {
                 *slot = u32::try_from(parse_u64(toks.next()?)?).ok()?;
             }
-            triangles.push(t);
         }
     }
-    Some((positions, triangles))
+    (pv.next().is_none() && pt.next().is_none()).then_some(())
 }
 
 /// Reads the keyword and the counts `(vertices, faces)`, leaving `lines` after them.
