@@ -310,56 +310,78 @@ pub fn solve_fixed_ordered(
         non_finite: Option<VertexId>,
     }
     const BLOCK: usize = 4096;
-    let blocks: Vec<Block> = free
-        .par_chunks(BLOCK)
-        .enumerate()
-        .map(|(b, vs)| {
-            let mut out = Block {
-                lens: Vec::with_capacity(vs.len()),
-                col: Vec::with_capacity(7 * vs.len()),
-                val: Vec::with_capacity(7 * vs.len()),
-                rhs: vec![[0.0; 2]; vs.len()],
-                all_positive: true,
-                non_finite: None,
-            };
-            let mut weights_buf: Vec<(HalfedgeId, f64)> = Vec::with_capacity(16);
-            for (k, &v) in vs.iter().enumerate() {
-                let i = b * BLOCK + k;
-                weights_buf.clear();
-                let mut diag = 0.0;
-                for h in topology.outgoing(v) {
-                    let w = w_of(h);
-                    if !w.is_finite() {
-                        out.non_finite = Some(v);
-                        return out;
-                    }
-                    out.all_positive &= w > 0.0;
-                    diag += w;
-                    weights_buf.push((h, w));
-                }
-                let start = out.col.len();
-                out.col.push(i as u32);
-                out.val.push(diag);
-                for &(h, w) in &weights_buf {
-                    let t = topology.target(h);
-                    match index[t.index()] {
-                        FIXED => {
-                            // Validated above: a fixed vertex has a position.
-                            let p = fixed[t].unwrap_or([0.0, 0.0]);
-                            out.rhs[k][0] += w * p[0];
-                            out.rhs[k][1] += w * p[1];
+    // Without a given ordering, AMD on the free vertices' graph runs beside the assembly.
+    let free_graph_amd = || {
+        let mut g = Graph {
+            ptr: Vec::with_capacity(n + 1),
+            idx: Vec::with_capacity(6 * n),
+        };
+        g.ptr.push(0);
+        for &v in &free {
+            let start = g.idx.len();
+            g.idx.extend(
+                topology
+                    .neighbors(v)
+                    .map(|w| index[w.index()])
+                    .filter(|&j| j != FIXED),
+            );
+            g.idx[start..].sort_unstable();
+            g.ptr.push(g.idx.len());
+        }
+        multifrontal::amd(&g)
+    };
+    let assemble = || -> Vec<Block> {
+        free.par_chunks(BLOCK)
+            .enumerate()
+            .map(|(b, vs)| {
+                let mut out = Block {
+                    lens: Vec::with_capacity(vs.len()),
+                    col: Vec::with_capacity(7 * vs.len()),
+                    val: Vec::with_capacity(7 * vs.len()),
+                    rhs: vec![[0.0; 2]; vs.len()],
+                    all_positive: true,
+                    non_finite: None,
+                };
+                let mut weights_buf: Vec<(HalfedgeId, f64)> = Vec::with_capacity(16);
+                for (k, &v) in vs.iter().enumerate() {
+                    let i = b * BLOCK + k;
+                    weights_buf.clear();
+                    let mut diag = 0.0;
+                    for h in topology.outgoing(v) {
+                        let w = w_of(h);
+                        if !w.is_finite() {
+                            out.non_finite = Some(v);
+                            return out;
                         }
-                        j => {
-                            out.col.push(j);
-                            out.val.push(-w);
+                        out.all_positive &= w > 0.0;
+                        diag += w;
+                        weights_buf.push((h, w));
+                    }
+                    let start = out.col.len();
+                    out.col.push(i as u32);
+                    out.val.push(diag);
+                    for &(h, w) in &weights_buf {
+                        let t = topology.target(h);
+                        match index[t.index()] {
+                            FIXED => {
+                                // Validated above: a fixed vertex has a position.
+                                let p = fixed[t].unwrap_or([0.0, 0.0]);
+                                out.rhs[k][0] += w * p[0];
+                                out.rhs[k][1] += w * p[1];
+                            }
+                            j => {
+                                out.col.push(j);
+                                out.val.push(-w);
+                            }
                         }
                     }
+                    out.lens.push(out.col.len() - start);
                 }
-                out.lens.push(out.col.len() - start);
-            }
-            out
-        })
-        .collect();
+                out
+            })
+            .collect()
+    };
+    let (blocks, computed_ordering) = rayon::join(assemble, || ordering.is_none().then(free_graph_amd));
     let nnz: usize = blocks.iter().map(|b| b.col.len()).sum();
     let mut sys = RowSystem {
         ptr: Vec::with_capacity(n + 1),
@@ -387,7 +409,10 @@ pub fn solve_fixed_ordered(
         (Weights::MeanValue, true) => Structure::MMatrix,
         _ => Structure::General,
     };
-    let free_ordering = ordering.map(|perm| restrict_ordering(perm, &index));
+    let free_ordering = match ordering {
+        Some(perm) => Some(restrict_ordering(perm, &index)),
+        None => computed_ordering,
+    };
     let (x, factorization) = solve_rows(&sys, structure, free_ordering.as_deref())?;
     drop(sys);
     let uv = topology
