@@ -3,9 +3,9 @@
 //!
 //! The output has the mesh's faces and, per vertex, `(u, v, 0)` (disk) or a direction
 //! (sphere). `--stats` prints one JSON line to stdout: `seconds` (whole command: read,
-//! embed, check, write) and its parts `read_seconds`, `build_seconds` (topology, and for
-//! the disk the fill-reducing ordering computed alongside it), `embed_seconds`,
-//! `write_seconds`; `factorization` (disk: which solver ran, see
+//! embed, check, write) and its parts `read_seconds`, `build_seconds` (topology; for the
+//! disk the fill-reducing ordering is computed on another thread meanwhile and during the
+//! assembly), `embed_seconds`, `write_seconds`; `factorization` (disk: which solver ran, see
 //! [`crate::param::solve::Factorization`]); `flipped` (faces not positively oriented,
 //! exact); `area_distortion` (the ratio `r_f`), `area_log_distortion` (`|ln r_f|`, the
 //! symmetric measure: 0 = area preserving) and `angle_distortion` as `{min, mean, max}`
@@ -13,13 +13,14 @@
 //! `relax` the sweeps run.
 
 use std::path::PathBuf;
+use std::sync::Mutex;
 use std::time::Instant;
 
 use crate::cli::CliError;
 use crate::kernel::Point3;
 use crate::mesh::io::{read_soup, write_off, LoadError, Soup};
 use crate::mesh::Mesh;
-use crate::param::disk::{parameterize_disk_ordered, vertex_ordering};
+use crate::param::disk::{parameterize_disk_ordered, vertex_ordering, VertexOrdering};
 use crate::param::distortion::{disk_distortion, Summary};
 use crate::param::sphere::{embed_sphere, SphereMethod, SphereOptions};
 use crate::param::{DiskOptions, FlipPolicy, Spacing, Weights};
@@ -125,161 +126,174 @@ pub fn run(args: &ParamArgs) -> Result<(), CliError> {
     let t0 = Instant::now();
     let Soup { positions, triangles } = read_soup(&args.mesh).map_err(CliError::input)?;
     let read_seconds = t0.elapsed().as_secs_f64();
-    // The disk's fill-reducing ordering needs only the triangles: compute it on another
-    // thread while the topology is built and validated.
-    let t = Instant::now();
+    // The disk's fill-reducing ordering needs only the triangles: it is computed on another
+    // thread while the topology is built and the rows of the system are assembled, and
+    // asked for just before the factorization.
     let nv = positions.len();
-    let (mesh, ordering) = rayon::join(
-        || Mesh::from_triangles(positions, &triangles),
-        || (args.domain == Domain::Disk).then(|| vertex_ordering(nv, &triangles)),
-    );
-    drop(triangles);
-    let mesh = mesh.map_err(|source| {
-        CliError::input(LoadError::Mesh {
-            path: args.mesh.clone(),
-            source,
-        })
-    })?;
-    let build_seconds = t.elapsed().as_secs_f64();
-    let fail = |e: &dyn std::fmt::Display| CliError::input(format!("{}: {e}", args.mesh.display()));
-    let (out, method, flipped, factorization, distortion, embed_seconds, relax_sweeps) = match args.domain {
-        Domain::Disk => {
-            let method = args.method.unwrap_or(Method::Tutte);
-            let weights = match method {
-                Method::Tutte => Weights::Uniform,
-                Method::MeanValue => Weights::MeanValue,
-                Method::Cotan => Weights::Cotangent,
-                other => {
-                    return Err(CliError::input(format!(
-                        "method {other:?} is a sphere method; the disk takes tutte, mean-value or cotan"
-                    )))
-                }
-            };
-            let opts = DiskOptions {
-                weights,
-                spacing: match args.spacing {
-                    SpacingArg::Uniform => Spacing::Uniform,
-                    SpacingArg::Chord => Spacing::Chord,
-                },
-                on_flip: match args.on_flip {
-                    OnFlip::Error => FlipPolicy::Error,
-                    OnFlip::Fallback => FlipPolicy::FallBackToMeanValue,
-                    OnFlip::Keep => FlipPolicy::Keep,
-                },
-            };
-            let t = Instant::now();
-            let param =
-                parameterize_disk_ordered(&mesh, &opts, ordering.as_deref()).map_err(|e| match e {
-                    crate::param::ParamError::Flipped { .. } => {
-                        CliError::negative(format!("{}: {e}", args.mesh.display()))
-                    }
-                    e => fail(&e),
-                })?;
-            let embed_seconds = t.elapsed().as_secs_f64();
-            let out = param.uv.map(|p| [p[0], p[1], 0.0]);
-            let uv = param.uv;
-            let mesh_ref = &mesh;
-            let distortion: Box<dyn FnOnce() -> [Summary; 3] + Send + '_> = Box::new(move || {
-                let d = disk_distortion(mesh_ref, &uv);
-                [d.area_summary, d.area_log, d.angle_summary]
-            });
-            (
-                out,
-                param.weights_used.name(),
-                param.flipped.len(),
-                Some(param.factorization.name()),
-                distortion,
-                embed_seconds,
-                None,
-            )
-        }
-        Domain::Sphere => {
-            let method = match args.method.unwrap_or(Method::Stereo) {
-                Method::Star => SphereMethod::Star,
-                Method::Stereo => SphereMethod::Stereo,
-                Method::Relax => SphereMethod::Relax,
-                other => {
-                    return Err(CliError::input(format!(
-                        "method {other:?} is a disk method; the sphere takes star, stereo or relax"
-                    )))
-                }
-            };
-            let bar = indicatif::ProgressBar::new(0);
-            bar.set_style(
-                indicatif::ProgressStyle::with_template("relax {bar:40} {pos}/{len} sweeps")
-                    .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-            );
-            let mut progress = |done: usize, total: usize| {
-                bar.set_length(total as u64);
-                bar.set_position(done as u64);
-            };
-            let t = Instant::now();
-            let emb = embed_sphere(&mesh, method, &SphereOptions::default(), &mut progress)
-                .map_err(|e| fail(&e))?;
-            bar.finish_and_clear();
-            let embed_seconds = t.elapsed().as_secs_f64();
-            let flipped = mesh
-                .topology
-                .faces()
-                .filter(|&f| {
-                    let [a, b, c] = mesh.topology.triangle(f);
-                    let d = &emb.directions;
-                    !crate::kernel::sphere::orient(d[a], d[b], d[c]).is_positive()
-                })
-                .count();
-            let d = &emb.distortion;
-            let summaries = [d.area_summary, d.area_log, d.angle_summary];
-            let distortion: Box<dyn FnOnce() -> [Summary; 3] + Send + '_> = Box::new(move || summaries);
-            let sweeps = emb.relax.map(|r| r.iterations);
-            let out: crate::mesh::VertexData<Point3> = emb.directions;
-            (
-                out,
-                method.name(),
-                flipped,
-                None,
-                distortion,
-                embed_seconds,
-                sweeps,
-            )
-        }
+    let (send, receive) = std::sync::mpsc::channel::<Vec<u32>>();
+    let receive = Mutex::new(receive);
+    // An empty ordering (the thread failed and dropped the sender) is ignored.
+    let ordering = || {
+        receive
+            .lock()
+            .ok()
+            .and_then(|r| r.recv().ok())
+            .unwrap_or_default()
     };
-    // Measure the distortion (only for --stats) while the output is written.
-    let t = Instant::now();
-    let (written, [area, area_log, angle]) = rayon::join(
-        || write_off(&args.output, &mesh.topology, &out),
-        || {
-            if args.stats {
-                distortion()
-            } else {
-                [Summary::of([]); 3]
+    std::thread::scope(|scope| {
+        if args.domain == Domain::Disk {
+            let triangles = &triangles;
+            scope.spawn(move || send.send(vertex_ordering(nv, triangles)));
+        }
+        let t = Instant::now();
+        let mesh = Mesh::from_triangles(positions, &triangles).map_err(|source| {
+            CliError::input(LoadError::Mesh {
+                path: args.mesh.clone(),
+                source,
+            })
+        })?;
+        let build_seconds = t.elapsed().as_secs_f64();
+        let fail = |e: &dyn std::fmt::Display| CliError::input(format!("{}: {e}", args.mesh.display()));
+        let (out, method, flipped, factorization, distortion, embed_seconds, relax_sweeps) = match args.domain
+        {
+            Domain::Disk => {
+                let method = args.method.unwrap_or(Method::Tutte);
+                let weights = match method {
+                    Method::Tutte => Weights::Uniform,
+                    Method::MeanValue => Weights::MeanValue,
+                    Method::Cotan => Weights::Cotangent,
+                    other => {
+                        return Err(CliError::input(format!(
+                            "method {other:?} is a sphere method; the disk takes tutte, mean-value or cotan"
+                        )))
+                    }
+                };
+                let opts = DiskOptions {
+                    weights,
+                    spacing: match args.spacing {
+                        SpacingArg::Uniform => Spacing::Uniform,
+                        SpacingArg::Chord => Spacing::Chord,
+                    },
+                    on_flip: match args.on_flip {
+                        OnFlip::Error => FlipPolicy::Error,
+                        OnFlip::Fallback => FlipPolicy::FallBackToMeanValue,
+                        OnFlip::Keep => FlipPolicy::Keep,
+                    },
+                };
+                let t = Instant::now();
+                let param = parameterize_disk_ordered(&mesh, &opts, VertexOrdering::Deferred(&ordering))
+                    .map_err(|e| match e {
+                        crate::param::ParamError::Flipped { .. } => {
+                            CliError::negative(format!("{}: {e}", args.mesh.display()))
+                        }
+                        e => fail(&e),
+                    })?;
+                let embed_seconds = t.elapsed().as_secs_f64();
+                let out = param.uv.map(|p| [p[0], p[1], 0.0]);
+                let uv = param.uv;
+                let mesh_ref = &mesh;
+                let distortion: Box<dyn FnOnce() -> [Summary; 3] + Send + '_> = Box::new(move || {
+                    let d = disk_distortion(mesh_ref, &uv);
+                    [d.area_summary, d.area_log, d.angle_summary]
+                });
+                (
+                    out,
+                    param.weights_used.name(),
+                    param.flipped.len(),
+                    Some(param.factorization.name()),
+                    distortion,
+                    embed_seconds,
+                    None,
+                )
             }
-        },
-    );
-    written.map_err(CliError::input)?;
-    let write_seconds = t.elapsed().as_secs_f64();
-    if args.stats {
-        let stats = Stats {
-            domain: match args.domain {
-                Domain::Disk => "disk",
-                Domain::Sphere => "sphere",
-            },
-            method,
-            vertices: mesh.topology.vertex_count(),
-            faces: mesh.topology.face_count(),
-            seconds: t0.elapsed().as_secs_f64(),
-            read_seconds,
-            build_seconds,
-            embed_seconds,
-            write_seconds,
-            factorization,
-            flipped,
-            area_distortion: area,
-            area_log_distortion: area_log,
-            angle_distortion: angle,
-            relax_sweeps,
+            Domain::Sphere => {
+                let method = match args.method.unwrap_or(Method::Stereo) {
+                    Method::Star => SphereMethod::Star,
+                    Method::Stereo => SphereMethod::Stereo,
+                    Method::Relax => SphereMethod::Relax,
+                    other => {
+                        return Err(CliError::input(format!(
+                            "method {other:?} is a disk method; the sphere takes star, stereo or relax"
+                        )))
+                    }
+                };
+                let bar = indicatif::ProgressBar::new(0);
+                bar.set_style(
+                    indicatif::ProgressStyle::with_template("relax {bar:40} {pos}/{len} sweeps")
+                        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+                );
+                let mut progress = |done: usize, total: usize| {
+                    bar.set_length(total as u64);
+                    bar.set_position(done as u64);
+                };
+                let t = Instant::now();
+                let emb = embed_sphere(&mesh, method, &SphereOptions::default(), &mut progress)
+                    .map_err(|e| fail(&e))?;
+                bar.finish_and_clear();
+                let embed_seconds = t.elapsed().as_secs_f64();
+                let flipped = mesh
+                    .topology
+                    .faces()
+                    .filter(|&f| {
+                        let [a, b, c] = mesh.topology.triangle(f);
+                        let d = &emb.directions;
+                        !crate::kernel::sphere::orient(d[a], d[b], d[c]).is_positive()
+                    })
+                    .count();
+                let d = &emb.distortion;
+                let summaries = [d.area_summary, d.area_log, d.angle_summary];
+                let distortion: Box<dyn FnOnce() -> [Summary; 3] + Send + '_> = Box::new(move || summaries);
+                let sweeps = emb.relax.map(|r| r.iterations);
+                let out: crate::mesh::VertexData<Point3> = emb.directions;
+                (
+                    out,
+                    method.name(),
+                    flipped,
+                    None,
+                    distortion,
+                    embed_seconds,
+                    sweeps,
+                )
+            }
         };
-        let line = serde_json::to_string(&stats).map_err(CliError::input)?;
-        println!("{line}");
-    }
-    Ok(())
+        // Measure the distortion (only for --stats) while the output is written.
+        let t = Instant::now();
+        let (written, [area, area_log, angle]) = rayon::join(
+            || write_off(&args.output, &mesh.topology, &out),
+            || {
+                if args.stats {
+                    distortion()
+                } else {
+                    [Summary::of([]); 3]
+                }
+            },
+        );
+        written.map_err(CliError::input)?;
+        let write_seconds = t.elapsed().as_secs_f64();
+        if args.stats {
+            let stats = Stats {
+                domain: match args.domain {
+                    Domain::Disk => "disk",
+                    Domain::Sphere => "sphere",
+                },
+                method,
+                vertices: mesh.topology.vertex_count(),
+                faces: mesh.topology.face_count(),
+                seconds: t0.elapsed().as_secs_f64(),
+                read_seconds,
+                build_seconds,
+                embed_seconds,
+                write_seconds,
+                factorization,
+                flipped,
+                area_distortion: area,
+                area_log_distortion: area_log,
+                angle_distortion: angle,
+                relax_sweeps,
+            };
+            let line = serde_json::to_string(&stats).map_err(CliError::input)?;
+            println!("{line}");
+        }
+        Ok(())
+    })
 }

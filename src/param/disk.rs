@@ -131,18 +131,43 @@ pub struct DiskParam {
 /// assert_eq!(param.uv.values()[1], [1.0, 0.0]); // smallest boundary vertex at angle 0
 /// ```
 pub fn parameterize_disk(mesh: &Mesh, opts: &DiskOptions) -> Result<DiskParam, ParamError> {
-    parameterize_disk_ordered(mesh, opts, None)
+    parameterize_disk_ordered(mesh, opts, VertexOrdering::Amd)
 }
 
-/// [`parameterize_disk`] with a fill-reducing ordering of the mesh's vertices (see
-/// [`vertex_ordering`]); the result is the same up to rounding.
+/// Where the fill-reducing ordering of the linear system comes from.
+#[derive(Clone, Copy)]
+pub enum VertexOrdering<'a> {
+    /// AMD on the free vertices' graph, computed beside the assembly of the rows.
+    Amd,
+    /// An ordering of all vertices (`ordering[k]` is the vertex eliminated `k`-th, e.g.
+    /// from [`vertex_ordering`]); the fixed vertices are skipped. One that is not a
+    /// permutation of the vertices is ignored (AMD is computed instead).
+    Given(&'a [u32]),
+    /// As [`VertexOrdering::Given`], but asked for (once) only when the rows are
+    /// assembled: a caller can compute it on another thread meanwhile (the closure may
+    /// block until it is ready).
+    Deferred(&'a (dyn Fn() -> Vec<u32> + Sync)),
+}
+
+impl std::fmt::Debug for VertexOrdering<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            VertexOrdering::Amd => f.write_str("Amd"),
+            VertexOrdering::Given(p) => write!(f, "Given({} vertices)", p.len()),
+            VertexOrdering::Deferred(_) => f.write_str("Deferred"),
+        }
+    }
+}
+
+/// [`parameterize_disk`] with the fill-reducing ordering from `ordering`; the result is
+/// the same up to rounding.
 ///
 /// # Errors
 /// As [`parameterize_disk`].
 pub fn parameterize_disk_ordered(
     mesh: &Mesh,
     opts: &DiskOptions,
-    ordering: Option<&[u32]>,
+    ordering: VertexOrdering<'_>,
 ) -> Result<DiskParam, ParamError> {
     let topo = &mesh.topology;
     require_triangles(topo)?;
@@ -229,13 +254,10 @@ pub fn solve_fixed(
     weights: Weights,
     fixed: &VertexData<Option<Point2>>,
 ) -> Result<(VertexData<Point2>, Factorization), ParamError> {
-    solve_fixed_ordered(topology, positions, weights, fixed, None)
+    solve_fixed_ordered(topology, positions, weights, fixed, VertexOrdering::Amd)
 }
 
-/// [`solve_fixed`] with a fill-reducing `ordering` of all vertices (`ordering[k]` is the
-/// vertex eliminated `k`-th, e.g. from [`vertex_ordering`]); the fixed vertices are
-/// skipped. An ordering that is not a permutation of the vertices is ignored (AMD is
-/// computed instead).
+/// [`solve_fixed`] with the fill-reducing ordering from `ordering`.
 ///
 /// # Errors
 /// As [`solve_fixed`].
@@ -244,7 +266,7 @@ pub fn solve_fixed_ordered(
     positions: Option<&VertexData<Point3>>,
     weights: Weights,
     fixed: &VertexData<Option<Point2>>,
-    ordering: Option<&[u32]>,
+    ordering: VertexOrdering<'_>,
 ) -> Result<(VertexData<Point2>, Factorization), ParamError> {
     let nv = topology.vertex_count();
     if fixed.len() != nv {
@@ -381,7 +403,9 @@ pub fn solve_fixed_ordered(
             })
             .collect()
     };
-    let (blocks, computed_ordering) = rayon::join(assemble, || ordering.is_none().then(free_graph_amd));
+    let (blocks, computed_ordering) = rayon::join(assemble, || {
+        matches!(ordering, VertexOrdering::Amd).then(free_graph_amd)
+    });
     let nnz: usize = blocks.iter().map(|b| b.col.len()).sum();
     let mut sys = RowSystem {
         ptr: Vec::with_capacity(n + 1),
@@ -410,8 +434,9 @@ pub fn solve_fixed_ordered(
         _ => Structure::General,
     };
     let free_ordering = match ordering {
-        Some(perm) => Some(restrict_ordering(perm, &index)),
-        None => computed_ordering,
+        VertexOrdering::Given(perm) => Some(restrict_ordering(perm, &index)),
+        VertexOrdering::Deferred(get) => Some(restrict_ordering(&get(), &index)),
+        VertexOrdering::Amd => computed_ordering,
     };
     let (x, factorization) = solve_rows(&sys, structure, free_ordering.as_deref())?;
     drop(sys);
@@ -426,7 +451,7 @@ pub fn solve_fixed_ordered(
 }
 
 /// A fill-reducing elimination order of all `vertex_count` vertices of a triangle list
-/// (AMD on its edge graph), for [`parameterize_disk_ordered`] and [`solve_fixed_ordered`].
+/// (AMD on its edge graph), for [`VertexOrdering::Given`] and [`VertexOrdering::Deferred`].
 /// It needs only the triangles, so a caller can compute it while the topology is being
 /// built.
 ///
