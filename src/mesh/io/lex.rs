@@ -61,7 +61,7 @@ impl<R: BufRead> Lines<R> {
 }
 
 #[inline]
-fn is_space(b: u8) -> bool {
+pub(crate) fn is_space(b: u8) -> bool {
     matches!(b, b' ' | b'\t' | b'\r' | 0x0b | 0x0c)
 }
 
@@ -116,6 +116,51 @@ pub(crate) fn is_blank(line: &[u8]) -> bool {
 #[inline]
 pub(crate) fn parse_f64(tok: &[u8]) -> Option<f64> {
     fast_float2::parse::<f64, _>(tok).ok()
+}
+
+/// A cursor over one line for the fast paths: the same tokens as [`Tokens`], parsed in
+/// place.
+pub(crate) struct Cursor<'a> {
+    s: &'a [u8],
+    i: usize,
+}
+
+impl<'a> Cursor<'a> {
+    pub fn new(s: &'a [u8]) -> Self {
+        Cursor { s, i: 0 }
+    }
+
+    #[inline]
+    fn skip_space(&mut self) {
+        while self.i < self.s.len() && is_space(self.s[self.i]) {
+            self.i += 1;
+        }
+    }
+
+    /// The next token as [`parse_f64`] reads it (`None` if there is none or it is not
+    /// entirely a number). Parses in place instead of finding the token's end first.
+    #[inline]
+    pub fn f64(&mut self) -> Option<f64> {
+        self.skip_space();
+        let rest = self.s.get(self.i..).filter(|r| !r.is_empty())?;
+        let (x, used) = fast_float2::parse_partial::<f64, _>(rest).ok()?;
+        self.i += used;
+        match self.s.get(self.i) {
+            Some(&b) if !is_space(b) => None,
+            _ => Some(x),
+        }
+    }
+
+    /// The next token as [`parse_u64`] reads it.
+    #[inline]
+    pub fn u64(&mut self) -> Option<u64> {
+        self.skip_space();
+        let start = self.i;
+        while self.i < self.s.len() && !is_space(self.s[self.i]) {
+            self.i += 1;
+        }
+        parse_u64(&self.s[start..self.i])
+    }
 }
 
 /// A decimal integer (optional sign), checked for overflow.
@@ -191,6 +236,34 @@ mod tests {
         assert_eq!(parse_u64(b"18446744073709551615"), Some(u64::MAX));
         assert_eq!(parse_u64(b"18446744073709551616"), None);
         assert_eq!(parse_u64(b"-1"), None);
+    }
+
+    #[test]
+    fn the_cursor_reads_what_tokens_and_the_parsers_read() {
+        let lines: &[&[u8]] = &[
+            b" 1.5\t-2e3  nan 7",
+            b"1.5x 2 3",
+            b"+4 5 x",
+            b"inf -inf 1e400",
+            b"0x10 1",
+            b"",
+            b"   ",
+        ];
+        for &line in lines {
+            let mut c = Cursor::new(line);
+            for tok in Tokens::new(line) {
+                let want = parse_f64(tok);
+                let got = c.f64();
+                assert_eq!(got.map(f64::to_bits), want.map(f64::to_bits), "{:?}", show(line));
+                if want.is_none() {
+                    break;
+                }
+            }
+            let mut c = Cursor::new(line);
+            for tok in Tokens::new(line) {
+                assert_eq!(c.u64(), parse_u64(tok), "{:?}", show(line));
+            }
+        }
     }
 
     #[test]

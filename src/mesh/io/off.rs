@@ -19,7 +19,7 @@
 //! hands the same bytes to [`read`], so results and error messages are the streaming
 //! reader's in every case.
 
-use super::lex::{is_blank, parse_f64, parse_u64, show, strip_comment, Lines, Tokens};
+use super::lex::{is_blank, parse_f64, parse_u64, show, strip_comment, Cursor, Lines, Tokens};
 use super::polygon::FaceSink;
 use super::{capped_capacity, IoError, Location, Soup};
 use std::io::BufRead;
@@ -120,19 +120,19 @@ fn parse_chunk(
         if line.contains(&b'#') || is_blank(line) {
             return None;
         }
-        let mut toks = Tokens::new(line);
+        let mut c = Cursor::new(line);
         if i < nv {
             let p = pv.next()?;
             for slot in p.iter_mut() {
-                *slot = parse_f64(toks.next()?)?;
+                *slot = c.f64()?;
             }
         } else {
-            if parse_u64(toks.next()?)? != 3 {
+            if c.u64()? != 3 {
                 return None;
             }
             let t = pt.next()?;
             for slot in t.iter_mut() {
-                *slot = u32::try_from(parse_u64(toks.next()?)?).ok()?;
+                *slot = u32::try_from(c.u64()?).ok()?;
             }
         }
     }
