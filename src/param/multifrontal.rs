@@ -659,9 +659,6 @@ pub struct Factor {
     kind: Kind,
     l: Vec<f64>,
     u: Vec<f64>,
-    /// The split the factorization ran with (see [`plan`]), reused by the solves.
-    tasks: Vec<usize>,
-    top: Vec<bool>,
 }
 
 impl Factor {
@@ -1119,46 +1116,25 @@ fn factor_split(
             &mut u[ul..uh],
         )?;
     }
-    Ok(Factor {
-        kind,
-        l,
-        u,
-        tasks,
-        top,
-    })
+    Ok(Factor { kind, l, u })
 }
 
-/// The unknowns a solve over one subtree touches: its own columns `base..base + own.len()`
-/// and, past them, the rows `outside` (increasing) kept in `ext`. For the whole tree
-/// `own` is everything.
-struct View<'a> {
-    base: usize,
-    own: &'a mut [[f64; 2]],
-    outside: &'a [u32],
-    ext: &'a mut [[f64; 2]],
-    /// Set when an index was neither own nor outside (a broken invariant): the caller then
-    /// solves sequentially instead.
-    broken: bool,
-    spare: [f64; 2],
+/// Access to the unknowns of a solve.
+trait Unknowns {
+    fn at(&mut self, g: usize) -> &mut [f64; 2];
 }
 
-impl View<'_> {
-    #[inline]
+/// All unknowns.
+struct Whole<'a>(&'a mut [[f64; 2]]);
+
+impl Unknowns for Whole<'_> {
+    #[inline(always)]
     fn at(&mut self, g: usize) -> &mut [f64; 2] {
-        if g >= self.base && g - self.base < self.own.len() {
-            return &mut self.own[g - self.base];
-        }
-        match self.outside.binary_search(&(g as u32)) {
-            Ok(p) => &mut self.ext[p],
-            Err(_) => {
-                self.broken = true;
-                &mut self.spare
-            }
-        }
+        &mut self.0[g]
     }
 }
 
-fn forward(sym: &Symbolic, fac: &Factor, s: usize, x: &mut View<'_>) {
+fn forward(sym: &Symbolic, fac: &Factor, s: usize, x: &mut impl Unknowns) {
     let lu = fac.kind == Kind::Lu;
     let b = sym.sn[s] as usize;
     let k = (sym.sn[s + 1] - sym.sn[s]) as usize;
@@ -1185,7 +1161,7 @@ fn forward(sym: &Symbolic, fac: &Factor, s: usize, x: &mut View<'_>) {
     }
 }
 
-fn backward(sym: &Symbolic, fac: &Factor, s: usize, x: &mut View<'_>) {
+fn backward(sym: &Symbolic, fac: &Factor, s: usize, x: &mut impl Unknowns) {
     let lu = fac.kind == Kind::Lu;
     let b = sym.sn[s] as usize;
     let k = (sym.sn[s + 1] - sym.sn[s]) as usize;
@@ -1227,146 +1203,21 @@ fn backward(sym: &Symbolic, fac: &Factor, s: usize, x: &mut View<'_>) {
 }
 
 /// Solves `A x = b` in place for two right-hand sides stored side by side, `x[i]` for
-/// unknown `i` of the solver's order (see [`Symbolic::perm`]). The subtrees the
-/// factorization ran in parallel are solved in parallel too (their contributions to the
-/// rest are summed per subtree first, so the rounding differs from a one-thread solve by a
-/// few units in the last place).
+/// unknown `i` of the solver's order (see [`Symbolic::perm`]). Sequential: a solve over
+/// the subtrees the factorization split, each summing its contributions to the rows
+/// outside it, measured slower on two cores (25 ms against 18 ms on the 100k disk) than
+/// this plain pass.
 ///
 /// # Complexity
 /// O(nnz(L)) (twice for LU).
 pub fn solve_in_place(sym: &Symbolic, fac: &Factor, x: &mut [[f64; 2]]) {
-    if fac.tasks.is_empty() || !solve_split(sym, fac, x) {
-        solve_sequential(sym, fac, x);
-    }
-}
-
-fn solve_sequential(sym: &Symbolic, fac: &Factor, x: &mut [[f64; 2]]) {
     let ns = sym.supernodes();
-    let mut view = View {
-        base: 0,
-        own: x,
-        outside: &[],
-        ext: &mut [],
-        broken: false,
-        spare: [0.0; 2],
-    };
+    let mut whole = Whole(x);
     for s in 0..ns {
-        forward(sym, fac, s, &mut view);
-    }
-    for s in (0..ns).rev() {
-        backward(sym, fac, s, &mut view);
-    }
-}
-
-/// The split solve; `false` (with `x` untouched) if an invariant failed.
-fn solve_split(sym: &Symbolic, fac: &Factor, x: &mut [[f64; 2]]) -> bool {
-    use rayon::prelude::*;
-    let ns = sym.supernodes();
-    let spans: Vec<(usize, usize, usize, usize)> = fac
-        .tasks
-        .iter()
-        .map(|&t| {
-            let first = subtree_start(sym, t);
-            (first, t, sym.sn[first] as usize, sym.sn[t + 1] as usize)
-        })
-        .collect();
-    let outside = |t: usize| &sym.rows[sym.row_ptr[t]..sym.row_ptr[t + 1]];
-    let spans_ref = &spans;
-    fn split<'x>(x: &'x mut [[f64; 2]], spans: &[(usize, usize, usize, usize)]) -> Vec<&'x mut [[f64; 2]]> {
-        let mut parts = Vec::with_capacity(spans.len());
-        let mut rest = x;
-        let mut at = 0;
-        for &(_, _, c0, c1) in spans {
-            let (_, tail) = std::mem::take(&mut rest).split_at_mut(c0 - at);
-            let (mine, tail) = tail.split_at_mut(c1 - c0);
-            parts.push(mine);
-            rest = tail;
-            at = c1;
-        }
-        parts
-    }
-    let original = x.to_vec();
-    // Forward: subtrees in parallel, each accumulating what it subtracts from the rows
-    // outside it; then those sums; then the top of the tree.
-    let ext: Vec<Option<Vec<[f64; 2]>>> = split(x, spans_ref)
-        .into_par_iter()
-        .zip(spans.par_iter())
-        .map(|(own, &(first, t, c0, _))| {
-            let mut ext = vec![[0.0; 2]; outside(t).len()];
-            let mut view = View {
-                base: c0,
-                own,
-                outside: outside(t),
-                ext: &mut ext,
-                broken: false,
-                spare: [0.0; 2],
-            };
-            for s in first..=t {
-                forward(sym, fac, s, &mut view);
-            }
-            (!view.broken).then_some(ext)
-        })
-        .collect();
-    let mut sums = Vec::with_capacity(ext.len());
-    for e in ext {
-        match e {
-            Some(e) => sums.push(e),
-            None => {
-                x.copy_from_slice(&original);
-                return false;
-            }
-        }
-    }
-    for (&(_, t, _, _), e) in spans.iter().zip(&sums) {
-        for (&g, d) in outside(t).iter().zip(e) {
-            x[g as usize][0] += d[0];
-            x[g as usize][1] += d[1];
-        }
-    }
-    let mut whole = View {
-        base: 0,
-        own: x,
-        outside: &[],
-        ext: &mut [],
-        broken: false,
-        spare: [0.0; 2],
-    };
-    for s in (0..ns).filter(|&s| fac.top[s]) {
         forward(sym, fac, s, &mut whole);
     }
-    // Backward: the top of the tree, then the subtrees in parallel, each reading the rows
-    // outside it from a copy.
-    for s in (0..ns).rev().filter(|&s| fac.top[s]) {
+    for s in (0..ns).rev() {
         backward(sym, fac, s, &mut whole);
-    }
-    let copies: Vec<Vec<[f64; 2]>> = spans
-        .iter()
-        .map(|&(_, t, _, _)| outside(t).iter().map(|&g| x[g as usize]).collect())
-        .collect();
-    let ok = split(x, spans_ref)
-        .into_par_iter()
-        .zip(spans.par_iter())
-        .zip(copies)
-        .map(|((own, &(first, t, c0, _)), mut ext)| {
-            let mut view = View {
-                base: c0,
-                own,
-                outside: outside(t),
-                ext: &mut ext,
-                broken: false,
-                spare: [0.0; 2],
-            };
-            for s in (first..=t).rev() {
-                backward(sym, fac, s, &mut view);
-            }
-            !view.broken
-        })
-        .collect::<Vec<bool>>();
-    if ok.iter().all(|&b| b) {
-        true
-    } else {
-        x.copy_from_slice(&original);
-        false
     }
 }
 
@@ -1533,18 +1384,6 @@ mod tests {
             let par = factor_split(&sym, &a, kind, 4, 0.0).expect("pivots");
             let bits = |f: &Factor| f.l.iter().chain(&f.u).map(|x| x.to_bits()).collect::<Vec<_>>();
             assert_eq!(bits(&seq), bits(&par), "sym {symmetric}");
-            // The split solve agrees with the sequential one up to rounding.
-            let b: Vec<[f64; 2]> = (0..600)
-                .map(|i| [(i % 5) as f64 - 2.0, (i % 11) as f64])
-                .collect();
-            let mut y1 = b.clone();
-            solve_sequential(&sym, &seq, &mut y1);
-            let mut y2 = b.clone();
-            assert!(solve_split(&sym, &par, &mut y2), "split solve ran");
-            let scale = y1.iter().fold(1.0f64, |m, y| m.max(y[0].abs()).max(y[1].abs()));
-            for (a, c) in y1.iter().zip(&y2) {
-                assert!((a[0] - c[0]).abs() <= 1e-12 * scale && (a[1] - c[1]).abs() <= 1e-12 * scale);
-            }
         }
     }
 
