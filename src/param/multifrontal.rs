@@ -29,7 +29,7 @@
 //! runs the multifrontal method in postorder with the update matrices on one stack. Per
 //! supernode of `k` columns and `r` rows below its diagonal block the factor keeps the
 //! `(k + r) × k` column panel of `L` (column-major; its top `k × k` block holds `L₁₁` and,
-//! for LU, `U₁₁` above the diagonal) and, for LU, the `k × r` row panel of `U` (row-major).
+//! for LU, `U₁₁` above the diagonal) and, for LU, the `k × r` row panel of `U` (column-major).
 
 use faer::linalg::matmul::triangular::BlockStructure;
 use faer::reborrow::{Reborrow, ReborrowMut};
@@ -675,6 +675,7 @@ struct Work {
     stack: Vec<f64>,
     starts: Vec<usize>,
     loc: Vec<usize>,
+    runs: Vec<(usize, usize)>,
 }
 
 /// Assembles the front of supernode `s` into `w.front` (`m × m`, column-major, zeroed
@@ -727,14 +728,32 @@ fn assemble(sym: &Symbolic, s: usize, a: &Permuted, kind: Kind, w: &mut Work) {
         let upd = &w.stack[st..st + rc * rc];
         w.loc.clear();
         w.loc.extend(crow.iter().map(|&g| map[g as usize] as usize));
+        // Runs of consecutive local rows: each is added as one slice.
+        w.runs.clear();
+        let mut p = 0;
+        while p < rc {
+            let mut e = p + 1;
+            while e < rc && w.loc[e] == w.loc[e - 1] + 1 {
+                e += 1;
+            }
+            w.runs.push((p, e));
+            p = e;
+        }
         for (q, &lq) in w.loc.iter().enumerate() {
             let col = &upd[q * rc..(q + 1) * rc];
             let dst = lq * m;
             // Cholesky keeps the lower triangle only; local indices increase with global
             // ones, so the child's lower triangle lands in the parent's.
             let from = if lu { 0 } else { q };
-            for (&lp, &v) in w.loc[from..].iter().zip(&col[from..]) {
-                f[lp + dst] += v;
+            for &(p0, p1) in &w.runs {
+                if p1 <= from {
+                    continue;
+                }
+                let p0 = p0.max(from);
+                let at = w.loc[p0] + dst;
+                for (x, &v) in f[at..at + (p1 - p0)].iter_mut().zip(&col[p0..p1]) {
+                    *x += v;
+                }
             }
         }
     }
@@ -898,6 +917,7 @@ impl Work {
             stack: Vec::new(),
             starts: Vec::new(),
             loc: Vec::new(),
+            runs: Vec::new(),
         }
     }
 }
@@ -924,10 +944,8 @@ fn front(
     })?;
     l.copy_from_slice(&f[..m * k]);
     if kind == Kind::Lu && r > 0 {
-        for (j, urow) in u.chunks_exact_mut(r).enumerate() {
-            for (p, x) in urow.iter_mut().enumerate() {
-                *x = f[j + (k + p) * m];
-            }
+        for (p, ucol) in u.chunks_exact_mut(k).enumerate() {
+            ucol.copy_from_slice(&f[(k + p) * m..(k + p) * m + k]);
         }
     }
     if r > 0 {
@@ -1161,44 +1179,55 @@ fn forward(sym: &Symbolic, fac: &Factor, s: usize, x: &mut impl Unknowns) {
     }
 }
 
-fn backward(sym: &Symbolic, fac: &Factor, s: usize, x: &mut impl Unknowns) {
-    let lu = fac.kind == Kind::Lu;
+fn backward(sym: &Symbolic, fac: &Factor, s: usize, x: &mut impl Unknowns, y: &mut Vec<[f64; 2]>) {
     let b = sym.sn[s] as usize;
     let k = (sym.sn[s + 1] - sym.sn[s]) as usize;
     let rows = &sym.rows[sym.row_ptr[s]..sym.row_ptr[s + 1]];
     let r = rows.len();
     let m = k + r;
     let panel = &fac.l[sym.l_ptr[s]..sym.l_ptr[s + 1]];
-    for j in (0..k).rev() {
-        let mut acc = *x.at(b + j);
-        let diag = panel[j + j * m];
-        if lu {
-            let urow = &fac.u[sym.u_ptr[s] + j * r..sym.u_ptr[s] + (j + 1) * r];
-            for (&g, &c) in rows.iter().zip(urow) {
-                let xg = *x.at(g as usize);
-                acc[0] -= c * xg[0];
-                acc[1] -= c * xg[1];
-            }
-            for c in j + 1..k {
-                let ujc = panel[j + c * m];
-                let xc = *x.at(b + c);
-                acc[0] -= ujc * xc[0];
-                acc[1] -= ujc * xc[1];
-            }
-        } else {
-            let col = &panel[j * m..(j + 1) * m];
-            for (&g, &c) in rows.iter().zip(&col[k..]) {
-                let xg = *x.at(g as usize);
-                acc[0] -= c * xg[0];
-                acc[1] -= c * xg[1];
-            }
-            for (i, &c) in (j + 1..k).zip(&col[j + 1..k]) {
-                let xi = *x.at(b + i);
-                acc[0] -= c * xi[0];
-                acc[1] -= c * xi[1];
+    if fac.kind == Kind::Lu {
+        // Column-oriented: y −= U₁₂ x_rows (U₁₂ column-major), then U₁₁ x = y column by
+        // column, so that every inner loop runs down a contiguous column.
+        y.clear();
+        y.extend((0..k).map(|j| *x.at(b + j)));
+        let upanel = &fac.u[sym.u_ptr[s]..sym.u_ptr[s + 1]];
+        for (&g, ucol) in rows.iter().zip(upanel.chunks_exact(k.max(1))) {
+            let xg = *x.at(g as usize);
+            for (yj, &c) in y.iter_mut().zip(ucol) {
+                yj[0] -= c * xg[0];
+                yj[1] -= c * xg[1];
             }
         }
-        *x.at(b + j) = [acc[0] / diag, acc[1] / diag];
+        for c in (0..k).rev() {
+            let col = &panel[c * m..c * m + k];
+            let d = col[c];
+            let xc = [y[c][0] / d, y[c][1] / d];
+            y[c] = xc;
+            for (yj, &u) in y[..c].iter_mut().zip(&col[..c]) {
+                yj[0] -= u * xc[0];
+                yj[1] -= u * xc[1];
+            }
+        }
+        for (j, &yj) in y.iter().enumerate() {
+            *x.at(b + j) = yj;
+        }
+        return;
+    }
+    for j in (0..k).rev() {
+        let mut acc = *x.at(b + j);
+        let col = &panel[j * m..(j + 1) * m];
+        for (&g, &c) in rows.iter().zip(&col[k..]) {
+            let xg = *x.at(g as usize);
+            acc[0] -= c * xg[0];
+            acc[1] -= c * xg[1];
+        }
+        for (i, &c) in (j + 1..k).zip(&col[j + 1..k]) {
+            let xi = *x.at(b + i);
+            acc[0] -= c * xi[0];
+            acc[1] -= c * xi[1];
+        }
+        *x.at(b + j) = [acc[0] / col[j], acc[1] / col[j]];
     }
 }
 
@@ -1216,8 +1245,9 @@ pub fn solve_in_place(sym: &Symbolic, fac: &Factor, x: &mut [[f64; 2]]) {
     for s in 0..ns {
         forward(sym, fac, s, &mut whole);
     }
+    let mut y = Vec::new();
     for s in (0..ns).rev() {
-        backward(sym, fac, s, &mut whole);
+        backward(sym, fac, s, &mut whole, &mut y);
     }
 }
 
