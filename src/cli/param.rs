@@ -131,14 +131,16 @@ pub fn run(args: &ParamArgs) -> Result<(), CliError> {
     // asked for just before the factorization.
     let nv = positions.len();
     let (send, receive) = std::sync::mpsc::channel::<Vec<u32>>();
-    let receive = Mutex::new(receive);
-    // An empty ordering (the thread failed and dropped the sender) is ignored.
+    // Received once and kept (the mean value fallback of `--on-flip fallback` solves
+    // again); an empty ordering (the thread failed and dropped the sender) is ignored.
+    let received = Mutex::new((receive, None::<Vec<u32>>));
     let ordering = || {
-        receive
-            .lock()
-            .ok()
-            .and_then(|r| r.recv().ok())
-            .unwrap_or_default()
+        let Ok(mut guard) = received.lock() else {
+            return Vec::new();
+        };
+        let (receive, kept) = &mut *guard;
+        kept.get_or_insert_with(|| receive.recv().unwrap_or_default())
+            .clone()
     };
     std::thread::scope(|scope| {
         if args.domain == Domain::Disk {

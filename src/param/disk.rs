@@ -143,8 +143,8 @@ pub enum VertexOrdering<'a> {
     /// from [`vertex_ordering`]); the fixed vertices are skipped. One that is not a
     /// permutation of the vertices is ignored (AMD is computed instead).
     Given(&'a [u32]),
-    /// As [`VertexOrdering::Given`], but asked for (once) only when the rows are
-    /// assembled: a caller can compute it on another thread meanwhile (the closure may
+    /// As [`VertexOrdering::Given`], but asked for only when the rows are assembled (once
+    /// per solve): a caller can compute it on another thread meanwhile (the closure may
     /// block until it is ready).
     Deferred(&'a (dyn Fn() -> Vec<u32> + Sync)),
 }
