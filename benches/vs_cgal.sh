@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # shapespace vs CGAL on the same generated pairs, side by side in one run.
 #
-#   benches/vs_cgal.sh [--cgal-only | --shapespace-only] [SIZES...]     (default 1000 10000 100000)
+#   benches/vs_cgal.sh [--cgal-only | --shapespace-only] [--domain sphere|plane] [SIZES...]
+#                                                    (default both domains, 1000 10000 100000)
 #
 # For each n and domain (sphere, plane) two random Delaunay triangulations of n vertices
 # are generated with `shapespace gen D n SEED` (seeds 1 and 2). Then:
@@ -20,11 +21,15 @@ root="$(cd "$here/.." && pwd)"
 run_ours=1
 run_cgal=1
 sizes=()
+domains=(sphere plane)
+want_domain=0
 for arg in "$@"; do
+  if [ $want_domain = 1 ]; then domains=("$arg"); want_domain=0; continue; fi
   case "$arg" in
+    --domain) want_domain=1 ;;
     --cgal-only) run_ours=0 ;;
     --shapespace-only) run_cgal=0 ;;
-    -*) echo "usage: vs_cgal.sh [--cgal-only | --shapespace-only] [SIZES...]" >&2; exit 2 ;;
+    -*) echo "usage: vs_cgal.sh [--cgal-only | --shapespace-only] [--domain sphere|plane] [SIZES...]" >&2; exit 2 ;;
     *) sizes+=("$arg") ;;
   esac
 done
@@ -57,7 +62,7 @@ fmt='%8s %7s %9s %9s %7s %9s %9s %7s %8s %8s %24s %24s\n'
 # shellcheck disable=SC2059
 printf "$fmt" n domain ss_wall cgal_wall ratio ss_cpu cgal_cpu ratio ss_MiB cgal_MiB "shapespace V/E/F" "CGAL V/E/F"
 for n in "${sizes[@]}"; do
-  for domain in sphere plane; do
+  for domain in "${domains[@]}"; do
     a="$tmp/$domain-$n-a.off" b="$tmp/$domain-$n-b.off"
     "$bin" gen "$domain" "$n" 1 -o "$a"
     "$bin" gen "$domain" "$n" 2 -o "$b"
