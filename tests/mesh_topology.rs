@@ -5,7 +5,9 @@
 mod common;
 
 use proptest::prelude::*;
-use shapespace::mesh::{FaceId, HalfedgeId, Mesh, MeshError, MeshInfo, Topology, VertexData, VertexId};
+use shapespace::mesh::{
+    FaceId, HalfedgeId, Mesh, MeshError, MeshInfo, Renumbering, Topology, VertexData, VertexId,
+};
 use std::path::PathBuf;
 
 // ---- helpers ----------------------------------------------------------------------
@@ -689,6 +691,53 @@ proptest! {
         let t = Topology::from_triangles(n, &t2).expect("valid");
         check_invariants(&t);
         prop_assert_eq!(MeshInfo::of(&t), base);
+    }
+
+    #[test]
+    fn spatial_renumbering_is_an_isomorphism(ops in proptest::collection::vec((any::<bool>(), 0usize..1000, 0usize..3), 0..60), w in 1usize..7, diag in proptest::collection::vec(any::<bool>(), 1..40), seed in any::<u64>()) {
+        // A sphere and a disk (boundary half-edges included), with random positions.
+        let (ns, ts) = refined_tetrahedron(&ops);
+        let (nd, td) = grid(w, w, &diag, false, false);
+        let mut s = seed | 1;
+        let mut rnd = move || { s ^= s << 13; s ^= s >> 7; s ^= s << 17; (s >> 11) as f64 / (1u64 << 53) as f64 };
+        for (n, tris) in [(ns, ts), (nd, td)] {
+            let t = Topology::from_triangles(n, &tris).expect("valid");
+            let pos: Vec<[f64; 3]> = (0..n).map(|_| [rnd(), rnd(), rnd()]).collect();
+            let r = Renumbering::spatial(&t, &pos);
+            // Bijections.
+            let mut v: Vec<u32> = r.vertices.iter().map(|x| x.0).collect();
+            let mut e: Vec<u32> = r.edges.iter().map(|x| x.0).collect();
+            let mut f: Vec<u32> = r.faces.iter().map(|x| x.0).collect();
+            v.sort_unstable(); e.sort_unstable(); f.sort_unstable();
+            prop_assert!(v.iter().enumerate().all(|(i, &x)| x as usize == i) && v.len() == n);
+            prop_assert!(e.iter().enumerate().all(|(i, &x)| x as usize == i) && e.len() == t.edge_count());
+            prop_assert!(f.iter().enumerate().all(|(i, &x)| x as usize == i) && f.len() == t.face_count());
+            // The renumbered topology: same corners, same rotations; edges and faces are
+            // sorted by their smallest new vertex.
+            let u = t.renumbered(&r);
+            check_invariants(&u);
+            prop_assert_eq!(MeshInfo::of(&u), MeshInfo::of(&t));
+            let new_of = |old: VertexId| r.vertices.iter().position(|&x| x == old).expect("bijection") as u32;
+            for (fnew, &fold) in r.faces.iter().enumerate() {
+                // Same corners in the same order, starting at the same corner.
+                let old: Vec<u32> = t.face_vertices(fold).map(&new_of).collect();
+                let new: Vec<u32> = u.face_vertices(FaceId(fnew as u32)).map(|x| x.0).collect();
+                prop_assert_eq!(old, new);
+            }
+            for h in u.halfedges() {
+                let old = r.old_halfedge(h);
+                prop_assert_eq!(r.vertices[u.origin(h).index()], t.origin(old));
+                prop_assert_eq!(r.vertices[u.target(h).index()], t.target(old));
+                prop_assert_eq!(u.is_boundary_halfedge(h), t.is_boundary_halfedge(old));
+                prop_assert_eq!(r.old_halfedge(u.next(h)), t.next(old));
+            }
+            let min_vertex = |x: &Topology, fc: FaceId| x.face_vertices(fc).map(|v| v.0).min();
+            prop_assert!((1..u.face_count()).all(|i| min_vertex(&u, FaceId(i as u32 - 1)) <= min_vertex(&u, FaceId(i as u32))));
+            let ends = |x: &Topology, ed: u32| { let h = HalfedgeId(2 * ed); x.origin(h).0.min(x.target(h).0) };
+            prop_assert!((1..u.edge_count() as u32).all(|i| ends(&u, i - 1) <= ends(&u, i)));
+            // The identity changes nothing.
+            prop_assert_eq!(t.renumbered(&Renumbering::identity(&t)), t.clone());
+        }
     }
 
     #[test]

@@ -45,8 +45,8 @@ fn same_loc(a: Loc, b: Loc) -> bool {
 /// Traces every real edge of `x` through `y`, visiting `x`'s vertices breadth-first from
 /// `seed` so that each walk starts at a location already known: no search structure.
 fn trace_all<D: Domain>(
-    x: &Prepared<'_, D>,
-    y: &Prepared<'_, D>,
+    x: &Prepared<D>,
+    y: &Prepared<D>,
     yname: char,
     seed: (VertexId, Loc),
 ) -> Result<Traced, OverlayError> {
@@ -81,7 +81,20 @@ fn trace_all<D: Domain>(
             }
             traced[e.index()] = true;
             let start = events.len();
-            let end = walker.trace(x.pos[u.index()], x.pos[w.index()], lu, &mut events)?;
+            let end = walker
+                .trace(x.pos[u.index()], x.pos[w.index()], lu, &mut events)
+                .map_err(|e| match e {
+                    // Name the face in the input's ids (fill faces have none).
+                    OverlayError::Lost { mesh, face } => OverlayError::Lost {
+                        mesh,
+                        face: if y.is_real_face(face) {
+                            y.input_face(face)
+                        } else {
+                            FaceId::NONE
+                        },
+                    },
+                    e => e,
+                })?;
             if real {
                 if h != e.halfedge() {
                     events[start..].reverse();
@@ -135,8 +148,8 @@ enum Kind {
 /// Computes the overlay of two prepared inputs, seeded with one location of each in
 /// the other.
 pub(crate) fn overlay<D: Domain>(
-    a: &Prepared<'_, D>,
-    b: &Prepared<'_, D>,
+    a: &Prepared<D>,
+    b: &Prepared<D>,
     seed_a: (VertexId, Loc),
     seed_b: (VertexId, Loc),
 ) -> Result<Overlay, OverlayError> {
@@ -269,8 +282,8 @@ struct Assembled {
 
 /// Cuts the input edges into pieces at their events and links the pieces into faces.
 fn assemble<D: Domain>(
-    a: &Prepared<'_, D>,
-    b: &Prepared<'_, D>,
+    a: &Prepared<D>,
+    b: &Prepared<D>,
     ta: &Traced,
     tb: &Traced,
     vx: &Vertices,
@@ -371,7 +384,7 @@ fn assemble<D: Domain>(
                             .binary_search_by_key(&ah.edge().0, |&(x, _)| x)
                             .map_err(|_| OverlayError::Lost {
                                 mesh: 'A',
-                                face: a.topo.face(ah),
+                                face: a.input_face(a.topo.face(ah)),
                             })?;
                         seq.push(group[at].1);
                     }
@@ -447,7 +460,7 @@ fn assemble<D: Domain>(
         Ok(())
     })?;
     // Next real outgoing half-edge of the input clockwise after `g` (fill edges skipped).
-    fn cw_real<D: Domain>(x: &Prepared<'_, D>, mut g: HalfedgeId) -> HalfedgeId {
+    fn cw_real<D: Domain>(x: &Prepared<D>, mut g: HalfedgeId) -> HalfedgeId {
         loop {
             g = x.topo.next(g.twin());
             if x.is_real_edge(g.edge()) {
@@ -571,8 +584,8 @@ fn assemble<D: Domain>(
         touching,
     )?;
     let (face_a, face_b) = rayon::join(
-        || label(&he_a, a, &topology, faces.b_in_a),
-        || label(&he_b, b, &topology, faces.a_in_b),
+        || label(&he_a, a, &topology, a.input_face(faces.b_in_a)),
+        || label(&he_b, b, &topology, b.input_face(faces.a_in_b)),
     );
     Ok(Assembled {
         topology,
@@ -584,16 +597,16 @@ fn assemble<D: Domain>(
 
 /// Coordinates and provenance of every vertex, in floating point after every decision.
 fn place<D: Domain>(
-    a: &Prepared<'_, D>,
-    b: &Prepared<'_, D>,
+    a: &Prepared<D>,
+    b: &Prepared<D>,
     ta: &Traced,
     tb: &Traced,
     vx: &Vertices,
 ) -> (Vec<Point3>, Vec<Provenance>) {
     let nb = b.real_vertices;
-    let located = |prep: &Prepared<'_, D>, l: Loc, x: D::Point| -> Location {
+    let located = |prep: &Prepared<D>, l: Loc, x: D::Point| -> Location {
         match l {
-            Loc::Vertex(v) if v.index() < prep.real_vertices => Location::Vertex(v),
+            Loc::Vertex(v) if v.index() < prep.real_vertices => Location::Vertex(prep.input_vertex(v)),
             Loc::Edge(h) if prep.is_real_edge(h.edge()) => {
                 let h = h.edge().halfedge();
                 let (p0, p1) = (
@@ -601,14 +614,17 @@ fn place<D: Domain>(
                     prep.pos[prep.topo.target(h).index()],
                 );
                 Location::Edge {
-                    halfedge: h,
+                    halfedge: prep.input_halfedge(h),
                     t: D::parameter(p0, p1, x),
                 }
             }
             Loc::Face(f) if prep.is_real_face(f) => {
                 let [u, v, w] = prep.topo.triangle(f);
                 let bary = D::barycentric(prep.pos[u.index()], prep.pos[v.index()], prep.pos[w.index()], x);
-                Location::Face { face: f, bary }
+                Location::Face {
+                    face: prep.input_face(f),
+                    bary,
+                }
             }
             _ => Location::Outside,
         }
@@ -619,13 +635,13 @@ fn place<D: Domain>(
             Kind::Input { b: false, v } => {
                 let p = a.pos[v as usize];
                 let at_b = match ta.loc[v as usize] {
-                    Loc::Vertex(w) if w.index() < nb => Location::Vertex(w),
+                    Loc::Vertex(w) if w.index() < nb => Location::Vertex(b.input_vertex(w)),
                     l => located(b, l, p),
                 };
                 (
                     D::to_xyz(p),
                     Provenance {
-                        a: Location::Vertex(VertexId(v)),
+                        a: Location::Vertex(a.input_vertex(VertexId(v))),
                         b: at_b,
                     },
                 )
@@ -637,7 +653,7 @@ fn place<D: Domain>(
                     D::to_xyz(p),
                     Provenance {
                         a: at_a,
-                        b: Location::Vertex(VertexId(v)),
+                        b: Location::Vertex(b.input_vertex(VertexId(v))),
                     },
                 )
             }
@@ -650,8 +666,14 @@ fn place<D: Domain>(
                     b.pos[b.topo.target(bh).index()],
                 );
                 let prov = Provenance {
-                    a: Location::Edge { halfedge: ah, t: s },
-                    b: Location::Edge { halfedge: bh, t },
+                    a: Location::Edge {
+                        halfedge: a.input_halfedge(ah),
+                        t: s,
+                    },
+                    b: Location::Edge {
+                        halfedge: b.input_halfedge(bh),
+                        t,
+                    },
                 };
                 (D::to_xyz(x), prov)
             }
@@ -674,8 +696,8 @@ struct Faces {
 impl Faces {
     #[allow(clippy::too_many_arguments)]
     fn find<D: Domain>(
-        a: &Prepared<'_, D>,
-        b: &Prepared<'_, D>,
+        a: &Prepared<D>,
+        b: &Prepared<D>,
         (ta, tb): (&Traced, &Traced),
         t: &Topology,
         (he_a, he_b): (&[HalfedgeId], &[HalfedgeId]),
@@ -736,7 +758,7 @@ impl Faces {
         let (oa, ob) = (outer(0..na), outer(na..inputs));
         // The region of `x` containing location `l`: a real face, or the overlay face
         // on the fill side of the boundary of the fill region `l` is in.
-        let region = |x: &Prepared<'_, D>, first: &[u32], l: Loc| -> Result<(FaceId, FaceId), OverlayError> {
+        let region = |x: &Prepared<D>, first: &[u32], l: Loc| -> Result<(FaceId, FaceId), OverlayError> {
             let f0 = match l {
                 Loc::Face(f) => f,
                 Loc::Edge(h) => x.topo.face(h),
@@ -797,12 +819,7 @@ impl Faces {
 /// edges on its boundary takes the input's face left of that piece; the others inherit
 /// across the pieces that are not on that input's edges (which do not change the face).
 /// Faces never reached (the other input's, when the two do not touch) take `elsewhere`.
-fn label<D: Domain>(
-    src: &[HalfedgeId],
-    prep: &Prepared<'_, D>,
-    t: &Topology,
-    elsewhere: FaceId,
-) -> Vec<FaceId> {
+fn label<D: Domain>(src: &[HalfedgeId], prep: &Prepared<D>, t: &Topology, elsewhere: FaceId) -> Vec<FaceId> {
     let nf = t.face_count();
     let mut lab = vec![FaceId::NONE; nf];
     let mut known = vec![false; nf];
@@ -811,7 +828,11 @@ fn label<D: Domain>(
             let c = t.face(HalfedgeId(h as u32)).index();
             if !known[c] {
                 let f = prep.topo.face(*s);
-                lab[c] = if prep.is_real_face(f) { f } else { FaceId::NONE };
+                lab[c] = if prep.is_real_face(f) {
+                    prep.input_face(f)
+                } else {
+                    FaceId::NONE
+                };
                 known[c] = true;
             }
         }

@@ -13,28 +13,67 @@ use super::domain::{Domain, Plane, Sphere};
 use super::error::OverlayError;
 use super::walk::{Loc, Walker};
 use crate::kernel::{Point2, Point3, Sign};
-use crate::mesh::{FaceId, Mesh, Topology, VertexId};
+use crate::mesh::{EdgeId, FaceId, HalfedgeId, Mesh, Renumbering, Topology, VertexId};
 use spade::{ConstrainedDelaunayTriangulation, Point2 as SpadePoint, Triangulation};
-use std::borrow::Cow;
 
 /// One input, ready for the traversal: a triangulation covering the whole domain, of
-/// which the first `real_*` elements are the input's own (same ids as in the input).
-pub(crate) struct Prepared<'a, D: Domain> {
-    pub topo: Cow<'a, Topology>,
+/// which the first `real_*` elements are the input's own, renumbered in a spatially
+/// coherent order ([`Renumbering::spatial`]: on large inputs in random order the
+/// traversal's memory accesses would otherwise miss the cache at every step). `ids` maps
+/// back to the input's ids, which is what the overlay reports.
+pub(crate) struct Prepared<D: Domain> {
+    pub topo: Topology,
     pub pos: Vec<D::Point>,
     pub real_vertices: usize,
     pub real_edges: usize,
     pub real_faces: usize,
+    /// Input id of each element (new → input).
+    pub ids: Renumbering,
 }
 
-impl<D: Domain> Prepared<'_, D> {
+impl<D: Domain> Prepared<D> {
     #[inline]
-    pub fn is_real_edge(&self, e: crate::mesh::EdgeId) -> bool {
+    pub fn is_real_edge(&self, e: EdgeId) -> bool {
         e.index() < self.real_edges
     }
     #[inline]
     pub fn is_real_face(&self, f: FaceId) -> bool {
         f.is_some() && f.index() < self.real_faces
+    }
+    /// The input's id of vertex `v`.
+    #[inline]
+    pub fn input_vertex(&self, v: VertexId) -> VertexId {
+        self.ids.vertices[v.index()]
+    }
+    /// The input's id of half-edge `h` (same direction).
+    #[inline]
+    pub fn input_halfedge(&self, h: HalfedgeId) -> HalfedgeId {
+        self.ids.old_halfedge(h)
+    }
+    /// The input's id of face `f` (none stays none).
+    #[inline]
+    pub fn input_face(&self, f: FaceId) -> FaceId {
+        if f.is_some() {
+            self.ids.faces[f.index()]
+        } else {
+            f
+        }
+    }
+}
+
+/// Runs `check` on the spatially renumbered input; when it fails, runs it again on the
+/// input as given, so that an error names the first offending element in the input's own
+/// ids and order.
+fn renumbered_or_error<P: Copy + Send + Sync, T>(
+    mesh: &Mesh,
+    pos: Vec<P>,
+    check: impl Fn(&Topology, Vec<P>) -> Result<T, OverlayError>,
+) -> Result<(Renumbering, Topology, T), OverlayError> {
+    let ids = Renumbering::spatial(&mesh.topology, mesh.positions.values());
+    let topo = mesh.topology.renumbered(&ids);
+    match check(&topo, ids.vertex_values(&pos)) {
+        Ok(t) => Ok((ids, topo, t)),
+        Err(renumbered) => Err(check(&mesh.topology, pos).err().unwrap_or(renumbered)),
     }
 }
 
@@ -83,9 +122,23 @@ fn check_triangles<D: Domain>(
 
 /// Validates a sphere embedding: closed, every triangle positive, and exactly one face
 /// containing a generic direction (so the triangles cover the sphere once).
-pub(crate) fn prepare_sphere(mesh: &Mesh, name: char) -> Result<Prepared<'_, Sphere>, OverlayError> {
-    let topo = &mesh.topology;
+pub(crate) fn prepare_sphere(mesh: &Mesh, name: char) -> Result<Prepared<Sphere>, OverlayError> {
     let pos = read_points::<Sphere>(mesh, name)?;
+    let (ids, topo, pos) = renumbered_or_error(mesh, pos, |topo, pos| {
+        check_sphere(topo, &pos, name)?;
+        Ok(pos)
+    })?;
+    Ok(Prepared {
+        real_vertices: topo.vertex_count(),
+        real_edges: topo.edge_count(),
+        real_faces: topo.face_count(),
+        topo,
+        pos,
+        ids,
+    })
+}
+
+fn check_sphere(topo: &Topology, pos: &[Point3], name: char) -> Result<(), OverlayError> {
     if !topo.halfedges().all(|h| !topo.is_boundary_halfedge(h)) {
         return Err(OverlayError::NotClosed { mesh: name });
     }
@@ -100,15 +153,11 @@ pub(crate) fn prepare_sphere(mesh: &Mesh, name: char) -> Result<Prepared<'_, Sph
             });
         }
     }
-    check_triangles::<Sphere>(topo, &pos, name, 0)?;
+    check_triangles::<Sphere>(topo, pos, name, 0)?;
     // Cover count at a generic direction: try pseudo-random directions until one lies
     // on no arc of a face containing it (then every containment is strict and the count
     // is exact). A handful of tries suffices unless the mesh is built to defeat it.
-    let walker = Walker::<Sphere> {
-        topo,
-        pos: &pos,
-        name,
-    };
+    let walker = Walker::<Sphere> { topo, pos, name };
     let mut state = 0x9e37_79b9_7f4a_7c15u64;
     let mut unit = || {
         // splitmix64 → [-1, 1)
@@ -149,13 +198,7 @@ pub(crate) fn prepare_sphere(mesh: &Mesh, name: char) -> Result<Prepared<'_, Sph
     if !decided {
         return Err(OverlayError::CoverCount { mesh: name, count: 0 });
     }
-    Ok(Prepared {
-        real_vertices: topo.vertex_count(),
-        real_edges: topo.edge_count(),
-        real_faces: topo.face_count(),
-        topo: Cow::Borrowed(topo),
-        pos,
-    })
+    Ok(())
 }
 
 /// The frame both planar inputs are closed against: corners that are powers of two,
@@ -180,9 +223,28 @@ pub(crate) fn prepare_plane(
     mesh: &Mesh,
     name: char,
     frame: [Point2; 3],
-) -> Result<Prepared<'static, Plane>, OverlayError> {
-    let topo = &mesh.topology;
-    let mut pos = read_points::<Plane>(mesh, name)?;
+) -> Result<Prepared<Plane>, OverlayError> {
+    let pos = read_points::<Plane>(mesh, name)?;
+    let (ids, topo, (closed, pos)) =
+        renumbered_or_error(mesh, pos, |topo, pos| close_plane(topo, pos, name, frame))?;
+    Ok(Prepared {
+        real_vertices: topo.vertex_count(),
+        real_edges: topo.edge_count(),
+        real_faces: topo.face_count(),
+        ids: ids.extended(closed.vertex_count(), closed.edge_count(), closed.face_count()),
+        topo: closed,
+        pos,
+    })
+}
+
+/// Checks a planar embedding and closes it against `frame` with fill triangles (new
+/// vertices, edges and faces after the input's).
+fn close_plane(
+    topo: &Topology,
+    mut pos: Vec<Point2>,
+    name: char,
+    frame: [Point2; 3],
+) -> Result<(Topology, Vec<Point2>), OverlayError> {
     check_triangles::<Plane>(topo, &pos, name, 0)?;
     let n = topo.vertex_count();
 
@@ -296,11 +358,5 @@ pub(crate) fn prepare_plane(
         .all(|e| closed.origin(e.halfedge()) == topo.origin(e.halfedge())
             && closed.target(e.halfedge()) == topo.target(e.halfedge())));
     check_triangles::<Plane>(&closed, &pos, name, topo.face_count())?;
-    Ok(Prepared {
-        real_vertices: n,
-        real_edges: topo.edge_count(),
-        real_faces: topo.face_count(),
-        topo: Cow::Owned(closed),
-        pos,
-    })
+    Ok((closed, pos))
 }
