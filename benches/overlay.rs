@@ -3,19 +3,24 @@
 //! `cargo bench --bench overlay` first prints a table, one row per domain and size, from
 //! its own timing (the fastest of a few runs, each on meshes generated once outside the
 //! timed region with seeded generators): n (vertices per mesh), k (proper crossings),
-//! seconds, ns per (n_A + n_B + k), and the exact-fallback rate (fallbacks / predicate
+//! seconds, ns per (n_A + n_B + k) of wall time and of CPU time (all threads; less
+//! sensitive to a shared machine's load than wall time), and the exact-fallback rate (fallbacks / predicate
 //! calls, from `OverlayStats`). A flat ns column from 10k to 1M is the O(n + k) claim.
 //! Criterion then measures the same overlays (sample size 10 and short measurement times
 //! for large n, since generating and overlaying them is slow).
 //!
 //! Sizes: 1k, 10k and 100k per mesh by default; `SHAPESPACE_BENCH_1M=1` adds 1M (generation
 //! alone then takes a while). `SHAPESPACE_BENCH_TABLE_ONLY=1` skips criterion.
+//! `SHAPESPACE_BENCH_SHUFFLED=1` adds rows (`plane-shuffled`, …) for the same meshes with
+//! vertex, edge and face ids randomly permuted: the generators number their meshes
+//! spatially, as files usually are, and these rows show the cost of the worst numbering
+//! (the overlay then renumbers the inputs itself).
 
 use std::time::{Duration, Instant};
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use shapespace::gen;
-use shapespace::mesh::Mesh;
+use shapespace::mesh::{EdgeId, FaceId, Mesh, Renumbering, VertexId};
 use shapespace::overlay::{overlay_plane, overlay_sphere, OverlayStats};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -53,6 +58,24 @@ fn pair(dom: Dom, n: usize) -> (Mesh, Mesh) {
     }
 }
 
+/// `m` with every id randomly permuted (seeded).
+fn shuffled(m: &Mesh, seed: u64) -> Mesh {
+    use rand::seq::SliceRandom;
+    use rand::SeedableRng;
+    let mut r = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    let mut perm = |n: usize| {
+        let mut p: Vec<u32> = (0..n as u32).collect();
+        p.shuffle(&mut r);
+        p
+    };
+    let t = &m.topology;
+    m.renumbered(&Renumbering {
+        vertices: perm(t.vertex_count()).into_iter().map(VertexId).collect(),
+        edges: perm(t.edge_count()).into_iter().map(EdgeId).collect(),
+        faces: perm(t.face_count()).into_iter().map(FaceId).collect(),
+    })
+}
+
 fn overlay(dom: Dom, a: &Mesh, b: &Mesh) -> OverlayStats {
     let r = match dom {
         Dom::Plane => overlay_plane(a, b),
@@ -64,23 +87,50 @@ fn overlay(dom: Dom, a: &Mesh, b: &Mesh) -> OverlayStats {
     }
 }
 
-/// Fastest wall time of `runs` overlays (whole call, including validation and output).
-fn time(dom: Dom, a: &Mesh, b: &Mesh, runs: usize) -> (f64, OverlayStats) {
-    let mut best = f64::INFINITY;
+/// CPU time of the whole process so far (every thread), in seconds.
+fn cpu_seconds() -> f64 {
+    let mut t = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: `t` is a valid timespec to write into; the clock id is a constant.
+    let ok = unsafe { libc::clock_gettime(libc::CLOCK_PROCESS_CPUTIME_ID, &mut t) } == 0;
+    if ok {
+        t.tv_sec as f64 + t.tv_nsec as f64 * 1e-9
+    } else {
+        f64::NAN
+    }
+}
+
+/// Fastest wall time and fastest CPU time of `runs` overlays (whole call, including
+/// validation and output).
+fn time(dom: Dom, a: &Mesh, b: &Mesh, runs: usize) -> (f64, f64, OverlayStats) {
+    let (mut wall, mut cpu) = (f64::INFINITY, f64::INFINITY);
     let mut stats = OverlayStats::default();
     for _ in 0..runs {
-        let t = Instant::now();
+        let (t, c) = (Instant::now(), cpu_seconds());
         stats = overlay(dom, a, b);
-        best = best.min(t.elapsed().as_secs_f64());
+        cpu = cpu.min(cpu_seconds() - c);
+        wall = wall.min(t.elapsed().as_secs_f64());
     }
-    (best, stats)
+    (wall, cpu, stats)
 }
 
 fn table(sizes: &[usize]) {
     println!(
-        "{:<7} {:>9} {:>9} {:>9} {:>10} {:>14} {:>12} {:>10}",
-        "domain", "n/mesh", "k", "V_out", "seconds", "ns/(nA+nB+k)", "pred calls", "fallbacks"
+        "{:<15} {:>9} {:>9} {:>9} {:>10} {:>14} {:>10} {:>10} {:>12} {:>10}",
+        "domain",
+        "n/mesh",
+        "k",
+        "V_out",
+        "seconds",
+        "ns/(nA+nB+k)",
+        "cpu s",
+        "cpu ns",
+        "pred calls",
+        "fallbacks"
     );
+    let shuffle = std::env::var_os("SHAPESPACE_BENCH_SHUFFLED").is_some();
     for dom in [Dom::Plane, Dom::Sphere] {
         for &n in sizes {
             let g = Instant::now();
@@ -93,21 +143,30 @@ fn table(sizes: &[usize]) {
             } else {
                 7
             };
-            let (s, st) = time(dom, &a, &b, runs);
-            let total = a.topology.vertex_count() + b.topology.vertex_count() + st.crossings;
-            println!(
-                "{:<7} {:>9} {:>9} {:>9} {:>10.4} {:>14.1} {:>12} {:>10}   (rate {:.2e}; generation {:.1} s)",
-                dom.name(),
-                n,
-                st.crossings,
-                st.vertices,
-                s,
-                s * 1e9 / total as f64,
-                st.predicate_calls,
-                st.exact_fallbacks,
-                st.exact_fallbacks as f64 / st.predicate_calls.max(1) as f64,
-                gen_s
-            );
+            let row = |name: &str, a: &Mesh, b: &Mesh| {
+                let (s, cpu, st) = time(dom, a, b, runs);
+                let total = a.topology.vertex_count() + b.topology.vertex_count() + st.crossings;
+                println!(
+                    "{:<15} {:>9} {:>9} {:>9} {:>10.4} {:>14.1} {:>10.4} {:>10.1} {:>12} {:>10}   (rate {:.2e}; generation {:.1} s)",
+                    name,
+                    n,
+                    st.crossings,
+                    st.vertices,
+                    s,
+                    s * 1e9 / total as f64,
+                    cpu,
+                    cpu * 1e9 / total as f64,
+                    st.predicate_calls,
+                    st.exact_fallbacks,
+                    st.exact_fallbacks as f64 / st.predicate_calls.max(1) as f64,
+                    gen_s
+                );
+            };
+            row(dom.name(), &a, &b);
+            if shuffle {
+                let (sa, sb) = (shuffled(&a, 1), shuffled(&b, 2));
+                row(&format!("{}-shuffled", dom.name()), &sa, &sb);
+            }
         }
     }
 }

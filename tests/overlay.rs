@@ -1,7 +1,7 @@
 //! Overlay invariants on small hand-made and generated inputs.
 
 use shapespace::kernel::{vec, Point3};
-use shapespace::mesh::Mesh;
+use shapespace::mesh::{is_scattered, EdgeId, FaceId, HalfedgeId, Mesh, Renumbering, Topology, VertexId};
 use shapespace::overlay::{overlay_plane, overlay_sphere, Location, Overlay};
 
 fn square_pair() -> (Mesh, Mesh) {
@@ -166,4 +166,113 @@ fn sphere_against_octahedron_axes_is_degenerate_but_exact() {
     assert_eq!(o.stats.crossings, 0);
     assert_eq!(o.stats.vertices, a.topology.vertex_count());
     assert_eq!(o.stats.edges, a.topology.edge_count());
+}
+
+/// `m` with vertex, edge and face ids randomly permuted (seeded), half-edge directions
+/// kept: the same embedding, numbered as badly as possible.
+fn shuffled(m: &Mesh, seed: u64) -> Mesh {
+    let mut s = seed | 1;
+    let mut perm = |n: usize| -> Vec<u32> {
+        let mut p: Vec<u32> = (0..n as u32).collect();
+        for i in (1..n).rev() {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            p.swap(i, (s % (i as u64 + 1)) as usize);
+        }
+        p
+    };
+    let t = &m.topology;
+    m.renumbered(&Renumbering {
+        vertices: perm(t.vertex_count()).into_iter().map(VertexId).collect(),
+        edges: perm(t.edge_count()).into_iter().map(EdgeId).collect(),
+        faces: perm(t.face_count()).into_iter().map(FaceId).collect(),
+    })
+}
+
+/// Whether `l` (a location in `topo`) lies in the closure of face `f`.
+fn in_closure(topo: &Topology, l: Location, f: FaceId) -> bool {
+    let hs: Vec<HalfedgeId> = topo.face_halfedges(f).collect();
+    match l {
+        Location::Vertex(v) => hs.iter().any(|&h| topo.origin(h) == v),
+        Location::Edge { halfedge, .. } => hs.iter().any(|&h| h.edge() == halfedge.edge()),
+        Location::Face { face, .. } => face == f,
+        Location::Outside => false,
+    }
+}
+
+/// Inputs large enough and numbered randomly enough that the overlay renumbers them
+/// internally: the result must be the same subdivision as for the coherently numbered
+/// inputs (bit-identical vertex positions), and provenance and face labels must be in
+/// the shuffled inputs' own ids.
+#[test]
+fn scattered_ids_give_the_same_overlay_in_the_inputs_ids() {
+    for sphere in [false, true] {
+        let make = |seed| {
+            if sphere {
+                shapespace::gen::random_sphere(20_000, seed)
+            } else {
+                shapespace::gen::random_plane(20_000, seed)
+            }
+            .expect("generated")
+        };
+        let (a, b) = (make(11), make(12));
+        let (sa, sb) = (shuffled(&a, 3), shuffled(&b, 4));
+        assert!(
+            !is_scattered(&a.topology) && !is_scattered(&b.topology),
+            "generators number spatially"
+        );
+        assert!(
+            is_scattered(&sa.topology) && is_scattered(&sb.topology),
+            "shuffled ids are scattered"
+        );
+        let run = |a: &Mesh, b: &Mesh| {
+            if sphere {
+                overlay_sphere(a, b)
+            } else {
+                overlay_plane(a, b)
+            }
+            .expect("overlay")
+        };
+        let (o, so) = (run(&a, &b), run(&sa, &sb));
+        let counts = |o: &Overlay| (o.stats.vertices, o.stats.edges, o.stats.faces, o.stats.crossings);
+        assert_eq!(counts(&o), counts(&so));
+        let sorted = |o: &Overlay| {
+            let mut p: Vec<[u64; 3]> = o.positions.values().iter().map(|p| p.map(f64::to_bits)).collect();
+            p.sort_unstable();
+            p
+        };
+        assert_eq!(sorted(&o), sorted(&so), "same vertices, bit for bit");
+        for (so, sa, sb) in [(&o, &a, &b), (&so, &sa, &sb)] {
+            for v in so.topology.vertices() {
+                let pr = so.provenance[v];
+                for (l, m) in [(pr.a, sa), (pr.b, sb)] {
+                    if let Some(x) = l.eval(&m.topology, &m.positions) {
+                        // On the sphere locations interpolate directions (projectively).
+                        let x = if sphere { vec::normalize(x) } else { x };
+                        let d = vec::norm(vec::sub(x, so.positions[v]));
+                        assert!(
+                            d < 1e-9,
+                            "sphere {sphere} {v}: provenance {l:?} evaluates {d} away"
+                        );
+                    }
+                }
+            }
+        }
+        for f in so.topology.faces() {
+            for (label, loc, m) in [(so.face_a[f], 0, &sa.topology), (so.face_b[f], 1, &sb.topology)] {
+                if label.is_none() {
+                    continue;
+                }
+                for h in so.topology.face_halfedges(f) {
+                    let pr = so.provenance[so.topology.origin(h)];
+                    let l = if loc == 0 { pr.a } else { pr.b };
+                    assert!(
+                        in_closure(m, l, label),
+                        "face {f}: corner {l:?} not in its label {label}"
+                    );
+                }
+            }
+        }
+    }
 }

@@ -27,7 +27,7 @@ use rand_chacha::ChaCha8Rng;
 use crate::kernel::plane::orient2d;
 use crate::kernel::sphere::orient;
 use crate::kernel::{Point3, Sign};
-use crate::mesh::{FaceId, Mesh, MeshError, VertexId};
+use crate::mesh::{FaceId, Mesh, MeshError, Renumbering, VertexId};
 
 /// How many seed-derived streams a generator tries before giving up.
 pub const MAX_ATTEMPTS: u64 = 16;
@@ -361,6 +361,13 @@ fn cover_count(tris: &[[Point3; 3]], d: Point3) -> Option<usize> {
         count += 1;
     }
     Some(count)
+}
+
+/// The mesh numbered in Z-order (vertices; edges and faces by their smallest vertex), as
+/// meshes from files and other generators usually are: random point sets would otherwise
+/// give randomly numbered meshes, which make every traversal miss the cache for no reason.
+pub(crate) fn spatially_ordered(mesh: &Mesh) -> Mesh {
+    mesh.renumbered(&Renumbering::spatial(&mesh.topology, mesh.positions.values()))
 }
 
 /// Keeps only the vertices that the triangles use, renumbered in their original order.

@@ -6,7 +6,7 @@ use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 use spade::{ConstrainedDelaunayTriangulation, DelaunayTriangulation, HasPosition, Triangulation};
 
-use super::{check_plane, compact, pick, rng, snap_index, GenError, GenOptions, Relation};
+use super::{check_plane, compact, pick, rng, snap_index, spatially_ordered, GenError, GenOptions, Relation};
 use crate::kernel::Point3;
 use crate::mesh::{Mesh, VertexId};
 
@@ -169,5 +169,5 @@ pub(crate) fn triangulate(points: &[[f64; 2]], constraints: &[Constraint]) -> Re
     }
     let all: Vec<Point3> = points.iter().map(|p| [p[0], p[1], 0.0]).collect();
     let positions = compact(&all, &mut triangles);
-    Ok(Mesh::from_triangles(positions, &triangles)?)
+    Ok(spatially_ordered(&Mesh::from_triangles(positions, &triangles)?))
 }

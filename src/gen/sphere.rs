@@ -14,7 +14,9 @@ use rug::Integer;
 use spade::{DelaunayTriangulation, Triangulation};
 
 use super::plane::Site;
-use super::{check_sphere, pick, rng, snap_index, GenError, GenOptions, Relation, MAX_ATTEMPTS};
+use super::{
+    check_sphere, pick, rng, snap_index, spatially_ordered, GenError, GenOptions, Relation, MAX_ATTEMPTS,
+};
 use crate::kernel::sphere::orient;
 use crate::kernel::vec::{cross, dot, normalize, sub};
 use crate::kernel::{Point3, Sign};
@@ -240,7 +242,7 @@ fn triangulate(points: &[Point3], r: &mut ChaCha8Rng) -> Result<Mesh, GenError> 
     }
     let mesh = Mesh::from_triangles(points.to_vec(), &triangles)?;
     check_sphere(&mesh)?;
-    Ok(mesh)
+    Ok(spatially_ordered(&mesh))
 }
 
 /// The other mesh with `n` points inserted by exact 1-to-3 splits and a share `1 − fraction`

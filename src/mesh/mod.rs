@@ -20,6 +20,6 @@ pub use geometry::Mesh;
 pub use handles::{EdgeId, FaceId, HalfedgeId, VertexId};
 pub use info::MeshInfo;
 pub use query::{BoundaryLoop, Components};
-pub use reorder::Renumbering;
+pub use reorder::{is_scattered, z_order, Renumbering};
 pub use surgery::{FaceRemap, Submesh, VertexRemap};
 pub use topology::Topology;

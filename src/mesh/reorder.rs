@@ -8,8 +8,12 @@
 //! vertices along a Z-order (Morton) curve of their positions, and edges and faces by
 //! their smallest new vertex id, so ids that are close are, mostly, close in space.
 //! [`Topology::renumbered`] builds the isomorphic topology in O(n) (no re-validation: a
-//! renumbering of a valid topology is valid).
+//! renumbering of a valid topology is valid). The renumbering is itself a pass of random
+//! accesses, so it pays only on meshes whose ids are scattered ([`is_scattered`]); meshes
+//! from files and generators are usually numbered coherently already.
 
+use super::data::VertexData;
+use super::geometry::Mesh;
 use super::handles::{EdgeId, FaceId, HalfedgeId, VertexId};
 use super::topology::Topology;
 use crate::kernel::Point3;
@@ -50,6 +54,56 @@ fn morton(p: Point3, lo: Point3, scale: Point3) -> u64 {
         }
     };
     spread(q(0)) | spread(q(1)) << 1 | spread(q(2)) << 2
+}
+
+/// The vertices in Z-order of `positions` within their bounding box (new → old), ties
+/// by index. Non-finite coordinates sort as the box's low corner.
+pub fn z_order(positions: &[Point3]) -> Vec<VertexId> {
+    let finite = positions.iter().filter(|p| p.iter().all(|c| c.is_finite()));
+    let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+    for p in finite {
+        for i in 0..3 {
+            lo[i] = lo[i].min(p[i]);
+            hi[i] = hi[i].max(p[i]);
+        }
+    }
+    let scale = std::array::from_fn(|i| {
+        let w = hi[i] - lo[i];
+        if w > 0.0 && w.is_finite() {
+            2_097_151.0 / w
+        } else {
+            0.0
+        }
+    });
+    let mut keyed: Vec<(u64, u32)> = positions
+        .par_iter()
+        .enumerate()
+        .map(|(v, &p)| (morton(p, lo, scale), v as u32))
+        .collect();
+    keyed.par_sort_unstable();
+    keyed.into_iter().map(|(_, v)| VertexId(v)).collect()
+}
+
+/// Whether the ids of `topology` look spatially random: the median id distance between
+/// the ends of (up to 4096 evenly sampled) edges exceeds 1/32 of the vertex count. In a
+/// coherent numbering (Z-order, breadth-first, scan lines) most neighbours are close in
+/// id; in a random one the median distance is about a third of the count. Small meshes
+/// (under 16,384 vertices) fit in cache and are never scattered.
+pub fn is_scattered(topology: &Topology) -> bool {
+    let (n, ne) = (topology.vertex_count(), topology.edge_count());
+    if n < 1 << 14 || ne == 0 {
+        return false;
+    }
+    let step = ne.div_ceil(4096);
+    let mut gaps: Vec<usize> = (0..ne)
+        .step_by(step)
+        .map(|e| {
+            let h = EdgeId::new(e).halfedge();
+            topology.origin(h).index().abs_diff(topology.target(h).index())
+        })
+        .collect();
+    let mid = gaps.len() / 2;
+    *gaps.select_nth_unstable(mid).1 > n / 32
 }
 
 /// Stable counting sort of `0..keys.len()` by `keys` (each `< buckets`): the order of the
@@ -172,6 +226,19 @@ impl Renumbering {
     /// Carries per-vertex values indexed by old id over to the new ids.
     pub fn vertex_values<T: Copy + Send + Sync>(&self, old: &[T]) -> Vec<T> {
         self.vertices.par_iter().map(|v| old[v.index()]).collect()
+    }
+}
+
+impl Mesh {
+    /// The same mesh with the ids of `r` (see [`Topology::renumbered`]).
+    ///
+    /// # Panics
+    /// If `r` is not a bijection on this mesh's elements.
+    pub fn renumbered(&self, r: &Renumbering) -> Mesh {
+        Mesh {
+            topology: self.topology.renumbered(r),
+            positions: VertexData::from_vec(r.vertex_values(self.positions.values())),
+        }
     }
 }
 

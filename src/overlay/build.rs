@@ -45,8 +45,8 @@ fn same_loc(a: Loc, b: Loc) -> bool {
 /// Traces every real edge of `x` through `y`, visiting `x`'s vertices breadth-first from
 /// `seed` so that each walk starts at a location already known: no search structure.
 fn trace_all<D: Domain>(
-    x: &Prepared<D>,
-    y: &Prepared<D>,
+    x: &Prepared<'_, D>,
+    y: &Prepared<'_, D>,
     yname: char,
     seed: (VertexId, Loc),
 ) -> Result<Traced, OverlayError> {
@@ -148,8 +148,8 @@ enum Kind {
 /// Computes the overlay of two prepared inputs, seeded with one location of each in
 /// the other.
 pub(crate) fn overlay<D: Domain>(
-    a: &Prepared<D>,
-    b: &Prepared<D>,
+    a: &Prepared<'_, D>,
+    b: &Prepared<'_, D>,
     seed_a: (VertexId, Loc),
     seed_b: (VertexId, Loc),
 ) -> Result<Overlay, OverlayError> {
@@ -282,8 +282,8 @@ struct Assembled {
 
 /// Cuts the input edges into pieces at their events and links the pieces into faces.
 fn assemble<D: Domain>(
-    a: &Prepared<D>,
-    b: &Prepared<D>,
+    a: &Prepared<'_, D>,
+    b: &Prepared<'_, D>,
     ta: &Traced,
     tb: &Traced,
     vx: &Vertices,
@@ -460,7 +460,7 @@ fn assemble<D: Domain>(
         Ok(())
     })?;
     // Next real outgoing half-edge of the input clockwise after `g` (fill edges skipped).
-    fn cw_real<D: Domain>(x: &Prepared<D>, mut g: HalfedgeId) -> HalfedgeId {
+    fn cw_real<D: Domain>(x: &Prepared<'_, D>, mut g: HalfedgeId) -> HalfedgeId {
         loop {
             g = x.topo.next(g.twin());
             if x.is_real_edge(g.edge()) {
@@ -597,14 +597,14 @@ fn assemble<D: Domain>(
 
 /// Coordinates and provenance of every vertex, in floating point after every decision.
 fn place<D: Domain>(
-    a: &Prepared<D>,
-    b: &Prepared<D>,
+    a: &Prepared<'_, D>,
+    b: &Prepared<'_, D>,
     ta: &Traced,
     tb: &Traced,
     vx: &Vertices,
 ) -> (Vec<Point3>, Vec<Provenance>) {
     let nb = b.real_vertices;
-    let located = |prep: &Prepared<D>, l: Loc, x: D::Point| -> Location {
+    let located = |prep: &Prepared<'_, D>, l: Loc, x: D::Point| -> Location {
         match l {
             Loc::Vertex(v) if v.index() < prep.real_vertices => Location::Vertex(prep.input_vertex(v)),
             Loc::Edge(h) if prep.is_real_edge(h.edge()) => {
@@ -696,8 +696,8 @@ struct Faces {
 impl Faces {
     #[allow(clippy::too_many_arguments)]
     fn find<D: Domain>(
-        a: &Prepared<D>,
-        b: &Prepared<D>,
+        a: &Prepared<'_, D>,
+        b: &Prepared<'_, D>,
         (ta, tb): (&Traced, &Traced),
         t: &Topology,
         (he_a, he_b): (&[HalfedgeId], &[HalfedgeId]),
@@ -758,7 +758,7 @@ impl Faces {
         let (oa, ob) = (outer(0..na), outer(na..inputs));
         // The region of `x` containing location `l`: a real face, or the overlay face
         // on the fill side of the boundary of the fill region `l` is in.
-        let region = |x: &Prepared<D>, first: &[u32], l: Loc| -> Result<(FaceId, FaceId), OverlayError> {
+        let region = |x: &Prepared<'_, D>, first: &[u32], l: Loc| -> Result<(FaceId, FaceId), OverlayError> {
             let f0 = match l {
                 Loc::Face(f) => f,
                 Loc::Edge(h) => x.topo.face(h),
@@ -819,7 +819,12 @@ impl Faces {
 /// edges on its boundary takes the input's face left of that piece; the others inherit
 /// across the pieces that are not on that input's edges (which do not change the face).
 /// Faces never reached (the other input's, when the two do not touch) take `elsewhere`.
-fn label<D: Domain>(src: &[HalfedgeId], prep: &Prepared<D>, t: &Topology, elsewhere: FaceId) -> Vec<FaceId> {
+fn label<D: Domain>(
+    src: &[HalfedgeId],
+    prep: &Prepared<'_, D>,
+    t: &Topology,
+    elsewhere: FaceId,
+) -> Vec<FaceId> {
     let nf = t.face_count();
     let mut lab = vec![FaceId::NONE; nf];
     let mut known = vec![false; nf];

@@ -13,25 +13,27 @@ use super::domain::{Domain, Plane, Sphere};
 use super::error::OverlayError;
 use super::walk::{Loc, Walker};
 use crate::kernel::{Point2, Point3, Sign};
-use crate::mesh::{EdgeId, FaceId, HalfedgeId, Mesh, Renumbering, Topology, VertexId};
+use crate::mesh::{is_scattered, EdgeId, FaceId, HalfedgeId, Mesh, Renumbering, Topology, VertexId};
 use spade::{ConstrainedDelaunayTriangulation, Point2 as SpadePoint, Triangulation};
+use std::borrow::Cow;
 
 /// One input, ready for the traversal: a triangulation covering the whole domain, of
-/// which the first `real_*` elements are the input's own, renumbered in a spatially
-/// coherent order ([`Renumbering::spatial`]: on large inputs in random order the
-/// traversal's memory accesses would otherwise miss the cache at every step). `ids` maps
-/// back to the input's ids, which is what the overlay reports.
-pub(crate) struct Prepared<D: Domain> {
-    pub topo: Topology,
+/// which the first `real_*` elements are the input's own. An input whose ids are
+/// scattered ([`is_scattered`]) is traced renumbered in a spatially coherent order
+/// ([`Renumbering::spatial`]): otherwise on large inputs nearly every step of the
+/// traversal would miss the cache. `ids` maps back to the input's ids, which is what the
+/// overlay reports.
+pub(crate) struct Prepared<'a, D: Domain> {
+    pub topo: Cow<'a, Topology>,
     pub pos: Vec<D::Point>,
     pub real_vertices: usize,
     pub real_edges: usize,
     pub real_faces: usize,
-    /// Input id of each element (new → input).
-    pub ids: Renumbering,
+    /// Input id of each element (new → input), if renumbered.
+    pub ids: Option<Renumbering>,
 }
 
-impl<D: Domain> Prepared<D> {
+impl<D: Domain> Prepared<'_, D> {
     #[inline]
     pub fn is_real_edge(&self, e: EdgeId) -> bool {
         e.index() < self.real_edges
@@ -43,36 +45,39 @@ impl<D: Domain> Prepared<D> {
     /// The input's id of vertex `v`.
     #[inline]
     pub fn input_vertex(&self, v: VertexId) -> VertexId {
-        self.ids.vertices[v.index()]
+        self.ids.as_ref().map_or(v, |r| r.vertices[v.index()])
     }
     /// The input's id of half-edge `h` (same direction).
     #[inline]
     pub fn input_halfedge(&self, h: HalfedgeId) -> HalfedgeId {
-        self.ids.old_halfedge(h)
+        self.ids.as_ref().map_or(h, |r| r.old_halfedge(h))
     }
     /// The input's id of face `f` (none stays none).
     #[inline]
     pub fn input_face(&self, f: FaceId) -> FaceId {
-        if f.is_some() {
-            self.ids.faces[f.index()]
-        } else {
-            f
+        match &self.ids {
+            Some(r) if f.is_some() => r.faces[f.index()],
+            _ => f,
         }
     }
 }
 
-/// Runs `check` on the spatially renumbered input; when it fails, runs it again on the
-/// input as given, so that an error names the first offending element in the input's own
-/// ids and order.
-fn renumbered_or_error<P: Copy + Send + Sync, T>(
-    mesh: &Mesh,
+/// Runs `check` on the input, spatially renumbered if its ids are scattered. When the
+/// renumbered input fails, `check` runs again on the input as given, so that an error
+/// names the first offending element in the input's own ids and order.
+fn renumbered_or_error<'a, P: Copy + Send + Sync, T>(
+    mesh: &'a Mesh,
     pos: Vec<P>,
     check: impl Fn(&Topology, Vec<P>) -> Result<T, OverlayError>,
-) -> Result<(Renumbering, Topology, T), OverlayError> {
+) -> Result<(Option<Renumbering>, Cow<'a, Topology>, T), OverlayError> {
+    if !is_scattered(&mesh.topology) {
+        let t = check(&mesh.topology, pos)?;
+        return Ok((None, Cow::Borrowed(&mesh.topology), t));
+    }
     let ids = Renumbering::spatial(&mesh.topology, mesh.positions.values());
     let topo = mesh.topology.renumbered(&ids);
     match check(&topo, ids.vertex_values(&pos)) {
-        Ok(t) => Ok((ids, topo, t)),
+        Ok(t) => Ok((Some(ids), Cow::Owned(topo), t)),
         Err(renumbered) => Err(check(&mesh.topology, pos).err().unwrap_or(renumbered)),
     }
 }
@@ -122,7 +127,7 @@ fn check_triangles<D: Domain>(
 
 /// Validates a sphere embedding: closed, every triangle positive, and exactly one face
 /// containing a generic direction (so the triangles cover the sphere once).
-pub(crate) fn prepare_sphere(mesh: &Mesh, name: char) -> Result<Prepared<Sphere>, OverlayError> {
+pub(crate) fn prepare_sphere(mesh: &Mesh, name: char) -> Result<Prepared<'_, Sphere>, OverlayError> {
     let pos = read_points::<Sphere>(mesh, name)?;
     let (ids, topo, pos) = renumbered_or_error(mesh, pos, |topo, pos| {
         check_sphere(topo, &pos, name)?;
@@ -223,7 +228,7 @@ pub(crate) fn prepare_plane(
     mesh: &Mesh,
     name: char,
     frame: [Point2; 3],
-) -> Result<Prepared<Plane>, OverlayError> {
+) -> Result<Prepared<'static, Plane>, OverlayError> {
     let pos = read_points::<Plane>(mesh, name)?;
     let (ids, topo, (closed, pos)) =
         renumbered_or_error(mesh, pos, |topo, pos| close_plane(topo, pos, name, frame))?;
@@ -231,8 +236,8 @@ pub(crate) fn prepare_plane(
         real_vertices: topo.vertex_count(),
         real_edges: topo.edge_count(),
         real_faces: topo.face_count(),
-        ids: ids.extended(closed.vertex_count(), closed.edge_count(), closed.face_count()),
-        topo: closed,
+        ids: ids.map(|r| r.extended(closed.vertex_count(), closed.edge_count(), closed.face_count())),
+        topo: Cow::Owned(closed),
         pos,
     })
 }

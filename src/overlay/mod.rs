@@ -180,7 +180,7 @@ pub fn overlay_plane(a: &Mesh, b: &Mesh) -> Result<Overlay, OverlayError> {
 pub fn overlay_sphere(a: &Mesh, b: &Mesh) -> Result<Overlay, OverlayError> {
     let (pa, pb) = rayon::join(|| frame::prepare_sphere(a, 'A'), || frame::prepare_sphere(b, 'B'));
     let (pa, pb) = (pa?, pb?);
-    let seed = |x: &frame::Prepared<Sphere>, y: &frame::Prepared<Sphere>, name: char| {
+    let seed = |x: &frame::Prepared<'_, Sphere>, y: &frame::Prepared<'_, Sphere>, name: char| {
         let w = Walker::<Sphere> {
             topo: &y.topo,
             pos: &y.pos,
