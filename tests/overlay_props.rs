@@ -145,32 +145,6 @@ fn exact_point(a: &Mesh, b: &Mesh, o: &Overlay, v: VertexId) -> Option<Point3> {
     }
 }
 
-/// Components of the overlay's graph (BFS over edges), independent of the engine.
-fn components(o: &Overlay) -> usize {
-    let t = &o.topology;
-    let mut seen = vec![false; t.vertex_count()];
-    let mut count = 0;
-    let mut stack = Vec::new();
-    for v in t.vertices() {
-        if seen[v.index()] {
-            continue;
-        }
-        count += 1;
-        seen[v.index()] = true;
-        stack.push(v);
-        while let Some(u) = stack.pop() {
-            for h in t.outgoing(u) {
-                let w = t.target(h);
-                if !seen[w.index()] {
-                    seen[w.index()] = true;
-                    stack.push(w);
-                }
-            }
-        }
-    }
-    count
-}
-
 /// Number of `next` cycles.
 fn cycles(o: &Overlay) -> usize {
     let t = &o.topology;
@@ -209,7 +183,7 @@ fn check_counts(dom: Dom, a: &Mesh, b: &Mesh, o: &Overlay) {
     assert_eq!(o.stats.vertices, t.vertex_count());
     assert_eq!(o.stats.edges, t.edge_count());
     let (v, e) = (t.vertex_count() as i64, t.edge_count() as i64);
-    let (cyc, comp) = (cycles(o) as i64, components(o) as i64);
+    let (cyc, comp) = (cycles(o) as i64, o.topology.component_count() as i64);
     assert_eq!(v - e + cyc, 2 * comp, "V − E + cycles = 2 C per component");
     assert_eq!(cyc as usize, t.face_count(), "every cycle is a face: no boundary");
     assert!(t.halfedges().all(|h| !t.is_boundary_halfedge(h)));

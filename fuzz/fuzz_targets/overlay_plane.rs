@@ -6,15 +6,19 @@
 //! generator mesh (snapped, sharing vertices or edges with the other), a derived mesh
 //! (identical, refinement, exact quarter turn), or raw triangles over grid points (often
 //! not an embedding). A vertex may then be moved to another grid point. Invariants:
-//! no panic; if both inputs pass the exact `gen::check_plane` the overlay succeeds (or
-//! reports the documented pinch when the domains' boundaries touch); whenever it
-//! succeeds, the topology validates, V − E + F = 1 + components, and overlay(B, A) has
-//! the same counts. `Debug` of the input prints both meshes as Rust constructors, ready
+//! no panic; if both inputs pass the exact `gen::check_plane` the overlay succeeds
+//! (touching and disjoint inputs included); whenever it succeeds, the topology validates
+//! without boundary, V − E + F = 1 + components, a hole is reported iff the inputs do not
+//! touch, the common mesh validates, and overlay(B, A) has the same counts. `Debug` of the input prints both meshes as Rust constructors, ready
 //! to paste into `tests/regressions.rs`.
 #![no_main]
 
+#[path = "shared/mod.rs"]
+mod shared;
+
 use arbitrary::Arbitrary;
 use libfuzzer_sys::fuzz_target;
+use shared::constructor;
 use shapespace::gen::{self, GenOptions, Relation};
 use shapespace::mesh::Mesh;
 use shapespace::overlay::{overlay_plane, OverlayError};
@@ -151,27 +155,6 @@ fn pair(input: &Input) -> Option<(Mesh, Mesh)> {
     Some((a, b))
 }
 
-/// A mesh as a Rust expression.
-fn constructor(m: &Mesh) -> String {
-    let pos: Vec<String> = m
-        .positions
-        .values()
-        .iter()
-        .map(|p| format!("[{:?}, {:?}, 0.0]", p[0], p[1]))
-        .collect();
-    let tris: Vec<String> = m
-        .topology
-        .triangles()
-        .iter()
-        .map(|t| format!("[{}, {}, {}]", t[0], t[1], t[2]))
-        .collect();
-    format!(
-        "Mesh::from_triangles(vec![{}], &[{}]).unwrap()",
-        pos.join(", "),
-        tris.join(", ")
-    )
-}
-
 impl std::fmt::Debug for Input {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match pair(self) {
@@ -179,30 +162,6 @@ impl std::fmt::Debug for Input {
             None => write!(f, "(no pair: sources {:?} / {:?})", self.a, self.b),
         }
     }
-}
-
-fn components(t: &shapespace::mesh::Topology) -> usize {
-    let mut seen = vec![false; t.vertex_count()];
-    let mut count = 0;
-    let mut stack = Vec::new();
-    for v in t.vertices() {
-        if seen[v.index()] {
-            continue;
-        }
-        count += 1;
-        seen[v.index()] = true;
-        stack.push(v);
-        while let Some(u) = stack.pop() {
-            for h in t.outgoing(u) {
-                let w = t.target(h);
-                if !seen[w.index()] {
-                    seen[w.index()] = true;
-                    stack.push(w);
-                }
-            }
-        }
-    }
-    count
 }
 
 fuzz_target!(|input: Input| {
@@ -216,7 +175,7 @@ fuzz_target!(|input: Input| {
             if let Err(e) = t.validate() {
                 panic!("invalid overlay topology: {e}");
             }
-            let c = components(t) as i64;
+            let c = t.component_count() as i64;
             let (v, e, f) = (
                 o.stats.vertices as i64,
                 o.stats.edges as i64,

@@ -13,8 +13,12 @@
 //! counts. `Debug` of the input prints both meshes as Rust constructors.
 #![no_main]
 
+#[path = "shared/mod.rs"]
+mod shared;
+
 use arbitrary::Arbitrary;
 use libfuzzer_sys::fuzz_target;
+use shared::constructor;
 use shapespace::align::hull::convex_hull;
 use shapespace::gen::{self, GenOptions, Relation};
 use shapespace::mesh::Mesh;
@@ -163,26 +167,6 @@ fn pair(input: &Input) -> Option<(Mesh, Mesh)> {
         None => b,
     };
     Some((a, b))
-}
-
-fn constructor(m: &Mesh) -> String {
-    let pos: Vec<String> = m
-        .positions
-        .values()
-        .iter()
-        .map(|p| format!("[{:?}, {:?}, {:?}]", p[0], p[1], p[2]))
-        .collect();
-    let tris: Vec<String> = m
-        .topology
-        .triangles()
-        .iter()
-        .map(|t| format!("[{}, {}, {}]", t[0], t[1], t[2]))
-        .collect();
-    format!(
-        "Mesh::from_triangles(vec![{}], &[{}]).unwrap()",
-        pos.join(", "),
-        tris.join(", ")
-    )
 }
 
 impl std::fmt::Debug for Input {
