@@ -468,49 +468,138 @@ fn aligned_features_merge_in_the_overlay() {
     }
 }
 
-/// Real meshes whose features must travel far: the Stanford bunny and Spot (cow), both
-/// embedded by `stereo`, their six axis-extreme vertices (about the centroid) paired.
-/// Open (issue 4): the warp stalls with 0 of 6 placed (largest remaining angle ~0.7 rad)
-/// because stereo embeddings carry slivers near the removed star, which every field step
-/// folds; an embedding with better-shaped triangles (a distortion-reducing relax) or a
-/// warp that moves slivers rigidly is needed.
-#[test]
-#[ignore = "open: the warp stalls on far-apart features of real meshes (stereo embeddings)"]
-fn far_apart_features_on_real_meshes() {
+/// The vertices of `m` farthest from its vertex centroid along each of `axes`.
+fn extremes(m: &Mesh, axes: &[Point3]) -> Vec<VertexId> {
+    let p = m.positions.values();
+    let c = p.iter().fold([0.0; 3], |s, x| vec::add(s, *x));
+    let c = vec::scale(c, 1.0 / p.len() as f64);
+    axes.iter()
+        .map(|&axis| {
+            let h = |i: usize| vec::dot(vec::sub(p[i], c), axis);
+            let best = (0..p.len())
+                .max_by(|&i, &j| h(i).total_cmp(&h(j)))
+                .expect("vertices");
+            VertexId(best as u32)
+        })
+        .collect()
+}
+
+/// The six axis directions ±x, ±y, ±z.
+const AXES: [Point3; 6] = [
+    [1.0, 0.0, 0.0],
+    [-1.0, 0.0, 0.0],
+    [0.0, 1.0, 0.0],
+    [0.0, -1.0, 0.0],
+    [0.0, 0.0, 1.0],
+    [0.0, 0.0, -1.0],
+];
+
+/// Asserts that the overlay of A and aligned B makes each feature pair one vertex.
+fn assert_merged(
+    ta: &shapespace::mesh::Topology,
+    da: &VertexData<Point3>,
+    tb: &shapespace::mesh::Topology,
+    db: &VertexData<Point3>,
+    pairs: &[FeaturePair],
+) {
+    let a = Mesh::new(ta.clone(), da.clone()).expect("A");
+    let b = Mesh::new(tb.clone(), db.clone()).expect("B");
+    let ov = shapespace::overlay::overlay_sphere(&a, &b).expect("overlay");
+    let merged: std::collections::HashSet<(u32, u32)> = ov
+        .provenance
+        .values()
+        .iter()
+        .filter_map(|p| Some((p.a.vertex()?.0, p.b.vertex()?.0)))
+        .collect();
+    for p in pairs {
+        assert!(
+            merged.contains(&(p.a.0, p.b.0)),
+            "feature on line {} is not one overlay vertex",
+            p.line
+        );
+    }
+}
+
+/// Aligns shared mesh `b` (embedded by `mb`) to shared mesh `a` (by `ma`) at the vertices
+/// extreme along `axes`, and checks the result: bitwise meeting, an exact embedding, one
+/// overlay vertex per feature pair. `None` when the shared meshes are absent.
+fn real_case(
+    a: &str,
+    ma: SphereMethod,
+    b: &str,
+    mb: SphereMethod,
+    axes: &[Point3],
+) -> Option<shapespace::align::AlignReport> {
     let dir = common::shared_meshes_dir();
-    let (Ok(a), Ok(b)) = (io::load(dir.join("bunny.off")), io::load(dir.join("spot.obj"))) else {
-        eprintln!("shared meshes not found; skipped");
-        return;
+    let (Ok(a_mesh), Ok(b_mesh)) = (io::load(dir.join(a)), io::load(dir.join(b))) else {
+        eprintln!("shared meshes {a}, {b} not found; skipped");
+        return None;
     };
-    let extremes = |m: &Mesh| -> Vec<VertexId> {
-        let p = m.positions.values();
-        let c = p.iter().fold([0.0; 3], |s, x| vec::add(s, *x));
-        let c = vec::scale(c, 1.0 / p.len() as f64);
-        let mut out = Vec::new();
-        for axis in 0..3 {
-            for sign in [1.0, -1.0] {
-                let best = (0..p.len())
-                    .max_by(|&i, &j| {
-                        (sign * (p[i][axis] - c[axis])).total_cmp(&(sign * (p[j][axis] - c[axis])))
-                    })
-                    .expect("vertices");
-                out.push(VertexId(best as u32));
-            }
-        }
-        out
-    };
-    let pairs = pairs_of(&extremes(&a).into_iter().zip(extremes(&b)).collect::<Vec<_>>());
-    let (da, db) = (embed(&a, SphereMethod::Stereo), embed(&b, SphereMethod::Stereo));
-    let (out, _) = align(
-        &a.topology,
+    let pairs = pairs_of(
+        &extremes(&a_mesh, axes)
+            .into_iter()
+            .zip(extremes(&b_mesh, axes))
+            .collect::<Vec<_>>(),
+    );
+    let (da, db) = (embed(&a_mesh, ma), embed(&b_mesh, mb));
+    let t0 = std::time::Instant::now();
+    let (out, report) = align(
+        &a_mesh.topology,
         &da,
-        &b.topology,
+        &b_mesh.topology,
         &db,
         &pairs,
         &AlignOptions::default(),
         &mut |_, _| {},
     )
-    .expect("alignment of far-apart features");
+    .unwrap_or_else(|e| panic!("{a} ({ma:?}) ← {b} ({mb:?}): {e}"));
+    eprintln!(
+        "{a} ({ma:?}) ← {b} ({mb:?}), {} features: {:.2} s, {report:?}",
+        pairs.len(),
+        t0.elapsed().as_secs_f64()
+    );
     assert_meets(&da, &out, &pairs);
-    check_sphere(&b.topology, &out).expect("aligned B is an embedding");
+    check_sphere(&b_mesh.topology, &out).expect("aligned B is an embedding");
+    assert_eq!(report.warp.placed, pairs.len());
+    assert_merged(&a_mesh.topology, &da, &b_mesh.topology, &out, &pairs);
+    Some(report)
+}
+
+/// Real meshes whose features must travel far: the Stanford bunny and Spot (cow), both
+/// embedded by `stereo`, their six axis-extreme vertices (about the centroid) paired.
+/// Open (issue 4): with the held-back field steps the warp places 2 of 6 (largest
+/// remaining angle ~0.44 rad; before, 0 of 6 at ~0.7). The remaining features are held
+/// back at every step because triangles of their own stars flip: on Spot's sphere two of
+/// them (lines 2 and 3) are about 0.03 rad and a few edges apart, so their field radii
+/// (0.8 × the distance to the nearest other feature) are comparable to their stars and
+/// the field is far from rigid across them. Pre-conditioning B by guarded relaxation
+/// (uniform, or chord-weighted to open crammed regions) was tried and changed nothing.
+#[test]
+#[ignore = "open: 2 of 6 features placed (see the doc)"]
+fn far_apart_features_on_real_meshes() {
+    if let Some(r) = real_case(
+        "bunny.off",
+        SphereMethod::Stereo,
+        "spot.obj",
+        SphereMethod::Stereo,
+        &AXES,
+    ) {
+        assert!(r.rms_angle_before > 0.5, "the features start far apart: {r:?}");
+    }
+}
+
+/// A stereo embedding of a real mesh aligned to the star embedding of the same mesh at
+/// its six axis-extreme vertices (the pairs are the same vertices, far apart on the two
+/// spheres until the rotation).
+#[test]
+fn real_mesh_stereo_aligned_to_star() {
+    if let Some(r) = real_case(
+        "bumpy.off",
+        SphereMethod::Star,
+        "bumpy.off",
+        SphereMethod::Stereo,
+        &AXES,
+    ) {
+        assert!(r.rms_angle_before > 0.5, "the features start far apart: {r:?}");
+    }
 }

@@ -10,9 +10,14 @@
 //!    pᶠ × qᶠ by αᶠ = min(θᶠ, step · rᶠ); other vertices follow with a compactly supported
 //!    Wendland weight of their angular distance to pᶠ, of radius rᶠ below the distance to
 //!    every other feature (so the field is smooth and leaves the other features alone).
-//!    The whole move is accepted only if the result passes the exact
-//!    [`check_sphere`] (every triangle positive, cover count 1: an embedding by
-//!    definition); otherwise all steps are halved, a bounded number of times.
+//!    The corners of every triangle that the step leaves non-positive (exact) are then
+//!    *held back* at their old directions, repeatedly, until no triangle is
+//!    non-positive (this terminates: the old state is an embedding, so every such
+//!    triangle has a moved corner). Rejecting the whole step instead lets one sliver
+//!    anywhere in a field stall every feature, which is what stereo embeddings of real
+//!    meshes do. The result is accepted only if it passes the exact [`check_sphere`]
+//!    (every triangle positive, cover count 1: an embedding by definition); otherwise
+//!    the step is halved, a bounded number of times.
 //! 3. **Relax.** A few guarded relaxation sweeps of the non-feature vertices
 //!    ([`relax_sphere`] with the features pinned) restore the triangles' shape.
 //!
@@ -81,6 +86,8 @@ pub struct WarpReport {
     pub halvings: usize,
     /// Iterations whose field step was rejected after every halving.
     pub stalled: usize,
+    /// Vertices held back (left in place) in accepted field steps, summed.
+    pub held_back: usize,
 }
 
 /// A feature of B and where it must go.
@@ -254,6 +261,91 @@ fn perpendicular(p: Point3) -> Point3 {
     vec::normalize(vec::cross(p, e))
 }
 
+/// One field step (see the module doc): feature `f` of `feats` turned by `alphas[f]`,
+/// every other non-feature vertex by the Wendland-weighted sum of the features' turns.
+fn field_step(cur: &[Point3], is_feature: &[bool], feats: &[Field], alphas: &[f64]) -> Vec<Point3> {
+    let mut next = cur.to_vec();
+    for (v, x) in next.iter_mut().enumerate() {
+        if is_feature[v] {
+            continue;
+        }
+        let xu = vec::normalize(*x);
+        let mut d = [0.0; 3];
+        let mut any = false;
+        for (f, &alpha) in feats.iter().zip(alphas) {
+            let w = f.weight(xu);
+            if w > 0.0 && alpha > 0.0 {
+                any = true;
+                d = vec::add(d, vec::scale(vec::sub(rotate(f.axis, alpha, xu), xu), w));
+            }
+        }
+        if any {
+            *x = vec::normalize(vec::add(xu, d));
+        }
+    }
+    for (f, &alpha) in feats.iter().zip(alphas) {
+        next[f.vertex] = rotate(f.axis, alpha, f.p);
+    }
+    next
+}
+
+/// Indices of the faces that are not positively oriented (exact).
+fn non_positive_faces(faces: &[[u32; 3]], dirs: &[Point3]) -> Vec<usize> {
+    faces
+        .iter()
+        .enumerate()
+        .filter(|(_, t)| {
+            orient(dirs[t[0] as usize], dirs[t[1] as usize], dirs[t[2] as usize]) != Sign::Positive
+        })
+        .map(|(i, _)| i)
+        .collect()
+}
+
+/// Puts back (to `cur`) the corners of every triangle that is not positive in `next`,
+/// until none is; returns how many vertices were put back. Terminates: `cur` is an
+/// embedding, so a non-positive triangle has a moved corner, and each round puts back at
+/// least one.
+fn hold_back(faces: &[[u32; 3]], cur: &[Point3], next: &mut [Point3]) -> usize {
+    let mut held = 0;
+    loop {
+        let flipped = non_positive_faces(faces, next);
+        if flipped.is_empty() {
+            return held;
+        }
+        for f in flipped {
+            for &v in &faces[f] {
+                let v = v as usize;
+                if next[v] != cur[v] {
+                    next[v] = cur[v];
+                    held += 1;
+                }
+            }
+        }
+    }
+}
+
+/// The field of one unplaced feature: it sits at `p` (unit) and turns about `axis` toward
+/// its target, which is `theta` away; vertices within `radius` follow.
+#[derive(Clone, Copy, Debug)]
+struct Field {
+    vertex: usize,
+    p: Point3,
+    axis: Point3,
+    theta: f64,
+    radius: f64,
+}
+
+impl Field {
+    /// Wendland weight of the unit direction `x` (0 outside the radius).
+    fn weight(&self, x: Point3) -> f64 {
+        if vec::dot(x, self.p) <= self.radius.cos() {
+            0.0
+        } else {
+            wendland(angle(x, self.p) / self.radius)
+        }
+    }
+}
+
 /// Moves the features of `dirs` (an embedding of `topology`) exactly onto their targets;
 /// see the module doc. On success `dirs[t.vertex] == t.direction` bitwise for every
 /// target. `progress(placed, total)` is called once per iteration.
@@ -278,6 +370,10 @@ pub fn warp_features(
     }
     check_sphere(topology, dirs).map_err(|e| bad(e.to_string()))?;
     let rings = Rings::new(topology);
+    let faces: Vec<[u32; 3]> = topology
+        .faces()
+        .map(|f| topology.triangle(f).map(|v| v.0))
+        .collect();
     let mut is_feature = vec![false; n];
     for t in targets {
         if let Some(x) = is_feature.get_mut(t.vertex.index()) {
@@ -312,7 +408,7 @@ pub fn warp_features(
             return Ok(report);
         }
         // 2. Field step.
-        let feats: Vec<(usize, Point3, Point3, f64, f64)> = targets
+        let feats: Vec<Field> = targets
             .iter()
             .enumerate()
             .filter(|(i, _)| !placed[*i])
@@ -333,45 +429,34 @@ pub fn warp_features(
                         r = r.min(0.8 * angle(p, vec::normalize(cur[u.vertex.index()])));
                     }
                 }
-                (v, p, axis, theta, r)
+                Field {
+                    vertex: v,
+                    p,
+                    axis,
+                    theta,
+                    radius: r,
+                }
             })
             .collect();
+        // A step whose triangles flip somewhere is not thrown away: the corners of
+        // the flipped triangles are held back (left where they are) until no triangle is
+        // non-positive, so slivers stay put while healthy triangles around them absorb
+        // the shear. Only a step that then fails the exact check (or moves nothing) is
+        // halved.
         let mut scale = 1.0;
         let mut accepted = false;
         for _ in 0..=opts.max_halvings {
-            let alphas: Vec<f64> = feats.iter().map(|f| scale * f.3.min(opts.step * f.4)).collect();
-            let mut next = cur.clone();
-            for (v, x) in next.iter_mut().enumerate() {
-                if is_feature[v] {
-                    continue;
-                }
-                let xu = vec::normalize(*x);
-                let mut d = [0.0; 3];
-                let mut any = false;
-                for (f, &alpha) in feats.iter().zip(&alphas) {
-                    let (_, p, axis, _, r) = *f;
-                    if vec::dot(xu, p) <= r.cos() {
-                        continue;
-                    }
-                    let w = wendland(angle(xu, p) / r);
-                    if w > 0.0 {
-                        any = true;
-                        d = vec::add(d, vec::scale(vec::sub(rotate(axis, alpha, xu), xu), w));
-                    }
-                }
-                if any {
-                    *x = vec::normalize(vec::add(xu, d));
-                }
-            }
-            for (f, &alpha) in feats.iter().zip(&alphas) {
-                let (v, p, axis, _, _) = *f;
-                next[v] = rotate(axis, alpha, p);
-            }
-            let next = VertexData::from_vec(next);
-            if check_sphere(topology, &next).is_ok() {
-                cur = next.into_vec();
+            let alphas: Vec<f64> = feats
+                .iter()
+                .map(|f| scale * f.theta.min(opts.step * f.radius))
+                .collect();
+            let mut next = field_step(&cur, &is_feature, &feats, &alphas);
+            let held = hold_back(&faces, &cur, &mut next);
+            if next != cur && check_sphere(topology, &VertexData::from_vec(next.clone())).is_ok() {
+                cur = next;
                 accepted = true;
                 report.field_steps += 1;
+                report.held_back += held;
                 break;
             }
             report.halvings += 1;
