@@ -241,9 +241,10 @@ pub fn tutte_disk(
 
 /// The general fixed-vertex solve behind [`parameterize_disk`] and [`tutte_disk`]: free
 /// vertices at the `weights`-average of their neighbours. `positions` (3-D) are needed for
-/// [`Weights::MeanValue`] and [`Weights::Cotangent`]. Symmetric positive systems (uniform;
-/// cotangent when every weight in a free row is positive) are solved by sparse Cholesky,
-/// the rest by sparse LU.
+/// [`Weights::MeanValue`] and [`Weights::Cotangent`]. Symmetric systems (uniform,
+/// cotangent) are solved by sparse Cholesky, mean value (an M-matrix) by sparse LU without
+/// pivoting, and whatever these cannot vouch for by sparse LU with partial pivoting (see
+/// [`super::solve`]).
 ///
 /// # Errors
 /// As [`tutte_disk`]; [`ParamError::CountMismatch`] also when `positions` is missing or of
@@ -430,6 +431,7 @@ pub fn solve_fixed_ordered(
     }
     let structure = match (weights, all_positive) {
         (Weights::Uniform | Weights::Cotangent, true) => Structure::SymmetricPositive,
+        (Weights::Cotangent, false) => Structure::Symmetric,
         (Weights::MeanValue, true) => Structure::MMatrix,
         _ => Structure::General,
     };
@@ -630,6 +632,64 @@ mod tests {
             uv[VertexId(0)][0].abs() < 1e-15,
             "Tutte averages, it does not reproduce"
         );
+    }
+
+    /// Cotangent weights with an obtuse edge: the interior edge `a b` (vertices 0 and 1)
+    /// sees both apices (2 and 3) at about 136°, so its weight is negative; the matrix is
+    /// still positive definite and Cholesky solves it.
+    #[test]
+    fn cotangent_with_an_obtuse_edge_is_solved_by_cholesky() {
+        let p = vec![
+            [-0.5, 0.0, 0.0],  // 0 a (free)
+            [0.5, 0.0, 0.0],   // 1 b (free)
+            [0.0, 0.2, 0.0],   // 2 c
+            [0.0, -0.2, 0.0],  // 3 d
+            [1.0, -0.3, 0.0],  // 4 f
+            [1.2, 0.0, 0.0],   // 5 g
+            [1.0, 0.3, 0.0],   // 6 h
+            [-1.0, 0.3, 0.0],  // 7 i
+            [-1.2, 0.0, 0.0],  // 8 j
+            [-1.0, -0.3, 0.0], // 9 k
+        ];
+        let tris = [
+            [0, 1, 2],
+            [0, 3, 1],
+            [1, 3, 4],
+            [1, 4, 5],
+            [1, 5, 6],
+            [1, 6, 2],
+            [0, 2, 7],
+            [0, 7, 8],
+            [0, 8, 9],
+            [0, 9, 3],
+        ];
+        let m = Mesh::from_triangles(p, &tris).expect("valid mesh");
+        let ab = m
+            .topology
+            .outgoing(VertexId(0))
+            .find(|&h| m.topology.target(h) == VertexId(1))
+            .expect("edge a b");
+        assert!(cotangent_weight(&m.topology, &m.positions, ab) < 0.0);
+        let mut fixed = VertexData::filled(10, None);
+        for v in 2..10u32 {
+            let q = m.positions[VertexId(v)];
+            fixed[VertexId(v)] = Some([q[0], q[1]]);
+        }
+        let (uv, f) =
+            solve_fixed(&m.topology, Some(&m.positions), Weights::Cotangent, &fixed).expect("solve");
+        assert_eq!(f, Factorization::Cholesky);
+        // Each free vertex is the cotangent-weighted average of its neighbours.
+        for v in [VertexId(0), VertexId(1)] {
+            let (mut sum, mut total) = ([0.0f64; 2], 0.0);
+            for h in m.topology.outgoing(v) {
+                let w = cotangent_weight(&m.topology, &m.positions, h);
+                let q = uv[m.topology.target(h)];
+                sum = [sum[0] + w * q[0], sum[1] + w * q[1]];
+                total += w;
+            }
+            let avg = [sum[0] / total, sum[1] / total];
+            assert!((uv[v][0] - avg[0]).abs() < 1e-13 && (uv[v][1] - avg[1]).abs() < 1e-13);
+        }
     }
 
     #[test]

@@ -6,8 +6,9 @@
 //! assembled from the half-edge structure ([`RowSystem`]) and picks the factorization from
 //! what the caller knows about the weights ([`Structure`]):
 //!
-//! - symmetric with positive weights (uniform, cotangent without obtuse edges): the
-//!   multifrontal Cholesky of [`super::multifrontal`];
+//! - symmetric (uniform weights; cotangent weights, positive or not — a cotangent
+//!   Laplacian with some obtuse edges is often still positive definite): the multifrontal
+//!   Cholesky of [`super::multifrontal`];
 //! - positive but not symmetric (mean value): an M-matrix, factored by the multifrontal LU
 //!   *without pivoting* on the same symbolic analysis (see that module for why this is
 //!   safe);
@@ -61,6 +62,9 @@ pub enum Structure {
     /// Symmetric, positive off-diagonal weights, diagonally dominant: symmetric positive
     /// definite (Cholesky).
     SymmetricPositive,
+    /// Symmetric, of unknown definiteness (cotangent weights with obtuse edges): Cholesky
+    /// is tried, which succeeds exactly when the matrix is numerically positive definite.
+    Symmetric,
     /// Structurally symmetric M-matrix: positive weights, row diagonally dominant (LU
     /// without pivoting).
     MMatrix,
@@ -153,7 +157,7 @@ pub fn solve_rows(
         return Ok((Vec::new(), Factorization::Cholesky));
     }
     let kind = match structure {
-        Structure::SymmetricPositive => Some(Kind::Cholesky),
+        Structure::SymmetricPositive | Structure::Symmetric => Some(Kind::Cholesky),
         Structure::MMatrix => Some(Kind::Lu),
         Structure::General => None,
     };
@@ -454,7 +458,11 @@ mod tests {
         // Indefinite (diagonal 1.5 < 2): Cholesky and LU without pivoting break down (or
         // cannot vouch for the result); pivoting LU solves it.
         let indefinite = tridiagonal(50, 1.5);
-        for structure in [Structure::SymmetricPositive, Structure::MMatrix] {
+        for structure in [
+            Structure::SymmetricPositive,
+            Structure::Symmetric,
+            Structure::MMatrix,
+        ] {
             let (x, f) = solve_rows(&indefinite, structure, None).expect("nonsingular");
             assert_eq!(f, Factorization::Lu, "{structure:?}");
             check(&indefinite, &x);
@@ -463,5 +471,43 @@ mod tests {
             solve_rows(&RowSystem::default(), Structure::General, None).map(|r| r.0.len()),
             Ok(0)
         );
+    }
+
+    /// A symmetric matrix with positive off-diagonal entries (as cotangent weights across
+    /// obtuse edges give) that is still positive definite is factored by Cholesky.
+    #[test]
+    fn symmetric_with_positive_off_diagonals_uses_cholesky_when_definite() {
+        let mut sys = tridiagonal(20, 3.0);
+        // Flip the signs of the pair (4, 5) and (5, 4): still strictly diagonally dominant.
+        for i in [4usize, 5] {
+            for t in sys.ptr[i]..sys.ptr[i + 1] {
+                if sys.col[t] as usize == 9 - i {
+                    sys.val[t] = 1.0;
+                }
+            }
+        }
+        let (x, f) = solve_rows(&sys, Structure::Symmetric, None).expect("spd");
+        assert_eq!(f, Factorization::Cholesky);
+        let (r, scale) = sys.residual(&x);
+        let worst = r.iter().fold(0.0f64, |m, ri| m.max(ri[0].abs()).max(ri[1].abs()));
+        assert!(worst <= 1e-14 * scale, "residual {worst:e}");
+    }
+
+    /// An exactly singular symmetric matrix: Cholesky meets a zero pivot, and the
+    /// pivoting LU it falls back to reports the singularity as an error (no panic).
+    #[test]
+    fn singular_symmetric_matrix_is_an_error() {
+        let sys = RowSystem {
+            ptr: vec![0, 2, 4],
+            col: vec![0, 1, 1, 0],
+            val: vec![1.0, 1.0, 1.0, 1.0],
+            rhs: vec![[1.0, 0.0], [0.0, 1.0]],
+        };
+        for structure in [Structure::Symmetric, Structure::General] {
+            assert!(
+                matches!(solve_rows(&sys, structure, None), Err(ParamError::Solver { .. })),
+                "{structure:?}"
+            );
+        }
     }
 }
