@@ -11,6 +11,12 @@
 //!
 //! and the ratio CGAL / whole process. `SHAPESPACE_BENCH_RADIUS` changes the grid radius
 //! (default 179 → about 100k vertices).
+//!
+//! The process column is wall clock, so it depends on how many of the machine's cores are
+//! free: the process keeps two cores busy, and on a shared 2-core machine the same Tutte
+//! run took from 0.5 s to 1.3 s within minutes. Beside it, the process's CPU time (user +
+//! system, smallest of the 3 runs; Linux only) and the load average before and after show
+//! whether a slow wall time is the program or the machine.
 
 use std::path::PathBuf;
 use std::process::Command;
@@ -36,6 +42,26 @@ fn best_of<T>(n: usize, mut f: impl FnMut() -> T) -> (f64, T) {
     (best, last.expect("n > 0"))
 }
 
+/// User + system CPU seconds of the waited-for children of this process so far (Linux:
+/// `cutime` and `cstime` of `/proc/self/stat`, in `USER_HZ` = 100 ticks per second).
+fn children_cpu_seconds() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    // Fields after the command name, which is in parentheses and may contain spaces.
+    let rest = &stat[stat.rfind(')')? + 1..];
+    let fields: Vec<&str> = rest.split_whitespace().collect();
+    let ticks = |k: usize| fields.get(k)?.parse::<f64>().ok();
+    // `cutime` and `cstime` are fields 16 and 17 of proc(5); `rest` starts at field 3.
+    Some((ticks(13)? + ticks(14)?) / 100.0)
+}
+
+/// The 1-minute load average, as text.
+fn load_average() -> String {
+    std::fs::read_to_string("/proc/loadavg")
+        .ok()
+        .and_then(|s| s.split_whitespace().next().map(str::to_string))
+        .unwrap_or_else(|| "n/a".to_string())
+}
+
 fn main() {
     if std::env::args().any(|a| a == "--test" || a == "--list") {
         return;
@@ -58,9 +84,10 @@ fn main() {
         off.display()
     );
     let cgal = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/oracles/bin/cgal_param");
+    println!("load average (1 min) before: {}", load_average());
     println!(
-        "{:<11} {:>12} {:>14} {:>12} {:>9}",
-        "method", "library s", "process s", "CGAL s", "CGAL/proc"
+        "{:<11} {:>12} {:>14} {:>14} {:>12} {:>9}",
+        "method", "library s", "process s", "process CPU s", "CGAL s", "CGAL/proc"
     );
     for (weights, method) in [(Weights::Uniform, "tutte"), (Weights::MeanValue, "mean-value")] {
         let opts = DiskOptions {
@@ -71,8 +98,10 @@ fn main() {
         let (lib_s, p) = best_of(3, || parameterize_disk(&mesh, &opts).expect("param"));
         assert!(p.flipped.is_empty());
         let out = dir.join(format!("disk-r{r}-{method}.off"));
+        let mut cpu_s = f64::INFINITY;
         let (proc_s, status) = best_of(3, || {
-            Command::new(env!("CARGO_BIN_EXE_shapespace"))
+            let cpu0 = children_cpu_seconds();
+            let status = Command::new(env!("CARGO_BIN_EXE_shapespace"))
                 .args([
                     "param",
                     "--domain",
@@ -86,8 +115,17 @@ fn main() {
                 .arg("-o")
                 .arg(&out)
                 .status()
-                .expect("run shapespace")
+                .expect("run shapespace");
+            if let (Some(a), Some(b)) = (cpu0, children_cpu_seconds()) {
+                cpu_s = cpu_s.min(b - a);
+            }
+            status
         });
+        let cpu = if cpu_s.is_finite() {
+            format!("{cpu_s:.2}")
+        } else {
+            "n/a".to_string()
+        };
         assert!(status.success(), "shapespace param failed");
         let cgal_s = if cgal.is_file() {
             let o = Command::new(&cgal)
@@ -106,13 +144,14 @@ fn main() {
         };
         match cgal_s {
             Some(c) => println!(
-                "{method:<11} {lib_s:>12.4} {proc_s:>14.4} {c:>12.4} {:>8.1}x",
+                "{method:<11} {lib_s:>12.4} {proc_s:>14.4} {cpu:>14} {c:>12.4} {:>8.1}x",
                 c / proc_s
             ),
             None => println!(
-                "{method:<11} {lib_s:>12.4} {proc_s:>14.4} {:>12} {:>9}",
+                "{method:<11} {lib_s:>12.4} {proc_s:>14.4} {cpu:>14} {:>12} {:>9}",
                 "n/a", "n/a"
             ),
         }
     }
+    println!("load average (1 min) after: {}", load_average());
 }
