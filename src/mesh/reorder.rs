@@ -156,30 +156,7 @@ impl Renumbering {
             topology.vertex_count(),
             "one position per vertex"
         );
-        let finite = positions.iter().filter(|p| p.iter().all(|c| c.is_finite()));
-        let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
-        for p in finite {
-            for i in 0..3 {
-                lo[i] = lo[i].min(p[i]);
-                hi[i] = hi[i].max(p[i]);
-            }
-        }
-        let scale = std::array::from_fn(|i| {
-            let w = hi[i] - lo[i];
-            if w > 0.0 && w.is_finite() {
-                2_097_151.0 / w
-            } else {
-                0.0
-            }
-        });
-        let mut keyed: Vec<(u64, u32)> = positions
-            .par_iter()
-            .enumerate()
-            .map(|(v, &p)| (morton(p, lo, scale), v as u32))
-            .collect();
-        keyed.par_sort_unstable();
-        let vertices: Vec<VertexId> = keyed.iter().map(|&(_, v)| VertexId(v)).collect();
-        drop(keyed);
+        let vertices = z_order(positions);
         let new_vertex = inverse(vertices.iter().map(|v| v.index()));
         let nv = topology.vertex_count();
         let edge_keys: Vec<u32> = topology
