@@ -450,22 +450,7 @@ fn aligned_features_merge_in_the_overlay() {
         &mut |_, _| {},
     )
     .unwrap_or_else(|e| panic!("{e}"));
-    let a = Mesh::new(ma.topology.clone(), da).expect("A");
-    let b = Mesh::new(mb.topology.clone(), out).expect("B");
-    let ov = shapespace::overlay::overlay_sphere(&a, &b).expect("overlay");
-    let merged: std::collections::HashSet<(u32, u32)> = ov
-        .provenance
-        .values()
-        .iter()
-        .filter_map(|p| Some((p.a.vertex()?.0, p.b.vertex()?.0)))
-        .collect();
-    for p in &pairs {
-        assert!(
-            merged.contains(&(p.a.0, p.b.0)),
-            "feature on line {} is not one overlay vertex",
-            p.line
-        );
-    }
+    assert_merged(&ma.topology, &da, &mb.topology, &out, &pairs);
 }
 
 /// The vertices of `m` farthest from its vertex centroid along each of `axes`.
@@ -483,16 +468,6 @@ fn extremes(m: &Mesh, axes: &[Point3]) -> Vec<VertexId> {
         })
         .collect()
 }
-
-/// The six axis directions ±x, ±y, ±z.
-const AXES: [Point3; 6] = [
-    [1.0, 0.0, 0.0],
-    [-1.0, 0.0, 0.0],
-    [0.0, 1.0, 0.0],
-    [0.0, -1.0, 0.0],
-    [0.0, 0.0, 1.0],
-    [0.0, 0.0, -1.0],
-];
 
 /// Asserts that the overlay of A and aligned B makes each feature pair one vertex.
 fn assert_merged(
@@ -582,7 +557,7 @@ fn far_apart_features_on_real_meshes() {
         SphereMethod::Stereo,
         "spot.obj",
         SphereMethod::Stereo,
-        &AXES,
+        &common::AXES,
     ) {
         assert!(r.rms_angle_before > 0.5, "the features start far apart: {r:?}");
     }
@@ -598,7 +573,7 @@ fn real_mesh_stereo_aligned_to_star() {
         SphereMethod::Star,
         "bumpy.off",
         SphereMethod::Stereo,
-        &AXES,
+        &common::AXES,
     ) {
         assert!(r.rms_angle_before > 0.5, "the features start far apart: {r:?}");
     }

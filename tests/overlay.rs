@@ -1,5 +1,7 @@
 //! Overlay invariants on small hand-made and generated inputs.
 
+mod common;
+
 use shapespace::kernel::{vec, Point3};
 use shapespace::mesh::{is_scattered, EdgeId, FaceId, HalfedgeId, Mesh, Renumbering, Topology, VertexId};
 use shapespace::overlay::{overlay_plane, overlay_sphere, Location, Overlay};
@@ -13,24 +15,8 @@ fn square_pair() -> (Mesh, Mesh) {
 
 /// A subdivided octahedron (directions, not normalised after splitting: exact midpoints).
 fn octa_sphere(levels: usize, rot: Option<[[f64; 3]; 3]>) -> Mesh {
-    let mut pos: Vec<Point3> = vec![
-        [1.0, 0.0, 0.0],
-        [-1.0, 0.0, 0.0],
-        [0.0, 1.0, 0.0],
-        [0.0, -1.0, 0.0],
-        [0.0, 0.0, 1.0],
-        [0.0, 0.0, -1.0],
-    ];
-    let mut tris: Vec<[u32; 3]> = vec![
-        [0, 2, 4],
-        [2, 1, 4],
-        [1, 3, 4],
-        [3, 0, 4],
-        [2, 0, 5],
-        [1, 2, 5],
-        [3, 1, 5],
-        [0, 3, 5],
-    ];
+    let mut pos: Vec<Point3> = common::AXES.to_vec();
+    let mut tris: Vec<[u32; 3]> = common::OCTAHEDRON_FACES.to_vec();
     for _ in 0..levels {
         let mut mid = std::collections::HashMap::new();
         let mut out = Vec::new();

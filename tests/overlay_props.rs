@@ -991,25 +991,7 @@ fn cube_rotations_are_24_distinct_rotations() {
 fn sphere_octahedron_against_all_its_symmetries_is_itself() {
     // The octahedron (axis directions) is invariant under every cube rotation: each
     // overlay must give the octahedron back, with every vertex a vertex of both.
-    let p = vec![
-        [1.0, 0.0, 0.0],
-        [-1.0, 0.0, 0.0],
-        [0.0, 1.0, 0.0],
-        [0.0, -1.0, 0.0],
-        [0.0, 0.0, 1.0],
-        [0.0, 0.0, -1.0],
-    ];
-    let tris = [
-        [0, 2, 4],
-        [2, 1, 4],
-        [1, 3, 4],
-        [3, 0, 4],
-        [2, 0, 5],
-        [1, 2, 5],
-        [3, 1, 5],
-        [0, 3, 5],
-    ];
-    let a = Mesh::from_triangles(p, &tris).expect("octahedron");
+    let a = common::octahedron();
     for r in cube_rotations() {
         let b = rotate_exact(&a, &r);
         let o = check(Dom::Sphere, &a, &b).expect("these inputs cannot pinch: the overlay must succeed");

@@ -4,6 +4,8 @@
 //! reason, so the suite stays green while the bug is open: run them with
 //! `cargo test --test regressions -- --ignored`.
 
+mod common;
+
 use shapespace::kernel::Point3;
 use shapespace::mesh::{FaceId, Mesh};
 use shapespace::overlay::{overlay_plane, overlay_sphere, OverlayError};
@@ -166,25 +168,8 @@ fn plane_input_inside_a_hole() {
 /// A flipped triangle on the sphere is rejected with a typed error.
 #[test]
 fn sphere_flipped_face_is_rejected() {
-    let p = vec![
-        [1.0, 0.0, 0.0],
-        [-1.0, 0.0, 0.0],
-        [0.0, 1.0, 0.0],
-        [0.0, -1.0, 0.0],
-        [0.0, 0.0, 1.0],
-        [0.0, 0.0, -1.0],
-    ];
-    let good = [
-        [0, 2, 4],
-        [2, 1, 4],
-        [1, 3, 4],
-        [3, 0, 4],
-        [2, 0, 5],
-        [1, 2, 5],
-        [3, 1, 5],
-        [0, 3, 5],
-    ];
-    let a = Mesh::from_triangles(p.clone(), &good).expect("octahedron");
+    let (p, good) = (common::AXES.to_vec(), common::OCTAHEDRON_FACES);
+    let a = common::octahedron();
     // Move vertex 4 (the north pole) to the south pole's side: faces around it flip.
     let mut q = p;
     q[4] = [0.0, 0.0, -2.0];

@@ -100,3 +100,30 @@ pub fn shrunk_into_first_triangle(
     let k = r / 2.0;
     moved(b, |p| [c[0] + (p[0] - 0.5) * k, c[1] + (p[1] - 0.5) * k, 0.0])
 }
+
+/// The six axis directions ±x, ±y, ±z: the octahedron's vertices.
+pub const AXES: [[f64; 3]; 6] = [
+    [1.0, 0.0, 0.0],
+    [-1.0, 0.0, 0.0],
+    [0.0, 1.0, 0.0],
+    [0.0, -1.0, 0.0],
+    [0.0, 0.0, 1.0],
+    [0.0, 0.0, -1.0],
+];
+
+/// The octahedron's faces over [`AXES`], counterclockwise seen from outside.
+pub const OCTAHEDRON_FACES: [[u32; 3]; 8] = [
+    [0, 2, 4],
+    [2, 1, 4],
+    [1, 3, 4],
+    [3, 0, 4],
+    [2, 0, 5],
+    [1, 2, 5],
+    [3, 1, 5],
+    [0, 3, 5],
+];
+
+/// The octahedron on the axis directions: the smallest exact sphere embedding.
+pub fn octahedron() -> shapespace::mesh::Mesh {
+    shapespace::mesh::Mesh::from_triangles(AXES.to_vec(), &OCTAHEDRON_FACES).expect("octahedron")
+}
