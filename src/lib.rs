@@ -6,7 +6,9 @@
 //! [`mesh`] (K, V) → [`param`] (embed on disk or sphere) → [`align`] (features)
 //! → [`overlay`] (exact map overlay, common mesh) → paths → space / anim / glyph.
 //! Everything combinatorial rests on the exact predicates of [`kernel`].
-#![forbid(unsafe_code)]
+// Unsafe code is denied crate-wide; the one audited exception is a `vzeroupper` after faer's
+// dense kernels (`param::multifrontal::clear_upper_vector_state`).
+#![deny(unsafe_code)]
 #![deny(rustdoc::broken_intra_doc_links)]
 #![warn(clippy::unwrap_used)]
 

@@ -881,6 +881,7 @@ fn partial(f: &mut [f64], m: usize, k: usize, kind: Kind) -> Result<(), usize> {
                     Par::Seq,
                 );
             }
+            clear_upper_vector_state();
         } else {
             if lu {
                 // U's block row: F[jb..je, je..m] ← L_bb⁻¹ F[jb..je, je..m].
@@ -907,6 +908,25 @@ fn partial(f: &mut [f64], m: usize, k: usize, kind: Kind) -> Result<(), usize> {
         jb = je;
     }
     Ok(())
+}
+
+/// Marks the upper halves of the vector registers clean (`vzeroupper`) after faer's dense
+/// kernels. Their hand-written AVX-512 microkernels return with the upper state dirty, and
+/// until it is cleared every legacy-SSE instruction the rest of the program runs on this
+/// thread (the scalar fronts, the solve, number formatting: Rust's baseline x86-64 code)
+/// pays a merge penalty: measured, formatting the output after a factorization took 6×
+/// as long.
+#[inline]
+#[allow(unsafe_code)]
+fn clear_upper_vector_state() {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx") {
+            // SAFETY: `vzeroupper` needs AVX, checked just above; it only clears the upper
+            // halves of the vector registers, which no live value of this function uses.
+            unsafe { std::arch::x86_64::_mm256_zeroupper() }
+        }
+    }
 }
 
 impl Work {
