@@ -27,6 +27,7 @@ use rand_chacha::ChaCha8Rng;
 use crate::kernel::plane::orient2d;
 use crate::kernel::sphere::orient;
 use crate::kernel::{Point3, Sign};
+use crate::mesh::cover::sphere_cover_count;
 use crate::mesh::{FaceId, Mesh, MeshError, Renumbering, VertexId};
 
 /// How many seed-derived streams a generator tries before giving up.
@@ -330,37 +331,13 @@ pub fn check_sphere(mesh: &Mesh) -> Result<(), GenError> {
             });
         }
     }
-    // Candidate test directions: near-centroids of the first faces (strictly inside their
-    // own face, checked exactly). One on no edge of any face decides the degree.
-    for &[a, b, c] in tris.iter().take(8) {
-        let d = [a[0] + b[0] + c[0], a[1] + b[1] + c[1], a[2] + b[2] + c[2]];
-        if let Some(count) = cover_count(&tris, d) {
-            if count == 1 {
-                return Ok(());
-            }
-            return Err(GenError::NotEmbedding(format!(
-                "the faces cover the direction {d:?} {count} times"
-            )));
-        }
+    match sphere_cover_count(t, mesh.positions.values(), 64) {
+        Some((1, _)) => Ok(()),
+        Some((count, d)) => Err(GenError::NotEmbedding(format!(
+            "the faces cover the direction {d:?} {count} times"
+        ))),
+        None => Err(GenError::NotEmbedding("no generic test direction found".into())),
     }
-    Err(GenError::NotEmbedding("no generic test direction found".into()))
-}
-
-/// How many faces contain `d` in their interior, or `None` if `d` lies on an edge of some
-/// face (not a regular value: try another direction).
-fn cover_count(tris: &[[Point3; 3]], d: Point3) -> Option<usize> {
-    let mut count = 0;
-    for &[a, b, c] in tris {
-        let s = [orient(a, b, d), orient(b, c, d), orient(c, a, d)];
-        if s.contains(&Sign::Negative) {
-            continue;
-        }
-        if s.contains(&Sign::Zero) {
-            return None;
-        }
-        count += 1;
-    }
-    Some(count)
 }
 
 /// The mesh numbered in Z-order (vertices; edges and faces by their smallest vertex), as

@@ -2,6 +2,7 @@
 //! connectivity, validated at construction) and geometries stored per element in
 //! [`VertexData`] and friends. A shape space is one topology with many geometries.
 
+pub mod cover;
 pub mod data;
 pub mod error;
 pub mod geometry;

@@ -11,7 +11,6 @@
 
 use super::domain::{Domain, Plane, Sphere};
 use super::error::OverlayError;
-use super::walk::{Loc, Walker};
 use crate::kernel::{Point2, Point3, Sign};
 use crate::mesh::{is_scattered, EdgeId, FaceId, HalfedgeId, Mesh, Renumbering, Topology, VertexId};
 use spade::{ConstrainedDelaunayTriangulation, Point2 as SpadePoint, Triangulation};
@@ -159,49 +158,11 @@ fn check_sphere(topo: &Topology, pos: &[Point3], name: char) -> Result<(), Overl
         }
     }
     check_triangles::<Sphere>(topo, pos, name, 0)?;
-    // Cover count at a generic direction: try pseudo-random directions until one lies
-    // on no arc of a face containing it (then every containment is strict and the count
-    // is exact). A handful of tries suffices unless the mesh is built to defeat it.
-    let walker = Walker::<Sphere> { topo, pos, name };
-    let mut state = 0x9e37_79b9_7f4a_7c15u64;
-    let mut unit = || {
-        // splitmix64 → [-1, 1)
-        state = state.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = state;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        z ^= z >> 31;
-        (z >> 11) as f64 / (1u64 << 52) as f64 - 1.0
-    };
-    let mut decided = false;
-    for _ in 0..64 {
-        let probe: Point3 = [unit(), unit(), unit()];
-        if probe == [0.0; 3] {
-            continue;
-        }
-        let mut count = 0usize;
-        let mut degenerate = false;
-        for f in topo.faces() {
-            match walker.locate_in_face(f, probe) {
-                Some(Loc::Face(_)) => count += 1,
-                Some(_) => {
-                    degenerate = true;
-                    break;
-                }
-                None => {}
-            }
-        }
-        if degenerate {
-            continue;
-        }
-        if count != 1 {
-            return Err(OverlayError::CoverCount { mesh: name, count });
-        }
-        decided = true;
-        break;
-    }
-    if !decided {
-        return Err(OverlayError::CoverCount { mesh: name, count: 0 });
+    // Cover count at a regular direction (on no arc of a face containing it): exact.
+    match crate::mesh::cover::sphere_cover_count(topo, pos, 64) {
+        Some((1, _)) => {}
+        Some((count, _)) => return Err(OverlayError::CoverCount { mesh: name, count }),
+        None => return Err(OverlayError::CoverCount { mesh: name, count: 0 }),
     }
     Ok(())
 }

@@ -20,8 +20,8 @@
 
 use super::TopologySummary;
 use crate::kernel::{plane::orient2d, sphere, Point2, Point3, Sign};
+use crate::mesh::cover::sphere_cover_count;
 use crate::mesh::{FaceId, Topology, VertexData, VertexId};
-use rand::{Rng, SeedableRng};
 
 /// How many offending faces a defect lists at most.
 pub const MAX_LISTED: usize = 8;
@@ -273,55 +273,11 @@ pub fn check_sphere(topology: &Topology, dirs: &VertexData<Point3>) -> Result<()
     flipped(topology, |[a, b, c]| {
         sphere::orient(dirs[a], dirs[b], dirs[c]) == Sign::Positive
     })?;
-    let count = cover_count(topology, dirs)?;
-    if count.0 == 1 {
-        Ok(())
-    } else {
-        Err(EmbeddingDefect::CoverCount {
-            count: count.0,
-            point: count.1,
-        })
+    match sphere_cover_count(topology, dirs.values(), GENERIC_TRIES) {
+        Some((1, _)) => Ok(()),
+        Some((count, point)) => Err(EmbeddingDefect::CoverCount { count, point }),
+        None => Err(EmbeddingDefect::NoGenericPoint { tries: GENERIC_TRIES }),
     }
-}
-
-/// The number of triangles containing a generic direction, and that direction. Triangles
-/// are taken as positively oriented (a negative one would need the opposite signs).
-///
-/// # Errors
-/// [`EmbeddingDefect::NoGenericPoint`] after [`GENERIC_TRIES`] non-generic tries.
-pub fn cover_count(
-    topology: &Topology,
-    dirs: &VertexData<Point3>,
-) -> Result<(usize, Point3), EmbeddingDefect> {
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0x5eed_5be7e);
-    'tries: for _ in 0..GENERIC_TRIES {
-        let d: Point3 = [
-            rng.random_range(-1.0..1.0),
-            rng.random_range(-1.0..1.0),
-            rng.random_range(-1.0..1.0),
-        ];
-        if d == [0.0; 3] {
-            continue;
-        }
-        let mut count = 0;
-        for f in topology.faces() {
-            let [a, b, c] = topology.triangle(f);
-            let (pa, pb, pc) = (dirs[a], dirs[b], dirs[c]);
-            let s = [
-                sphere::orient(pa, pb, d),
-                sphere::orient(pb, pc, d),
-                sphere::orient(pc, pa, d),
-            ];
-            if s.contains(&Sign::Zero) {
-                continue 'tries;
-            }
-            if s.iter().all(|x| x.is_positive()) {
-                count += 1;
-            }
-        }
-        return Ok((count, d));
-    }
-    Err(EmbeddingDefect::NoGenericPoint { tries: GENERIC_TRIES })
 }
 
 #[cfg(test)]
