@@ -247,6 +247,28 @@ fn special_values_round_trip_through_text() {
     }
 }
 
+/// Faces formatted ahead of time (in parallel or on one thread) give the same file as
+/// `write_off`, across several formatting chunks, and the count is still checked.
+#[test]
+fn preformatted_off_faces_write_the_same_bytes() {
+    let mesh = torus(150, 130); // 39,000 faces: more than one chunk
+    let d = dir();
+    let (plain, early) = (d.path().join("plain.off"), d.path().join("early.off"));
+    io::write_off(&plain, &mesh.topology, &mesh.positions).unwrap();
+    let want = std::fs::read(&plain).unwrap();
+    for faces in [
+        io::OffFaces::new(&mesh.topology),
+        io::OffFaces::on_this_thread(&mesh.topology),
+    ] {
+        io::write_off_with_faces(&early, &faces, &mesh.positions).unwrap();
+        assert!(std::fs::read(&early).unwrap() == want, "same bytes as write_off");
+        let short = VertexData::from_vec(vec![[0.0; 3]; 3]);
+        let err = io::write_off_with_faces(d.path().join("x.off"), &faces, &short).unwrap_err();
+        assert!(matches!(err, io::WriteError::Invalid { .. }), "{err}");
+        assert!(!d.path().join("x.off").exists());
+    }
+}
+
 #[test]
 fn failed_write_leaves_no_file_and_keeps_the_old_one() {
     let mesh = torus(4, 3);

@@ -13,12 +13,12 @@
 //! `relax` the sweeps run.
 
 use std::path::PathBuf;
-use std::sync::Mutex;
+use std::sync::{Mutex, OnceLock};
 use std::time::Instant;
 
 use crate::cli::CliError;
 use crate::kernel::Point3;
-use crate::mesh::io::{read_soup, write_off, LoadError, Soup};
+use crate::mesh::io::{read_soup, write_off, write_off_with_faces, LoadError, OffFaces, Soup};
 use crate::mesh::Mesh;
 use crate::param::disk::{parameterize_disk_ordered, vertex_ordering, VertexOrdering};
 use crate::param::distortion::{disk_distortion, Summary};
@@ -134,14 +134,8 @@ pub fn run(args: &ParamArgs) -> Result<(), CliError> {
     // Received once and kept (the mean value fallback of `--on-flip fallback` solves
     // again); an empty ordering (the thread failed and dropped the sender) is ignored.
     let received = Mutex::new((receive, None::<Vec<u32>>));
-    let ordering = || {
-        let Ok(mut guard) = received.lock() else {
-            return Vec::new();
-        };
-        let (receive, kept) = &mut *guard;
-        kept.get_or_insert_with(|| receive.recv().unwrap_or_default())
-            .clone()
-    };
+    // The output's face section, when it was formatted while waiting for the ordering.
+    let faces_early: OnceLock<OffFaces> = OnceLock::new();
     std::thread::scope(|scope| {
         if args.domain == Domain::Disk {
             let triangles = &triangles;
@@ -181,6 +175,22 @@ pub fn run(args: &ParamArgs) -> Result<(), CliError> {
                         OnFlip::Fallback => FlipPolicy::FallBackToMeanValue,
                         OnFlip::Keep => FlipPolicy::Keep,
                     },
+                };
+                // Asked for after the system is assembled. If the ordering is not ready yet,
+                // this thread would only wait: it formats the output's faces first (alone: the
+                // ordering's thread is the one to keep going).
+                let ordering = || {
+                    let Ok(mut guard) = received.lock() else {
+                        return Vec::new();
+                    };
+                    let (receive, kept) = &mut *guard;
+                    kept.get_or_insert_with(|| {
+                        receive.try_recv().unwrap_or_else(|_| {
+                            faces_early.get_or_init(|| OffFaces::on_this_thread(&mesh.topology));
+                            receive.recv().unwrap_or_default()
+                        })
+                    })
+                    .clone()
                 };
                 let t = Instant::now();
                 let param = parameterize_disk_ordered(&mesh, &opts, VertexOrdering::Deferred(&ordering))
@@ -261,7 +271,10 @@ pub fn run(args: &ParamArgs) -> Result<(), CliError> {
         // Measure the distortion (only for --stats) while the output is written.
         let t = Instant::now();
         let (written, [area, area_log, angle]) = rayon::join(
-            || write_off(&args.output, &mesh.topology, &out),
+            || match faces_early.get() {
+                Some(faces) => write_off_with_faces(&args.output, faces, &out),
+                None => write_off(&args.output, &mesh.topology, &out),
+            },
             || {
                 if args.stats {
                     distortion()

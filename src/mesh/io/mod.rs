@@ -48,7 +48,7 @@ use std::path::{Path, PathBuf};
 
 pub use gltf::{write_gltf, write_gltf_with, GltfMesh};
 pub use polygon::PolygonDefect;
-pub use write::{save, write_obj, write_off, write_ply, WriteError};
+pub use write::{save, write_obj, write_off, write_off_with_faces, write_ply, OffFaces, WriteError};
 
 /// Positions and triangles as read from a file, before topological validation.
 #[derive(Clone, Debug, Default, PartialEq)]

@@ -104,13 +104,20 @@ pub(crate) fn check_counts(
     topology: &Topology,
     positions: &VertexData<Point3>,
 ) -> Result<(), WriteError> {
-    if positions.len() != topology.vertex_count() {
+    check_vertex_count(path, topology.vertex_count(), positions)
+}
+
+fn check_vertex_count(
+    path: &Path,
+    vertices: usize,
+    positions: &VertexData<Point3>,
+) -> Result<(), WriteError> {
+    if positions.len() != vertices {
         return Err(WriteError::invalid(
             path,
             format!(
-                "{} positions given for a topology of {} vertices",
-                positions.len(),
-                topology.vertex_count()
+                "{} positions given for a topology of {vertices} vertices",
+                positions.len()
             ),
         ));
     }
@@ -155,15 +162,71 @@ pub fn write_off_to<W: Write>(
     positions: &VertexData<Point3>,
 ) -> io::Result<()> {
     mismatch(topology, positions)?;
-    writeln!(
-        w,
-        "OFF\n{} {} {}",
-        topology.vertex_count(),
-        topology.face_count(),
-        topology.edge_count()
-    )?;
+    write_off_sections(w, &OffFaces::new(topology), positions)
+}
+
+/// The face section of an OFF file (and the counts of its header), formatted ahead of
+/// time. It depends on the topology only, so a caller that has the topology long before
+/// the positions (a parameterization waiting for its solve) can format it in the
+/// meantime and then write with [`write_off_with_faces`].
+#[derive(Clone, Debug)]
+pub struct OffFaces {
+    vertices: usize,
+    faces: usize,
+    edges: usize,
+    chunks: Vec<Vec<u8>>,
+}
+
+impl OffFaces {
+    /// Formats the faces of `topology` (in parallel chunks).
+    pub fn new(topology: &Topology) -> OffFaces {
+        Self::with_chunks(topology, face_text(topology, FaceStyle::Off))
+    }
+
+    /// Formats the faces of `topology` on the calling thread alone: for a caller whose
+    /// other threads are busy with work that should not be slowed down.
+    pub fn on_this_thread(topology: &Topology) -> OffFaces {
+        let chunks = (0..topology.face_count())
+            .step_by(CHUNK)
+            .map(|start| face_chunk(topology, FaceStyle::Off, start))
+            .collect();
+        Self::with_chunks(topology, chunks)
+    }
+
+    fn with_chunks(topology: &Topology, chunks: Vec<Vec<u8>>) -> OffFaces {
+        OffFaces {
+            vertices: topology.vertex_count(),
+            faces: topology.face_count(),
+            edges: topology.edge_count(),
+            chunks,
+        }
+    }
+}
+
+/// [`write_off`] with the face section formatted beforehand: the same bytes.
+///
+/// # Errors
+/// [`WriteError::Invalid`] if `positions` does not fit the topology `faces` was made
+/// from; [`WriteError::Io`].
+pub fn write_off_with_faces(
+    path: impl AsRef<Path>,
+    faces: &OffFaces,
+    positions: &VertexData<Point3>,
+) -> Result<(), WriteError> {
+    let path = path.as_ref();
+    check_vertex_count(path, faces.vertices, positions)?;
+    atomically(path, |w| write_off_sections(w, faces, positions))
+}
+
+/// Header, vertex lines, then the formatted faces.
+fn write_off_sections<W: Write>(
+    w: &mut W,
+    faces: &OffFaces,
+    positions: &VertexData<Point3>,
+) -> io::Result<()> {
+    writeln!(w, "OFF\n{} {} {}", faces.vertices, faces.faces, faces.edges)?;
     write_chunks(w, &vertex_text(positions.values(), b""))?;
-    write_chunks(w, &face_text(topology, FaceStyle::Off))
+    write_chunks(w, &faces.chunks)
 }
 
 /// Writes an OBJ file atomically (`v` and `f` lines, 1-based indices).
@@ -237,32 +300,34 @@ enum FaceStyle {
 /// One line per face, in chunks of [`CHUNK`] faces formatted in parallel.
 fn face_text(topology: &Topology, style: FaceStyle) -> Vec<Vec<u8>> {
     use rayon::prelude::*;
-    let nf = topology.face_count();
-    let starts: Vec<usize> = (0..nf).step_by(CHUNK).collect();
+    let starts: Vec<usize> = (0..topology.face_count()).step_by(CHUNK).collect();
     starts
         .par_iter()
-        .map(|&start| {
-            let end = (start + CHUNK).min(nf);
-            let mut out = Vec::with_capacity((end - start) * 24);
-            for f in start..end {
-                let f = crate::mesh::FaceId(f as u32);
-                match style {
-                    FaceStyle::Off => push_uint(&mut out, topology.face_halfedges(f).count() as u64),
-                    FaceStyle::Obj => out.push(b'f'),
-                }
-                for v in topology.face_vertices(f) {
-                    out.push(b' ');
-                    let base = match style {
-                        FaceStyle::Off => 0,
-                        FaceStyle::Obj => 1,
-                    };
-                    push_uint(&mut out, v.index() as u64 + base);
-                }
-                out.push(b'\n');
-            }
-            out
-        })
+        .map(|&start| face_chunk(topology, style, start))
         .collect()
+}
+
+/// The lines of the faces from `start` on, at most [`CHUNK`] of them.
+fn face_chunk(topology: &Topology, style: FaceStyle, start: usize) -> Vec<u8> {
+    let end = (start + CHUNK).min(topology.face_count());
+    let mut out = Vec::with_capacity((end - start) * 24);
+    for f in start..end {
+        let f = crate::mesh::FaceId(f as u32);
+        match style {
+            FaceStyle::Off => push_uint(&mut out, topology.face_halfedges(f).count() as u64),
+            FaceStyle::Obj => out.push(b'f'),
+        }
+        for v in topology.face_vertices(f) {
+            out.push(b' ');
+            let base = match style {
+                FaceStyle::Off => 0,
+                FaceStyle::Obj => 1,
+            };
+            push_uint(&mut out, v.index() as u64 + base);
+        }
+        out.push(b'\n');
+    }
+    out
 }
 
 /// Appends the decimal digits of `x`.
