@@ -19,7 +19,7 @@ pub mod sphere;
 pub use degenerate::{refine_plane, refine_sphere, rotate_plane, rotate_sphere};
 pub use disk::grid_disk;
 pub use plane::{plane, random_plane};
-pub use sphere::{random_sphere, sphere};
+pub use sphere::{octahedron, random_sphere, sphere, OCTAHEDRON_DIRECTIONS, OCTAHEDRON_FACES};
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;

@@ -22,6 +22,37 @@ use crate::kernel::vec::{cross, dot, normalize, sub};
 use crate::kernel::{Point3, Sign};
 use crate::mesh::Mesh;
 
+/// The six axis directions, `±x`, `±y`, `±z` in that order: the octahedron's corners.
+pub const OCTAHEDRON_DIRECTIONS: [Point3; 6] = [
+    [1.0, 0.0, 0.0],
+    [-1.0, 0.0, 0.0],
+    [0.0, 1.0, 0.0],
+    [0.0, -1.0, 0.0],
+    [0.0, 0.0, 1.0],
+    [0.0, 0.0, -1.0],
+];
+
+/// The octahedron's faces over [`OCTAHEDRON_DIRECTIONS`], counterclockwise seen from
+/// outside.
+pub const OCTAHEDRON_FACES: [[u32; 3]; 8] = [
+    [0, 2, 4],
+    [2, 1, 4],
+    [1, 3, 4],
+    [3, 0, 4],
+    [2, 0, 5],
+    [1, 2, 5],
+    [3, 1, 5],
+    [0, 3, 5],
+];
+
+/// The octahedron on the axis directions: the smallest sphere embedding with exact
+/// coordinates (every orientation test on it is decided by the filter, and its edges lie
+/// on the coordinate great circles), for tests and examples.
+pub fn octahedron() -> Mesh {
+    Mesh::from_triangles(OCTAHEDRON_DIRECTIONS.to_vec(), &OCTAHEDRON_FACES)
+        .expect("the octahedron is a valid closed mesh")
+}
+
 /// The Delaunay triangulation of `n` uniformly random directions (the convex hull of the
 /// points), faces counterclockwise seen from outside. Coordinates are the generated unit
 /// vectors as rounded by floating point (not renormalised). Deterministic in `seed`.

@@ -74,27 +74,9 @@ pub fn sphere_cover_count(topology: &Topology, dirs: &[Point3], tries: usize) ->
 mod tests {
     use super::*;
 
-    /// The octahedron on the six axis directions, counterclockwise seen from outside.
     fn octahedron() -> (Topology, Vec<Point3>) {
-        let dirs = vec![
-            [1.0, 0.0, 0.0],
-            [-1.0, 0.0, 0.0],
-            [0.0, 1.0, 0.0],
-            [0.0, -1.0, 0.0],
-            [0.0, 0.0, 1.0],
-            [0.0, 0.0, -1.0],
-        ];
-        let faces = [
-            [0, 2, 4],
-            [2, 1, 4],
-            [1, 3, 4],
-            [3, 0, 4],
-            [2, 0, 5],
-            [1, 2, 5],
-            [3, 1, 5],
-            [0, 3, 5],
-        ];
-        (Topology::from_triangles(6, &faces).expect("octahedron"), dirs)
+        let m = crate::gen::octahedron();
+        (m.topology, m.positions.values().to_vec())
     }
 
     #[test]

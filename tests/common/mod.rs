@@ -102,28 +102,7 @@ pub fn shrunk_into_first_triangle(
 }
 
 /// The six axis directions ±x, ±y, ±z: the octahedron's vertices.
-pub const AXES: [[f64; 3]; 6] = [
-    [1.0, 0.0, 0.0],
-    [-1.0, 0.0, 0.0],
-    [0.0, 1.0, 0.0],
-    [0.0, -1.0, 0.0],
-    [0.0, 0.0, 1.0],
-    [0.0, 0.0, -1.0],
-];
+pub const AXES: [[f64; 3]; 6] = shapespace::gen::OCTAHEDRON_DIRECTIONS;
 
-/// The octahedron's faces over [`AXES`], counterclockwise seen from outside.
-pub const OCTAHEDRON_FACES: [[u32; 3]; 8] = [
-    [0, 2, 4],
-    [2, 1, 4],
-    [1, 3, 4],
-    [3, 0, 4],
-    [2, 0, 5],
-    [1, 2, 5],
-    [3, 1, 5],
-    [0, 3, 5],
-];
-
-/// The octahedron on the axis directions: the smallest exact sphere embedding.
-pub fn octahedron() -> shapespace::mesh::Mesh {
-    shapespace::mesh::Mesh::from_triangles(AXES.to_vec(), &OCTAHEDRON_FACES).expect("octahedron")
-}
+#[allow(unused_imports)] // each test binary uses its own part of `common`
+pub use shapespace::gen::{octahedron, OCTAHEDRON_FACES};
