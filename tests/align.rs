@@ -145,20 +145,31 @@ fn different_meshes_features_meet_bitwise_and_stay_embeddings() {
         let fa = spread(&da, 10);
         let fb: Vec<VertexId> = fa.iter().map(|&v| nearest(&db0, da[v])).collect();
         let pairs = pairs_of(&fa.iter().copied().zip(fb).collect::<Vec<_>>());
-        let (out, report) = align(
-            &ma.topology,
-            &da,
-            &mb.topology,
-            &db,
-            &pairs,
-            &AlignOptions::default(),
-            &mut |_, _| {},
-        )
-        .unwrap_or_else(|e| panic!("seed {seed}: {e}"));
-        assert_meets(&da, &out, &pairs);
-        check_sphere(&mb.topology, &out).expect("aligned B is an embedding");
-        assert!(report.rms_angle_rotated < report.rms_angle_before, "{report:?}");
-        assert_eq!(report.warp.placed, pairs.len());
+        // With the layout (the default) and with the warp alone.
+        for (layout, method) in [(Some(Default::default()), Method::Layout), (None, Method::Warp)] {
+            let opts = AlignOptions {
+                layout,
+                ..AlignOptions::default()
+            };
+            let (out, report) = align(
+                &ma.topology,
+                &da,
+                &mb.topology,
+                &db,
+                &pairs,
+                &opts,
+                &mut |_, _| {},
+            )
+            .unwrap_or_else(|e| panic!("seed {seed}, {method:?}: {e}"));
+            assert_meets(&da, &out, &pairs);
+            check_sphere(&mb.topology, &out).expect("aligned B is an embedding");
+            assert!(report.rms_angle_rotated < report.rms_angle_before, "{report:?}");
+            assert_eq!(report.placed, pairs.len());
+            assert_eq!(report.method, method, "{report:?}");
+            if method == Method::Warp {
+                assert_eq!(report.warp.map(|w| w.placed), Some(pairs.len()));
+            }
+        }
     }
 }
 
@@ -264,6 +275,8 @@ fn a_bounded_warp_reports_how_far_it_got() {
     let pairs = pairs_of(&fa.iter().copied().zip(fb).collect::<Vec<_>>());
     let opts = AlignOptions {
         rotate: false,
+        // The warp's bound is under test, not the layout.
+        layout: None,
         warp: WarpOptions {
             max_iterations: 1,
             step: 0.01,
@@ -286,7 +299,9 @@ fn a_bounded_warp_reports_how_far_it_got() {
             total,
             max_angle,
             worst_line,
+            layout,
         }) => {
+            assert_eq!(layout, None, "the layout was not tried");
             assert_eq!(iterations, 1);
             assert_eq!(total, 12);
             assert!(placed < total);
@@ -410,7 +425,38 @@ fn align_command_end_to_end() {
     assert!(out.status.success(), "align failed: {stderr}");
     let stats: serde_json::Value = serde_json::from_slice(&out.stdout).expect("stats JSON");
     assert_eq!(stats["features"], 6);
+    assert_eq!(stats["placed"], 6);
     assert!(stats["seconds"].as_f64().is_some());
+    assert_eq!(stats["method"], "layout", "{stats}");
+    assert!(
+        stats["layout"]["paths"].as_u64().is_some_and(|p| p >= 12),
+        "{stats}"
+    );
+    assert!(stats["warp"].is_null() && stats["layout_failure"].is_null());
+    let o = io::load(&po).expect("output");
+    assert_meets(&a.positions, &o.positions, &pairs);
+    check_sphere(&o.topology, &o.positions).expect("output is an embedding");
+
+    // The warp alone.
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_shapespace"))
+        .arg("align")
+        .args([&pa, &pb])
+        .arg("--features")
+        .arg(&pf)
+        .arg("-o")
+        .arg(&po)
+        .args(["--stats", "--no-layout"])
+        .output()
+        .expect("run");
+    assert!(
+        out.status.success(),
+        "align --no-layout failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let stats: serde_json::Value = serde_json::from_slice(&out.stdout).expect("stats JSON");
+    assert_eq!(stats["method"], "warp", "{stats}");
+    assert!(stats["layout"].is_null() && stats["layout_failure"].is_null());
+    assert_eq!(stats["warp"]["placed"], 6);
     let o = io::load(&po).expect("output");
     assert_meets(&a.positions, &o.positions, &pairs);
     check_sphere(&o.topology, &o.positions).expect("output is an embedding");
@@ -535,22 +581,18 @@ fn real_case(
     );
     assert_meets(&da, &out, &pairs);
     check_sphere(&b_mesh.topology, &out).expect("aligned B is an embedding");
-    assert_eq!(report.warp.placed, pairs.len());
+    assert_eq!(report.placed, pairs.len());
     assert_merged(&a_mesh.topology, &da, &b_mesh.topology, &out, &pairs);
     Some(report)
 }
 
 /// Real meshes whose features must travel far: the Stanford bunny and Spot (cow), both
 /// embedded by `stereo`, their six axis-extreme vertices (about the centroid) paired.
-/// Open (issue 4): with the held-back field steps the warp places 2 of 6 (largest
-/// remaining angle ~0.44 rad; before, 0 of 6 at ~0.7). The remaining features are held
-/// back at every step because triangles of their own stars flip: on Spot's sphere two of
-/// them (lines 2 and 3) are about 0.03 rad and a few edges apart, so their field radii
-/// (0.8 × the distance to the nearest other feature) are comparable to their stars and
-/// the field is far from rigid across them. Pre-conditioning B by guarded relaxation
-/// (uniform, or chord-weighted to open crammed regions) was tried and changed nothing.
+/// The warp alone places only 2 of 6 here (on Spot's sphere two features are about
+/// 0.03 rad and a few edges apart, so its local steps flip their own stars; the
+/// bunny's features all lie in one hemisphere of its sphere). The patch layout places
+/// all six, with auxiliary corners covering the empty hemisphere.
 #[test]
-#[ignore = "open: 2 of 6 features placed (see the doc)"]
 fn far_apart_features_on_real_meshes() {
     if let Some(r) = real_case(
         "bunny.off",
@@ -560,6 +602,24 @@ fn far_apart_features_on_real_meshes() {
         &common::AXES,
     ) {
         assert!(r.rms_angle_before > 0.5, "the features start far apart: {r:?}");
+        assert_eq!(r.method, Method::Layout, "{r:?}");
+        assert!(r.layout.is_some_and(|l| l.auxiliary_corners > 0), "{r:?}");
+    }
+}
+
+/// More pairs of different real meshes (all genus 0, `stereo` on both sides, six
+/// axis-extreme vertices paired) that the layout aligns.
+#[test]
+fn other_real_pairs_align_by_layout() {
+    for (a, b) in [
+        ("spot.obj", "bunny.off"),
+        ("cheburashka.off", "spot.obj"),
+        ("decimated-max.obj", "bunny.off"),
+        ("bumpy.off", "spot.obj"),
+    ] {
+        if let Some(r) = real_case(a, SphereMethod::Stereo, b, SphereMethod::Stereo, &common::AXES) {
+            assert_eq!(r.method, Method::Layout, "{a} ← {b}: {r:?}");
+        }
     }
 }
 
@@ -577,4 +637,356 @@ fn real_mesh_stereo_aligned_to_star() {
     ) {
         assert!(r.rms_angle_before > 0.5, "the features start far apart: {r:?}");
     }
+}
+
+// ---- the patch layout -----------------------------------------------------------------
+
+use shapespace::align::layout::{self, Corners, LayoutFailure, Patch, Path};
+use shapespace::align::warp::Target;
+use shapespace::align::Method;
+use shapespace::mesh::Topology;
+
+/// The vertices at most `r` edges from `v`.
+fn within(t: &Topology, v: VertexId, r: usize) -> Vec<VertexId> {
+    let mut seen = vec![v];
+    let mut ring = vec![v];
+    for _ in 0..r {
+        let mut next = Vec::new();
+        for &u in &ring {
+            for w in t.neighbors(u) {
+                if !seen.contains(&w) {
+                    seen.push(w);
+                    next.push(w);
+                }
+            }
+        }
+        ring = next;
+    }
+    seen
+}
+
+/// Checks a traced layout independently of how it was made: one path of B's edges per
+/// edge of T between the right vertices; interior vertices distinct over all paths and
+/// never corners; around every corner the paths leave in T's cyclic order; the patches
+/// partition B's faces into disks, each bounded by exactly the vertices of its three
+/// paths.
+fn assert_layout_structure(t: &Topology, c: &Corners, paths: &[Path], patches: &[Patch]) {
+    let g = &c.graph;
+    assert_eq!(paths.len(), g.edges.len(), "one path per edge of T");
+    let corner_of: std::collections::HashMap<VertexId, u32> = c
+        .targets
+        .iter()
+        .enumerate()
+        .map(|(i, x)| (x.vertex, i as u32))
+        .collect();
+    let mut used = std::collections::HashSet::new();
+    for (p, e) in paths.iter().zip(&g.edges) {
+        let mut ends = p.ends;
+        ends.sort_unstable();
+        assert_eq!(ends, *e);
+        let v = &p.vertices;
+        assert_eq!(v[0], c.targets[p.ends[0] as usize].vertex);
+        assert_eq!(v[v.len() - 1], c.targets[p.ends[1] as usize].vertex);
+        for w in v.windows(2) {
+            assert!(
+                t.find_halfedge(w[0], w[1]).is_some(),
+                "path step {w:?} is no edge"
+            );
+        }
+        for &x in &v[1..v.len() - 1] {
+            assert!(!corner_of.contains_key(&x), "path through corner {x:?}");
+            assert!(used.insert(x), "vertex {x:?} on two paths");
+        }
+    }
+    // Cyclic order at every corner: the exits, in T's rotation, go counterclockwise
+    // around B's vertex.
+    for (f, rot) in g.rotation.iter().enumerate() {
+        let vf = c.targets[f].vertex;
+        let ring: Vec<VertexId> = t.neighbors(vf).collect();
+        let pos: Vec<usize> = rot
+            .iter()
+            .map(|&h| {
+                let p = &paths[g.edge(f as u32, h).expect("edge")];
+                let exit = if p.ends[0] == f as u32 {
+                    p.vertices[1]
+                } else {
+                    p.vertices[p.vertices.len() - 2]
+                };
+                ring.iter()
+                    .position(|&w| w == exit)
+                    .expect("exit next to its corner")
+            })
+            .collect();
+        let start = (0..pos.len()).min_by_key(|&i| pos[i]).expect("paths");
+        let turned: Vec<usize> = (0..pos.len()).map(|i| pos[(start + i) % pos.len()]).collect();
+        assert!(
+            turned.windows(2).all(|w| w[0] < w[1]),
+            "corner {f}: exits at ring positions {pos:?} not in T's order"
+        );
+    }
+    assert_eq!(patches.len(), g.faces.len());
+    let mut owner = vec![usize::MAX; t.face_count()];
+    for (i, patch) in patches.iter().enumerate() {
+        for &f in &patch.faces {
+            assert_eq!(owner[f.index()], usize::MAX, "face {f:?} in two patches");
+            owner[f.index()] = i;
+        }
+        let sub = t.submesh(&patch.faces).expect("patch is manifold");
+        assert!(sub.topology.is_disk(), "patch {i} is not a disk");
+        let boundary: std::collections::BTreeSet<VertexId> = sub
+            .topology
+            .vertices()
+            .filter(|&w| sub.topology.is_boundary_vertex(w))
+            .map(|w| sub.vertices.to_old(w).expect("old"))
+            .collect();
+        let [a, b, cc] = patch.corners;
+        let sides: std::collections::BTreeSet<VertexId> = [(a, b), (b, cc), (cc, a)]
+            .iter()
+            .flat_map(|&(x, y)| paths[g.edge(x, y).expect("side")].vertices.clone())
+            .collect();
+        assert_eq!(boundary, sides, "patch {i} is not bounded by its three paths");
+    }
+    assert!(owner.iter().all(|&o| o != usize::MAX), "a face in no patch");
+}
+
+/// Random genus-0 meshes, random feature sets (4 to 10 vertices of A, each paired with
+/// B's vertex nearest in direction, before B is turned): the plan satisfies
+/// [`assert_layout_structure`], the result is an exact embedding with the features
+/// bitwise on target, and `align` uses it. The correspondences are natural and the
+/// features have room (see below), so the layout must succeed on every seed here (on 60
+/// seeds it failed once, on seed 57, with no path found).
+#[test]
+fn layout_on_random_meshes_and_features() {
+    let mut rng = ChaCha8Rng::seed_from_u64(77);
+    let mut auxiliary = 0;
+    for seed in 0..12u64 {
+        let ma = random_genus0(400 + seed, 300 + 40 * seed as usize, 0.2);
+        let mb = random_genus0(500 + seed, 250 + 30 * seed as usize, 0.3);
+        let da = embed(
+            &ma,
+            if seed % 2 == 0 {
+                SphereMethod::Relax
+            } else {
+                SphereMethod::Star
+            },
+        );
+        let db0 = embed(&mb, SphereMethod::Star);
+        let r = rot([0.3, -0.2 + seed as f64, 1.0], 0.2 * seed as f64);
+        let db = db0.map(|&p| apply(&r, p));
+        let k = rng.random_range(4..=10usize);
+        // Random vertices of A whose partners in B are at least 3 edges apart and have
+        // at least 5 edges: the layout does not refine B, so it needs room between
+        // features and at a feature for its paths.
+        let mut pairs: Vec<(VertexId, VertexId)> = Vec::new();
+        let mut near = vec![false; mb.topology.vertex_count()];
+        while pairs.len() < k {
+            let v = VertexId(rng.random_range(0..ma.topology.vertex_count() as u32));
+            let w = nearest(&db0, da[v]);
+            if !pairs.iter().any(|p| p.0 == v) && !near[w.index()] && mb.topology.degree(w) >= 5 {
+                pairs.push((v, w));
+                for x in within(&mb.topology, w, 2) {
+                    near[x.index()] = true;
+                }
+            }
+        }
+        let pairs = pairs_of(&pairs);
+        let targets: Vec<Target> = pairs
+            .iter()
+            .map(|p| Target {
+                vertex: p.b,
+                direction: da[p.a],
+                line: p.line,
+            })
+            .collect();
+        let plan = layout::plan(&mb.topology, &db, &targets)
+            .unwrap_or_else(|e| panic!("seed {seed}, {k} features: {e}"));
+        auxiliary += plan.corners.targets.len() - k;
+        assert_eq!(&plan.corners.targets[..k], &targets[..], "features come first");
+        assert_layout_structure(&mb.topology, &plan.corners, &plan.paths, &plan.patches);
+        check_sphere(&mb.topology, &plan.directions).expect("the plan is an embedding");
+        let (out, report) = align(
+            &ma.topology,
+            &da,
+            &mb.topology,
+            &db,
+            &pairs,
+            &AlignOptions {
+                rotate: false,
+                check_order: false,
+                ..AlignOptions::default()
+            },
+            &mut |_, _| {},
+        )
+        .unwrap_or_else(|e| panic!("seed {seed}: {e}"));
+        assert_eq!(report.method, Method::Layout, "seed {seed}: {report:?}");
+        let lr = report.layout.expect("layout report");
+        assert_eq!(lr.patches, plan.patches.len());
+        assert_eq!(3 * lr.patches, 2 * lr.paths, "T is a closed triangulation");
+        check_sphere(&mb.topology, &out).expect("aligned B is an embedding");
+        assert_meets(&da, &out, &pairs);
+    }
+    eprintln!("auxiliary corners over all seeds: {auxiliary}");
+}
+
+/// When the layout cannot apply, `align` says why and runs the warp from the rotated
+/// state. Three reasons, each certain by construction: three features (no triangulation
+/// of the sphere); a feature of B with three edges where T (an octahedron, whose
+/// flips would all need a triangle through two antipodal corners) needs four; and two
+/// features joined by an edge of B whose targets T does not join (no flip can join them:
+/// every triangle through both would be degenerate).
+#[test]
+fn layout_falls_back_to_the_warp() {
+    let quick = |check_order| AlignOptions {
+        rotate: false,
+        check_order,
+        warp: WarpOptions {
+            max_iterations: 60,
+            ..WarpOptions::default()
+        },
+        ..AlignOptions::default()
+    };
+    // Whatever the warp makes of it: the layout's reason is reported.
+    let fell_back = |result: Result<(VertexData<Point3>, shapespace::align::AlignReport), AlignError>,
+                     want: LayoutFailure| match result {
+        Ok((_, r)) => {
+            assert_eq!(r.method, Method::Warp);
+            assert_eq!(r.layout_failure, Some(want));
+            assert!(r.warp.is_some() && r.layout.is_none());
+        }
+        Err(AlignError::WarpDidNotConverge { layout, .. }) => assert_eq!(layout, Some(want)),
+        Err(e) => panic!("unexpected {e:?}"),
+    };
+
+    // Three features.
+    let m = random_genus0(41, 300, 0.1);
+    let d = embed(&m, SphereMethod::Star);
+    let f = spread(&d, 3);
+    let pairs = pairs_of(&f.iter().map(|&v| (v, v)).collect::<Vec<_>>());
+    let (out, r) = align(
+        &m.topology,
+        &d,
+        &m.topology,
+        &d,
+        &pairs,
+        &quick(true),
+        &mut |_, _| {},
+    )
+    .expect("3 features");
+    assert_eq!(r.method, Method::Warp);
+    assert_eq!(
+        r.layout_failure,
+        Some(LayoutFailure::TooFewFeatures { features: 3 })
+    );
+    assert_meets(&d, &out, &pairs);
+
+    // A: the octahedron. B: the octahedron with a vertex added in face (+x, +y, +z),
+    // which has three edges; it is paired with +x, B's own +x left free.
+    let a = common::octahedron();
+    let mut pts: Vec<Point3> = common::AXES.to_vec();
+    pts.push([1.0, 1.0, 1.0]);
+    let mut faces: Vec<[u32; 3]> = common::OCTAHEDRON_FACES
+        .iter()
+        .copied()
+        .filter(|f| *f != [0, 2, 4])
+        .collect();
+    faces.extend([[0, 2, 6], [2, 4, 6], [4, 0, 6]]);
+    let b = Mesh::from_triangles(pts, &faces).expect("B");
+    check_sphere(&b.topology, &b.positions).expect("B is an embedding");
+    let pairs = pairs_of(&[0u32, 1, 2, 3, 4, 5].map(|i| (VertexId(i), VertexId(if i == 0 { 6 } else { i }))));
+    let targets: Vec<Target> = pairs
+        .iter()
+        .map(|p| Target {
+            vertex: p.b,
+            direction: a.positions[p.a],
+            line: p.line,
+        })
+        .collect();
+    let crowded = LayoutFailure::CrowdedFeature {
+        line: 1,
+        degree: 3,
+        needed: 4,
+    };
+    assert_eq!(layout::plan(&b.topology, &b.positions, &targets), Err(crowded));
+    fell_back(
+        align(
+            &a.topology,
+            &a.positions,
+            &b.topology,
+            &b.positions,
+            &pairs,
+            &quick(false),
+            &mut |_, _| {},
+        ),
+        crowded,
+    );
+
+    // A: six corners N, S (not antipodal), and four on the equator with N, S, (±1, 0, 0)
+    // on one great circle, so T never joins N and S. B: a random mesh, N and S paired
+    // with the ends of one of its edges, the others with vertices far from them.
+    let a_pts: Vec<Point3> = vec![
+        [0.0, 0.0, 1.0],
+        [0.2, 0.0, -1.0],
+        [1.0, 0.0, 0.0],
+        [0.0, 1.0, 0.0],
+        [-1.0, 0.0, 0.0],
+        [0.0, -1.0, 0.0],
+    ];
+    let a = Mesh::from_triangles(a_pts.clone(), &convex_hull(&a_pts).expect("hull")).expect("A");
+    check_sphere(&a.topology, &a.positions).expect("A is an embedding");
+    let b = random_genus0(43, 400, 0.0);
+    let db = embed(&b, SphereMethod::Star);
+    let (u, v) = b
+        .topology
+        .edges()
+        .map(|e| (b.topology.origin(e.halfedge()), b.topology.target(e.halfedge())))
+        .find(|&(u, v)| b.topology.degree(u) >= 5 && b.topology.degree(v) >= 5)
+        .expect("an edge");
+    // Four more far from u and v and each other: farthest-point picks.
+    let mut chosen = vec![u, v];
+    while chosen.len() < 6 {
+        let far = (0..b.topology.vertex_count() as u32)
+            .map(VertexId)
+            .filter(|&w| b.topology.degree(w) >= 5)
+            .max_by(|&x, &y| {
+                let gap = |w: VertexId| {
+                    chosen
+                        .iter()
+                        .map(|&c| vec::dot(vec::normalize(db[w]), vec::normalize(db[c])))
+                        .fold(f64::NEG_INFINITY, f64::max)
+                };
+                gap(y).total_cmp(&gap(x))
+            })
+            .expect("vertices");
+        chosen.push(far);
+    }
+    let pairs = pairs_of(
+        &(0..6)
+            .map(|i| (VertexId(i as u32), chosen[i]))
+            .collect::<Vec<_>>(),
+    );
+    let targets: Vec<Target> = pairs
+        .iter()
+        .map(|p| Target {
+            vertex: p.b,
+            direction: a.positions[p.a],
+            line: p.line,
+        })
+        .collect();
+    let forbidden = layout::plan(&b.topology, &db, &targets).expect_err("N and S are adjacent in B");
+    assert!(
+        matches!(forbidden, LayoutFailure::AdjacentNotInT { lines } if lines == [1, 2] || lines == [2, 1]),
+        "{forbidden:?}"
+    );
+    fell_back(
+        align(
+            &a.topology,
+            &a.positions,
+            &b.topology,
+            &db,
+            &pairs,
+            &quick(false),
+            &mut |_, _| {},
+        ),
+        forbidden,
+    );
 }

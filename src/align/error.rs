@@ -1,6 +1,7 @@
 //! Errors of feature alignment. Every variant names the line of the features file (1-based)
 //! or the mesh ('A' or 'B') it is about.
 
+use super::layout::LayoutFailure;
 use crate::mesh::FaceId;
 
 /// Why two sphere embeddings could not be aligned.
@@ -82,10 +83,12 @@ pub enum AlignError {
         /// The features' lines.
         lines: [usize; 2],
     },
-    /// The warp stopped at its iteration bound.
+    /// The warp stopped at its iteration bound (it runs when the patch layout was not
+    /// tried or did not apply).
     #[error(
         "warp did not converge after {iterations} iterations: {placed} of {total} features placed, \
-         largest remaining angle {max_angle:.3e} rad (feature on line {worst_line})"
+         largest remaining angle {max_angle:.3e} rad (feature on line {worst_line}){}",
+        layout_note(layout)
     )]
     WarpDidNotConverge {
         /// Iterations run.
@@ -98,5 +101,14 @@ pub enum AlignError {
         max_angle: f64,
         /// The line of that feature.
         worst_line: usize,
+        /// Why the patch layout was not used, if it was tried.
+        layout: Option<LayoutFailure>,
     },
+}
+
+fn layout_note(layout: &Option<LayoutFailure>) -> String {
+    match layout {
+        Some(f) => format!("; the patch layout did not apply: {f}"),
+        None => String::new(),
+    }
 }

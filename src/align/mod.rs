@@ -8,20 +8,28 @@
 //!    (Kabsch). Rotating rounds, so the rotated directions are accepted only if they pass
 //!    the exact [`check_sphere`]; otherwise a fraction of the rotation is tried (down to
 //!    none).
-//! 2. [`warp`]: an iterative warp that moves the features the rest of the way while every
-//!    intermediate state stays an embedding, with a bounded number of iterations.
+//! 2. [`layout`]: a patch layout built by construction: paths of B's edges between the
+//!    features along a triangulation of A's features, each patch embedded by Tutte in
+//!    the gnomonic image of its spherical triangle.
+//! 3. [`warp`]: when the layout does not apply (fewer than four features, a feature with
+//!    too few edges, no paths found in B's connectivity, rounding; the report says why),
+//!    an iterative warp moves the features the rest of the way from the rotated state
+//!    while every intermediate state stays an embedding, with a bounded number of
+//!    iterations.
 //!
-//! Before warping, the feature configuration is checked (order of features, triangles of
+//! Before either, the feature configuration is checked (order of features, triangles of
 //! B made only of features); see [`warp`] for what those checks mean.
 
 pub mod error;
 pub mod features;
 pub mod hull;
+pub mod layout;
 pub mod rotation;
 pub mod warp;
 
 pub use error::AlignError;
 pub use features::{parse_features, FeaturePair};
+pub use layout::{LayoutFailure, LayoutOptions, LayoutReport};
 pub use warp::{WarpOptions, WarpReport};
 
 use crate::kernel::Point3;
@@ -37,6 +45,8 @@ pub struct AlignOptions {
     pub rotate: bool,
     /// Run [`warp::check_feature_order`] (a policy check, see [`warp`]).
     pub check_order: bool,
+    /// Try the patch [`layout`] before the warp (`None`: warp only).
+    pub layout: Option<LayoutOptions>,
     /// Warp settings.
     pub warp: WarpOptions,
 }
@@ -46,9 +56,20 @@ impl Default for AlignOptions {
         AlignOptions {
             rotate: true,
             check_order: true,
+            layout: Some(LayoutOptions::default()),
             warp: WarpOptions::default(),
         }
     }
+}
+
+/// Which construction placed the features.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Method {
+    /// The patch [`layout`].
+    Layout,
+    /// The iterative [`warp`].
+    Warp,
 }
 
 /// What [`align`] did.
@@ -65,8 +86,16 @@ pub struct AlignReport {
     pub rms_angle_before: f64,
     /// RMS angle after the rotation.
     pub rms_angle_rotated: f64,
-    /// The warp.
-    pub warp: WarpReport,
+    /// Features placed bitwise on their targets (all of them on success).
+    pub placed: usize,
+    /// Which construction produced the result.
+    pub method: Method,
+    /// The layout, when it produced the result.
+    pub layout: Option<LayoutReport>,
+    /// Why the layout was not used, when it was tried and the warp ran instead.
+    pub layout_failure: Option<LayoutFailure>,
+    /// The warp, when it ran.
+    pub warp: Option<WarpReport>,
 }
 
 /// Aligns B's sphere embedding to A's at the given features; returns B's new directions.
@@ -76,7 +105,7 @@ pub struct AlignReport {
 /// [`AlignError::IndexOutOfRange`] / [`AlignError::DuplicateVertex`] for bad pairs made in
 /// code; [`AlignError::OrderMismatch`], [`AlignError::FeatureTriangleFlipped`],
 /// [`AlignError::AntipodalEdge`] for configurations the warp cannot (or will not) match;
-/// [`AlignError::WarpDidNotConverge`].
+/// [`AlignError::WarpDidNotConverge`] (naming why the layout was not used).
 pub fn align(
     a_topology: &Topology,
     a_dirs: &VertexData<Point3>,
@@ -129,11 +158,34 @@ pub fn align(
     }
     let fb_rot: Vec<Point3> = pairs.iter().map(|p| dirs[p.b]).collect();
     let rms_angle_rotated = rotation::rms_angle(&norm_all(&fa), &norm_all(&fb_rot));
-    let warp = warp::warp_features(b_topology, &mut dirs, &targets, &opts.warp, progress)?;
+    let tried = opts
+        .layout
+        .as_ref()
+        .map(|lo| layout::layout(b_topology, &dirs, &targets, lo));
+    let (method, layout, layout_failure, warp) = match tried {
+        Some(Ok((laid, report))) => {
+            dirs = laid;
+            progress(targets.len(), targets.len());
+            (Method::Layout, Some(report), None, None)
+        }
+        tried => {
+            let failure = tried.and_then(|t| t.err());
+            let warp = warp::warp_features(b_topology, &mut dirs, &targets, &opts.warp, progress).map_err(
+                |mut e| {
+                    if let AlignError::WarpDidNotConverge { layout, .. } = &mut e {
+                        *layout = failure;
+                    }
+                    e
+                },
+            )?;
+            (Method::Warp, None, failure, Some(warp))
+        }
+    };
     check_sphere(b_topology, &dirs).map_err(|e| AlignError::NotAnEmbedding {
         mesh: 'B',
         reason: e.to_string(),
     })?;
+    let placed = targets.iter().filter(|t| dirs[t.vertex] == t.direction).count();
     Ok((
         dirs,
         AlignReport {
@@ -142,6 +194,10 @@ pub fn align(
             rotation_fraction,
             rms_angle_before,
             rms_angle_rotated,
+            placed,
+            method,
+            layout,
+            layout_failure,
             warp,
         },
     ))

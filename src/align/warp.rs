@@ -489,5 +489,6 @@ pub fn warp_features(
         total: targets.len(),
         max_angle,
         worst_line,
+        layout: None,
     })
 }

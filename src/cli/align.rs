@@ -1,10 +1,13 @@
 //! `shapespace align A_EMB.off B_EMB.off --features F.txt -o B_ALIGNED.off [--stats]`:
-//! rotate and warp B's sphere embedding so that B's feature vertices land bitwise on A's.
+//! rotate B's sphere embedding, then lay it out on A's feature triangulation (or, when
+//! that does not apply, warp it) so that B's feature vertices land bitwise on A's.
 //!
 //! Both inputs are sphere embeddings (e.g. from `shapespace param --domain sphere`). The
 //! output has B's faces and the aligned directions. `--stats` prints one JSON line to
 //! stdout: `seconds`, `features`, `rotation`, `rotation_fraction`, `rms_angle_before`,
-//! `rms_angle_rotated` (radians) and the warp's counters.
+//! `rms_angle_rotated` (radians), `placed`, `method` (`"layout"` or `"warp"`), the
+//! layout's counters (`layout`) or why it did not apply (`layout_failure`), and the
+//! warp's counters (`warp`, when it ran).
 //!
 //! Exit codes: 2 for unreadable input, a bad features file (with its line), inputs that are
 //! not embeddings, or a feature configuration that cannot be matched; 1 when the warp ran
@@ -33,6 +36,9 @@ pub struct AlignArgs {
     /// Skip the least-squares rotation.
     #[arg(long)]
     pub no_rotation: bool,
+    /// Do not try the patch layout; warp only.
+    #[arg(long)]
+    pub no_layout: bool,
     /// Upper bound on warp iterations.
     #[arg(long, default_value_t = 400)]
     pub max_iterations: usize,
@@ -62,6 +68,11 @@ pub fn run(args: &AlignArgs) -> Result<(), CliError> {
         .map_err(|e| CliError::input(format!("{}: {e}", args.features.display())))?;
     let opts = AlignOptions {
         rotate: !args.no_rotation,
+        layout: if args.no_layout {
+            None
+        } else {
+            Some(crate::align::LayoutOptions::default())
+        },
         warp: crate::align::WarpOptions {
             max_iterations: args.max_iterations,
             ..Default::default()
@@ -70,7 +81,7 @@ pub fn run(args: &AlignArgs) -> Result<(), CliError> {
     };
     let bar = indicatif::ProgressBar::new(pairs.len() as u64);
     bar.set_style(
-        indicatif::ProgressStyle::with_template("warp {bar:40} {pos}/{len} features placed")
+        indicatif::ProgressStyle::with_template("align {bar:40} {pos}/{len} features placed")
             .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
     );
     let mut progress = |done: usize, _total: usize| bar.set_position(done as u64);
