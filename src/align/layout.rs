@@ -1537,14 +1537,7 @@ mod tests {
     fn degrees_come_down_by_flips_where_the_targets_allow() {
         // The octahedron: every flip would need a triangle through two antipodal
         // corners, so no degree can drop below 4.
-        let q: Vec<Point3> = vec![
-            [1.0, 0.0, 0.0],
-            [-1.0, 0.0, 0.0],
-            [0.0, 1.0, 0.0],
-            [0.0, -1.0, 0.0],
-            [0.0, 0.0, 1.0],
-            [0.0, 0.0, -1.0],
-        ];
+        let q: Vec<Point3> = crate::gen::OCTAHEDRON_DIRECTIONS.to_vec();
         let mut faces = hull_faces(&q).expect("hull");
         assert!(!reduce_degrees(&q, &mut faces, &[3, 6, 6, 6, 6, 6]));
         // Tilt one pole: now vertex 0 can lose an edge.
