@@ -1227,8 +1227,8 @@ fn place(
     let unit_cur: Vec<Point3> = dirs.values().iter().map(|&d| vec::normalize(d)).collect();
     let unit_q: Vec<Point3> = targets.iter().map(|t| vec::normalize(t.direction)).collect();
     let mut out: Vec<Point3> = unit_cur.clone();
-    // Per path vertex: (path, fraction along it from ends[0]).
-    let mut on_path: Vec<Option<(usize, f64)>> = vec![None; topology.vertex_count()];
+    // Per interior path vertex, its path.
+    let mut on_path: Vec<Option<usize>> = vec![None; topology.vertex_count()];
     for (p, path) in paths.iter().enumerate() {
         let v = &path.vertices;
         let mut cum = vec![0.0; v.len()];
@@ -1244,7 +1244,7 @@ fn place(
                 i as f64 / (v.len() - 1) as f64
             };
             out[v[i].index()] = slerp(qa, qb, t);
-            on_path[v[i].index()] = Some((p, t));
+            on_path[v[i].index()] = Some(p);
         }
     }
     let mut feature_of = vec![u32::MAX; topology.vertex_count()];
@@ -1274,7 +1274,7 @@ fn place(
             let p = if f != u32::MAX {
                 corner_plane(f)
             } else {
-                let (pi, _) = on_path[old.index()].ok_or(fail)?;
+                let pi = on_path[old.index()].ok_or(fail)?;
                 // On the segment between the side's corners, where the arc point
                 // projects to.
                 let [x, y] = paths[pi].ends.map(corner_plane);
