@@ -262,3 +262,48 @@ fn scattered_ids_give_the_same_overlay_in_the_inputs_ids() {
         }
     }
 }
+
+/// Inputs under 16k vertices are traced in their own id order however scattered it is, so
+/// many vertices are found by a walk from the vertex located just before (jump and walk);
+/// on the sphere that vertex can be the antipode, which no arc joins. None of it may
+/// change the overlay.
+#[test]
+fn jump_walks_do_not_change_the_overlay() {
+    // Vertices 0 and 1 of the subdivided octahedron are +x and −x (negation is exact, so
+    // they stay antipodal when rotated), and they are not neighbours: the walk to −x
+    // cannot start at +x.
+    let a = octa_sphere(3, Some(rotation(0.3, 0.2)));
+    let (p0, p1) = (a.positions[VertexId(0)], a.positions[VertexId(1)]);
+    assert!(shapespace::kernel::sphere::antipodal(p0, p1));
+    assert!(a
+        .topology
+        .outgoing(VertexId(0))
+        .all(|h| a.topology.target(h) != VertexId(1)));
+    let b = shapespace::gen::random_sphere(3_000, 5).expect("generated");
+    let counts = |o: &Overlay| (o.stats.vertices, o.stats.edges, o.stats.faces, o.stats.crossings);
+    let sorted = |o: &Overlay| {
+        let mut p: Vec<[u64; 3]> = o.positions.values().iter().map(|p| p.map(f64::to_bits)).collect();
+        p.sort_unstable();
+        p
+    };
+    let o = overlay_sphere(&a, &b).expect("overlay");
+    check_invariants(&o, true);
+    assert!(o.stats.crossings > 0);
+    for seed in [1, 2] {
+        let (sa, sb) = (shuffled(&a, seed), shuffled(&b, seed + 10));
+        assert!(!is_scattered(&sb.topology), "small inputs are never renumbered");
+        let so = overlay_sphere(&sa, &sb).expect("overlay of shuffled inputs");
+        check_invariants(&so, true);
+        assert_eq!(counts(&o), counts(&so));
+        assert_eq!(sorted(&o), sorted(&so), "same vertices, bit for bit");
+    }
+    let (pa, pb) = (
+        shapespace::gen::random_plane(3_000, 7).expect("generated"),
+        shapespace::gen::random_plane(3_000, 8).expect("generated"),
+    );
+    let o = overlay_plane(&pa, &pb).expect("overlay");
+    let so = overlay_plane(&shuffled(&pa, 3), &shuffled(&pb, 4)).expect("overlay of shuffled inputs");
+    check_invariants(&so, false);
+    assert_eq!(counts(&o), counts(&so));
+    assert_eq!(sorted(&o), sorted(&so), "same vertices, bit for bit");
+}

@@ -31,7 +31,7 @@ struct Traced {
     /// Events of each real edge, in the direction of its half-edge `2e`.
     range: Vec<(u32, u32)>,
     events: Vec<Event>,
-    /// Real edges in the order they were traced (a breadth-first, spatially coherent order).
+    /// Real edges in the order they were traced (by their first vertex in id order).
     order: Vec<u32>,
 }
 
@@ -42,8 +42,11 @@ fn same_loc(a: Loc, b: Loc) -> bool {
     }
 }
 
-/// Traces every real edge of `x` through `y`, visiting `x`'s vertices breadth-first from
-/// `seed` so that each walk starts at a location already known: no search structure.
+/// Traces every real edge of `x` through `y`, visiting `x`'s vertices in id order (a
+/// spatial order for coherently numbered inputs, so that the walks through `y` move
+/// through memory coherently too). Each edge is traced from an end already located; a
+/// vertex none of whose neighbours is located yet is found by walking to it from the
+/// vertex located last ("jump and walk"): no search structure.
 fn trace_all<D: Domain>(
     x: &Prepared<'_, D>,
     y: &Prepared<'_, D>,
@@ -55,78 +58,116 @@ fn trace_all<D: Domain>(
         pos: &y.pos,
         name: yname,
     };
+    let in_input_ids = |e: OverlayError| match e {
+        // Name the face in the input's ids (fill faces have none).
+        OverlayError::Lost { mesh, face } => OverlayError::Lost {
+            mesh,
+            face: if y.is_real_face(face) {
+                y.input_face(face)
+            } else {
+                FaceId::NONE
+            },
+        },
+        e => e,
+    };
     let nv = x.topo.vertex_count();
     let mut loc: Vec<Option<Loc>> = vec![None; nv];
     let mut traced = vec![false; x.topo.edge_count()];
     let mut range = vec![(0u32, 0u32); x.real_edges];
     let mut order = Vec::with_capacity(x.real_edges);
     let mut events = Vec::with_capacity(2 * x.topo.edge_count());
-    let mut queue = Vec::with_capacity(nv);
+    // Traces `g` from its located origin: records a real edge's events, locates the
+    // target or checks that the walk arrived where the target already is.
+    let step = |g: HalfedgeId,
+                loc: &mut [Option<Loc>],
+                traced: &mut [bool],
+                events: &mut Vec<Event>,
+                range: &mut [(u32, u32)],
+                order: &mut Vec<u32>|
+     -> Result<(), OverlayError> {
+        let (u, w, e) = (x.topo.origin(g), x.topo.target(g), g.edge());
+        let from = loc[u.index()].ok_or(OverlayError::NonManifoldResult(
+            "a walk started at a vertex not located".into(),
+        ))?;
+        traced[e.index()] = true;
+        let start = events.len();
+        let end = walker
+            .trace(x.pos[u.index()], x.pos[w.index()], from, events)
+            .map_err(in_input_ids)?;
+        if x.is_real_edge(e) {
+            if g != e.halfedge() {
+                events[start..].reverse();
+            }
+            range[e.index()] = (start as u32, events.len() as u32);
+            order.push(e.0);
+        } else {
+            events.truncate(start);
+        }
+        match loc[w.index()] {
+            None => loc[w.index()] = Some(end),
+            Some(l) if same_loc(l, end) => {}
+            Some(_) => {
+                return Err(OverlayError::Lost {
+                    mesh: yname,
+                    face: FaceId::NONE,
+                })
+            }
+        }
+        Ok(())
+    };
     loc[seed.0.index()] = Some(seed.1);
-    queue.push(seed.0);
-    let mut head = 0;
-    while head < queue.len() {
-        let u = queue[head];
-        head += 1;
-        let Some(lu) = loc[u.index()] else { continue };
+    // The last two vertices located (distinct points: one is not opposite the next).
+    let mut recent = [seed.0, seed.0];
+    for u in (0..nv as u32).map(VertexId) {
+        if x.topo.vertex_halfedge(u).is_none() {
+            return Err(OverlayError::NonManifoldResult(
+                "an input has a vertex on no edge".into(),
+            ));
+        }
+        if loc[u.index()].is_none() {
+            // An edge from a located neighbour has to be traced anyway; else jump and walk.
+            let inward = x
+                .topo
+                .outgoing(u)
+                .map(HalfedgeId::twin)
+                .find(|g| loc[x.topo.origin(*g).index()].is_some());
+            if let Some(g) = inward {
+                step(g, &mut loc, &mut traced, &mut events, &mut range, &mut order)?;
+            } else {
+                let pu = x.pos[u.index()];
+                let from = if D::opposite(x.pos[recent[1].index()], pu) {
+                    recent[0]
+                } else {
+                    recent[1]
+                };
+                let start = events.len();
+                let from_loc = loc[from.index()].ok_or(OverlayError::NonManifoldResult(
+                    "a walk started at a vertex not located".into(),
+                ))?;
+                let l = walker
+                    .trace(x.pos[from.index()], pu, from_loc, &mut events)
+                    .map_err(in_input_ids)?;
+                events.truncate(start);
+                loc[u.index()] = Some(l);
+            }
+        }
+        recent = [recent[1], u];
         for h in x.topo.outgoing(u) {
             let e = h.edge();
-            if traced[e.index()] {
-                continue;
-            }
-            let w = x.topo.target(h);
             let real = x.is_real_edge(e);
-            if !real && loc[w.index()].is_some() {
+            if traced[e.index()] || (!real && loc[x.topo.target(h).index()].is_some()) {
                 continue;
             }
-            traced[e.index()] = true;
-            let start = events.len();
-            let end = walker
-                .trace(x.pos[u.index()], x.pos[w.index()], lu, &mut events)
-                .map_err(|e| match e {
-                    // Name the face in the input's ids (fill faces have none).
-                    OverlayError::Lost { mesh, face } => OverlayError::Lost {
-                        mesh,
-                        face: if y.is_real_face(face) {
-                            y.input_face(face)
-                        } else {
-                            FaceId::NONE
-                        },
-                    },
-                    e => e,
-                })?;
-            if real {
-                if h != e.halfedge() {
-                    events[start..].reverse();
-                }
-                range[e.index()] = (start as u32, events.len() as u32);
-                order.push(e.0);
-            } else {
-                events.truncate(start);
-            }
-            match loc[w.index()] {
-                None => {
-                    loc[w.index()] = Some(end);
-                    queue.push(w);
-                }
-                Some(l) => {
-                    if !same_loc(l, end) {
-                        return Err(OverlayError::Lost {
-                            mesh: yname,
-                            face: FaceId::NONE,
-                        });
-                    }
-                }
-            }
+            step(h, &mut loc, &mut traced, &mut events, &mut range, &mut order)?;
+        }
+        if recent[0] == u {
+            // Only at the seed: its neighbours are located now.
+            recent[0] = x.topo.target(x.topo.vertex_halfedge(u));
         }
     }
     let loc = loc
         .into_iter()
-        .map(|l| {
-            l.ok_or(OverlayError::NonManifoldResult(
-                "an input is not connected".into(),
-            ))
-        })
+        .map(|l| l.ok_or(OverlayError::NonManifoldResult("a vertex was not located".into())))
         .collect::<Result<Vec<_>, _>>()?;
     Ok(Traced {
         loc,
@@ -328,6 +369,8 @@ fn assemble<D: Domain>(
     let mut shared: FxHashMap<u64, u32> = FxHashMap::default();
     let key = |u: u32, v: u32| (u64::from(u.min(v)) << 32) | u64::from(u.max(v));
     let is_complex = |v: u32| (v as usize) < c0 && complex[v as usize];
+    // The half-edges leaving complex vertices, in increasing order: they are sorted later.
+    let mut at_complex: Vec<u32> = Vec::new();
     let mut seq: Vec<u32> = Vec::new();
 
     let mut next_crossing = c0 as u32; // crossings were numbered in this same order
@@ -358,9 +401,13 @@ fn assemble<D: Domain>(
             }
             if u as usize >= c0 {
                 ring4[u as usize - c0][0] = i;
+            } else if complex[u as usize] {
+                at_complex.push(i);
             }
             if v as usize >= c0 {
                 ring4[v as usize - c0][2] = i + 1;
+            } else if complex[v as usize] {
+                at_complex.push(i + 1);
             }
             he_origin.extend([u, v]);
             he_a.extend([h, h.twin()]);
@@ -411,9 +458,13 @@ fn assemble<D: Domain>(
             if fresh {
                 if u as usize >= c0 {
                     ring4[u as usize - c0][1] = i;
+                } else if complex[u as usize] {
+                    at_complex.push(i);
                 }
                 if v as usize >= c0 {
                     ring4[v as usize - c0][3] = i + 1;
+                } else if complex[v as usize] {
+                    at_complex.push(i + 1);
                 }
                 he_origin.extend([u, v]);
                 he_a.extend([HalfedgeId::NONE, HalfedgeId::NONE]);
@@ -497,22 +548,18 @@ fn assemble<D: Domain>(
             }
         }
         let mut start = vec![0u32; ids.len() + 1];
-        for &o in &he_origin {
-            if is_complex(o) {
-                start[ord[o as usize] as usize + 1] += 1;
-            }
+        for &h in &at_complex {
+            start[ord[he_origin[h as usize] as usize] as usize + 1] += 1;
         }
         for i in 0..ids.len() {
             start[i + 1] += start[i];
         }
         let mut ring = vec![0u32; start[ids.len()] as usize];
         let mut at = start.clone();
-        for (h, &o) in he_origin.iter().enumerate() {
-            if is_complex(o) {
-                let k = ord[o as usize] as usize;
-                ring[at[k] as usize] = h as u32;
-                at[k] += 1;
-            }
+        for &h in &at_complex {
+            let k = ord[he_origin[h as usize] as usize] as usize;
+            ring[at[k] as usize] = h;
+            at[k] += 1;
         }
         let mut keyed = Vec::new();
         for (k, &v) in ids.iter().enumerate() {
@@ -530,40 +577,33 @@ fn assemble<D: Domain>(
         }
     }
 
-    // ---- faces: every `next` cycle, covered or not ----------------------------------------
-    let mut he_face = vec![FaceId::NONE; nh];
-    let mut f_halfedge: Vec<HalfedgeId> = Vec::new();
-    for h0 in 0..nh {
-        if he_face[h0].is_some() {
-            continue;
-        }
-        let c = FaceId(f_halfedge.len() as u32);
-        f_halfedge.push(HalfedgeId(h0 as u32));
-        let mut h = h0;
-        loop {
-            he_face[h] = c;
-            h = he_next[h] as usize;
-            if h == h0 {
-                break;
-            }
-            if h >= nh || he_face[h].is_some() {
-                return Err(OverlayError::NonManifoldResult("face cycles do not close".into()));
-            }
-        }
-    }
-
+    // ---- faces, `prev`, a half-edge per vertex: all from `next` alone, side by side --
+    let (cycles, (he_prev, v_halfedge)) = rayon::join(
+        || face_cycles(&he_next),
+        || {
+            rayon::join(
+                || {
+                    let mut prev = vec![HalfedgeId::NONE; nh];
+                    for (h, &n) in he_next.iter().enumerate() {
+                        prev[n as usize] = HalfedgeId(h as u32);
+                    }
+                    prev
+                },
+                || {
+                    let mut out = vec![HalfedgeId::NONE; nv];
+                    for (h, &o) in he_origin.iter().enumerate() {
+                        out[o as usize] = HalfedgeId(h as u32);
+                    }
+                    out
+                },
+            )
+        },
+    );
+    let (he_face, f_halfedge) = cycles?;
     // Vertices and edges of A and of B touch iff the overlay graph is connected (each
     // input is connected); otherwise (plane only) one lies in a face of the other.
     let touching = crossings > 0 || complex.iter().any(|&c| c);
     let he_next: Vec<HalfedgeId> = he_next.into_iter().map(HalfedgeId).collect();
-    let mut he_prev = vec![HalfedgeId::NONE; nh];
-    for (h, n) in he_next.iter().enumerate() {
-        he_prev[n.index()] = HalfedgeId(h as u32);
-    }
-    let mut v_halfedge = vec![HalfedgeId::NONE; nv];
-    for (h, &o) in he_origin.iter().enumerate() {
-        v_halfedge[o as usize] = HalfedgeId(h as u32);
-    }
     let topology = Topology {
         he_next,
         he_prev,
@@ -593,6 +633,33 @@ fn assemble<D: Domain>(
         face_b,
         faces,
     })
+}
+
+/// The faces of a subdivision given by `next`: every cycle, numbered in the order of its
+/// smallest half-edge, and each face's first half-edge.
+fn face_cycles(next: &[u32]) -> Result<(Vec<FaceId>, Vec<HalfedgeId>), OverlayError> {
+    let nh = next.len();
+    let mut he_face = vec![FaceId::NONE; nh];
+    let mut f_halfedge: Vec<HalfedgeId> = Vec::new();
+    for h0 in 0..nh {
+        if he_face[h0].is_some() {
+            continue;
+        }
+        let c = FaceId(f_halfedge.len() as u32);
+        f_halfedge.push(HalfedgeId(h0 as u32));
+        let mut h = h0;
+        loop {
+            he_face[h] = c;
+            h = next[h] as usize;
+            if h == h0 {
+                break;
+            }
+            if h >= nh || he_face[h].is_some() {
+                return Err(OverlayError::NonManifoldResult("face cycles do not close".into()));
+            }
+        }
+    }
+    Ok((he_face, f_halfedge))
 }
 
 /// Coordinates and provenance of every vertex, in floating point after every decision.

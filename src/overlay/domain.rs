@@ -29,6 +29,12 @@ pub trait Domain: Copy + Send + Sync + 'static {
     /// Exact coincidence of two points (the sphere: same direction).
     fn same_point(a: Self::Point, b: Self::Point) -> bool;
 
+    /// Exactly: no segment joins `a` and `b` (on the sphere, opposite directions have no
+    /// shortest arc). Never in the plane.
+    fn opposite(_a: Self::Point, _b: Self::Point) -> bool {
+        false
+    }
+
     /// Reads an input position, rejecting what the domain cannot take.
     ///
     /// # Errors
@@ -154,6 +160,10 @@ impl Domain for Sphere {
         kernel::sphere::same_direction(a, b)
     }
 
+    fn opposite(a: Point3, b: Point3) -> bool {
+        kernel::sphere::antipodal(a, b)
+    }
+
     fn from_input(v: VertexId, p: Point3, which: char) -> Result<Point3, OverlayError> {
         if !p.iter().all(|c| c.is_finite()) {
             return Err(OverlayError::BadCoordinate {
@@ -185,24 +195,14 @@ impl Domain for Sphere {
         if vec::dot(x, vec::add(ua0, ua1)) < 0.0 {
             x = vec::scale(x, -1.0);
         }
-        (x, Self::parameter(a0, a1, x), Self::parameter(b0, b1, x))
+        (x, unit_parameter(ua0, ua1, x), unit_parameter(ub0, ub1, x))
     }
 
     /// Parameter in the central (gnomonic) sense: `x ∝ (1 − t) â0 + t â1` with unit ends,
     /// consistent with [`Self::barycentric`], so that interpolating 3-D geometry by it
     /// agrees along shared edges.
     fn parameter(a0: Point3, a1: Point3, x: Point3) -> f64 {
-        let (u0, u1, ux) = (vec::normalize(a0), vec::normalize(a1), vec::normalize(x));
-        // Solve ux = α u0 + β u1 in least squares (x lies in their plane).
-        let g00 = vec::dot(u0, u0);
-        let g01 = vec::dot(u0, u1);
-        let g11 = vec::dot(u1, u1);
-        let r0 = vec::dot(ux, u0);
-        let r1 = vec::dot(ux, u1);
-        let det = g00 * g11 - g01 * g01;
-        let alpha = (r0 * g11 - r1 * g01) / det;
-        let beta = (r1 * g00 - r0 * g01) / det;
-        (beta / (alpha + beta)).clamp(0.0, 1.0)
+        unit_parameter(vec::normalize(a0), vec::normalize(a1), vec::normalize(x))
     }
 
     fn barycentric(a: Point3, b: Point3, c: Point3, x: Point3) -> [f64; 3] {
@@ -225,4 +225,18 @@ impl Domain for Sphere {
     fn to_xyz(p: Point3) -> Point3 {
         vec::normalize(p)
     }
+}
+
+/// [`Sphere::parameter`] of the unit vector `ux` along the arc between unit vectors `u0`
+/// and `u1`: `ux = α u0 + β u1` solved in least squares (`ux` lies in their plane).
+fn unit_parameter(u0: Point3, u1: Point3, ux: Point3) -> f64 {
+    let g00 = vec::dot(u0, u0);
+    let g01 = vec::dot(u0, u1);
+    let g11 = vec::dot(u1, u1);
+    let r0 = vec::dot(ux, u0);
+    let r1 = vec::dot(ux, u1);
+    let det = g00 * g11 - g01 * g01;
+    let alpha = (r0 * g11 - r1 * g01) / det;
+    let beta = (r1 * g00 - r0 * g01) / det;
+    (beta / (alpha + beta)).clamp(0.0, 1.0)
 }

@@ -86,8 +86,8 @@ pub enum OverlayError {
     /// common mesh.
     #[error("the inputs have no face in common: their common mesh would be empty")]
     NothingInCommon,
-    /// The result could not be formed as a subdivision: an input is not connected, or a
-    /// planar input could not be closed against the frame (never expected for valid
+    /// The result could not be formed as a subdivision: an input has a vertex on no edge,
+    /// or a planar input could not be closed against the frame (never expected for valid
     /// embeddings; reported rather than returning a wrong mesh).
     #[error("the overlay is not a manifold subdivision: {0}")]
     NonManifoldResult(String),
