@@ -33,6 +33,9 @@ struct Traced {
     events: Vec<Event>,
     /// Real edges in the order they were traced (by their first vertex in id order).
     order: Vec<u32>,
+    /// Vertices that waited for an edge to reach them (the jump budget was spent).
+    #[cfg_attr(not(test), allow(dead_code))]
+    deferred: usize,
 }
 
 fn same_loc(a: Loc, b: Loc) -> bool {
@@ -44,78 +47,37 @@ fn same_loc(a: Loc, b: Loc) -> bool {
 
 /// Traces every real edge of `x` through `y`, visiting `x`'s vertices in id order (a
 /// spatial order for coherently numbered inputs, so that the walks through `y` move
-/// through memory coherently too). Each edge is traced from an end already located; a
-/// vertex none of whose neighbours is located yet is found by walking to it from the
-/// vertex located last ("jump and walk"): no search structure.
+/// through memory coherently too). Each edge is traced from an end already located. A
+/// vertex none of whose neighbours is located at its turn is found by walking to it from
+/// the vertex located last ("jump and walk"); these walks share a budget of two steps per
+/// vertex, and once it is spent such a vertex waits until an edge reaches it and is
+/// visited then. So the work stays O(n + k) for any numbering, and no search structure
+/// is needed.
 fn trace_all<D: Domain>(
     x: &Prepared<'_, D>,
     y: &Prepared<'_, D>,
     yname: char,
     seed: (VertexId, Loc),
 ) -> Result<Traced, OverlayError> {
-    let walker = Walker::<D> {
-        topo: &y.topo,
-        pos: &y.pos,
-        name: yname,
-    };
-    let in_input_ids = |e: OverlayError| match e {
-        // Name the face in the input's ids (fill faces have none).
-        OverlayError::Lost { mesh, face } => OverlayError::Lost {
-            mesh,
-            face: if y.is_real_face(face) {
-                y.input_face(face)
-            } else {
-                FaceId::NONE
-            },
-        },
-        e => e,
-    };
     let nv = x.topo.vertex_count();
-    let mut loc: Vec<Option<Loc>> = vec![None; nv];
-    let mut traced = vec![false; x.topo.edge_count()];
-    let mut range = vec![(0u32, 0u32); x.real_edges];
-    let mut order = Vec::with_capacity(x.real_edges);
-    let mut events = Vec::with_capacity(2 * x.topo.edge_count());
-    // Traces `g` from its located origin: records a real edge's events, locates the
-    // target or checks that the walk arrived where the target already is.
-    let step = |g: HalfedgeId,
-                loc: &mut [Option<Loc>],
-                traced: &mut [bool],
-                events: &mut Vec<Event>,
-                range: &mut [(u32, u32)],
-                order: &mut Vec<u32>|
-     -> Result<(), OverlayError> {
-        let (u, w, e) = (x.topo.origin(g), x.topo.target(g), g.edge());
-        let from = loc[u.index()].ok_or(OverlayError::NonManifoldResult(
-            "a walk started at a vertex not located".into(),
-        ))?;
-        traced[e.index()] = true;
-        let start = events.len();
-        let end = walker
-            .trace(x.pos[u.index()], x.pos[w.index()], from, events)
-            .map_err(in_input_ids)?;
-        if x.is_real_edge(e) {
-            if g != e.halfedge() {
-                events[start..].reverse();
-            }
-            range[e.index()] = (start as u32, events.len() as u32);
-            order.push(e.0);
-        } else {
-            events.truncate(start);
-        }
-        match loc[w.index()] {
-            None => loc[w.index()] = Some(end),
-            Some(l) if same_loc(l, end) => {}
-            Some(_) => {
-                return Err(OverlayError::Lost {
-                    mesh: yname,
-                    face: FaceId::NONE,
-                })
-            }
-        }
-        Ok(())
+    let mut t = Tracer {
+        x,
+        y,
+        walker: Walker::<D> {
+            topo: &y.topo,
+            pos: &y.pos,
+            name: yname,
+        },
+        loc: vec![None; nv],
+        traced: vec![false; x.topo.edge_count()],
+        range: vec![(0u32, 0u32); x.real_edges],
+        order: Vec::with_capacity(x.real_edges),
+        events: Vec::with_capacity(2 * x.topo.edge_count()),
+        turn: 0,
+        late: Vec::new(),
     };
-    loc[seed.0.index()] = Some(seed.1);
+    t.loc[seed.0.index()] = Some(seed.1);
+    let (mut jump_budget, mut deferred) = (2 * nv, 0);
     // The last two vertices located (distinct points: one is not opposite the next).
     let mut recent = [seed.0, seed.0];
     for u in (0..nv as u32).map(VertexId) {
@@ -124,15 +86,16 @@ fn trace_all<D: Domain>(
                 "an input has a vertex on no edge".into(),
             ));
         }
-        if loc[u.index()].is_none() {
+        t.turn = u.0;
+        if t.loc[u.index()].is_none() {
             // An edge from a located neighbour has to be traced anyway; else jump and walk.
             let inward = x
                 .topo
                 .outgoing(u)
                 .map(HalfedgeId::twin)
-                .find(|g| loc[x.topo.origin(*g).index()].is_some());
+                .find(|g| t.loc[x.topo.origin(*g).index()].is_some());
             if let Some(g) = inward {
-                step(g, &mut loc, &mut traced, &mut events, &mut range, &mut order)?;
+                t.step(g)?;
             } else {
                 let pu = x.pos[u.index()];
                 let from = if D::opposite(x.pos[recent[1].index()], pu) {
@@ -140,41 +103,137 @@ fn trace_all<D: Domain>(
                 } else {
                     recent[1]
                 };
-                let start = events.len();
-                let from_loc = loc[from.index()].ok_or(OverlayError::NonManifoldResult(
-                    "a walk started at a vertex not located".into(),
-                ))?;
-                let l = walker
-                    .trace(x.pos[from.index()], pu, from_loc, &mut events)
-                    .map_err(in_input_ids)?;
-                events.truncate(start);
-                loc[u.index()] = Some(l);
+                let start = t.events.len();
+                let (to, taken) = t.walker.trace_at_most(
+                    x.pos[from.index()],
+                    pu,
+                    t.located(from)?,
+                    &mut t.events,
+                    jump_budget,
+                )?;
+                t.events.truncate(start);
+                jump_budget -= taken;
+                match to {
+                    Some(l) => t.loc[u.index()] = Some(l),
+                    None => {
+                        // Visited when an edge reaches it.
+                        deferred += 1;
+                        continue;
+                    }
+                }
             }
         }
         recent = [recent[1], u];
-        for h in x.topo.outgoing(u) {
-            let e = h.edge();
-            let real = x.is_real_edge(e);
-            if traced[e.index()] || (!real && loc[x.topo.target(h).index()].is_some()) {
-                continue;
-            }
-            step(h, &mut loc, &mut traced, &mut events, &mut range, &mut order)?;
+        t.visit(u)?;
+        while let Some(w) = t.late.pop() {
+            t.visit(w)?;
         }
         if recent[0] == u {
             // Only at the seed: its neighbours are located now.
             recent[0] = x.topo.target(x.topo.vertex_halfedge(u));
         }
     }
-    let loc = loc
+    let loc = t
+        .loc
         .into_iter()
         .map(|l| l.ok_or(OverlayError::NonManifoldResult("a vertex was not located".into())))
         .collect::<Result<Vec<_>, _>>()?;
     Ok(Traced {
         loc,
-        range,
-        events,
-        order,
+        range: t.range,
+        events: t.events,
+        order: t.order,
+        deferred,
     })
+}
+
+/// The state of [`trace_all`].
+struct Tracer<'a, D: Domain> {
+    x: &'a Prepared<'a, D>,
+    y: &'a Prepared<'a, D>,
+    walker: Walker<'a, D>,
+    loc: Vec<Option<Loc>>,
+    traced: Vec<bool>,
+    range: Vec<(u32, u32)>,
+    order: Vec<u32>,
+    events: Vec<Event>,
+    /// The vertex whose turn it is in id order.
+    turn: u32,
+    /// Vertices located only after their turn passed: visited next.
+    late: Vec<VertexId>,
+}
+
+impl<D: Domain> Tracer<'_, D> {
+    fn located(&self, v: VertexId) -> Result<Loc, OverlayError> {
+        self.loc[v.index()].ok_or(OverlayError::NonManifoldResult(
+            "a walk started at a vertex not located".into(),
+        ))
+    }
+
+    /// Traces the edges of located `u` not traced yet (fill edges only to locate).
+    fn visit(&mut self, u: VertexId) -> Result<(), OverlayError> {
+        let topo = &self.x.topo;
+        for h in topo.outgoing(u) {
+            let e = h.edge();
+            if self.traced[e.index()]
+                || (!self.x.is_real_edge(e) && self.loc[topo.target(h).index()].is_some())
+            {
+                continue;
+            }
+            self.step(h)?;
+        }
+        Ok(())
+    }
+
+    /// Traces `g` from its located origin: records a real edge's events, then locates the
+    /// target or checks that the walk arrived where the target already is.
+    fn step(&mut self, g: HalfedgeId) -> Result<(), OverlayError> {
+        let (x, y) = (self.x, self.y);
+        let (u, w, e) = (x.topo.origin(g), x.topo.target(g), g.edge());
+        let from = self.located(u)?;
+        self.traced[e.index()] = true;
+        let start = self.events.len();
+        let end = self
+            .walker
+            .trace(x.pos[u.index()], x.pos[w.index()], from, &mut self.events)
+            .map_err(|e| match e {
+                // Name the face in the input's ids (fill faces have none).
+                OverlayError::Lost { mesh, face } => OverlayError::Lost {
+                    mesh,
+                    face: if y.is_real_face(face) {
+                        y.input_face(face)
+                    } else {
+                        FaceId::NONE
+                    },
+                },
+                e => e,
+            })?;
+        if x.is_real_edge(e) {
+            if g != e.halfedge() {
+                self.events[start..].reverse();
+            }
+            self.range[e.index()] = (start as u32, self.events.len() as u32);
+            self.order.push(e.0);
+        } else {
+            self.events.truncate(start);
+        }
+        match self.loc[w.index()] {
+            None => {
+                self.loc[w.index()] = Some(end);
+                if w.0 < self.turn {
+                    self.late.push(w);
+                }
+            }
+            Some(l) if same_loc(l, end) => {}
+            Some(_) => {
+                return Err(OverlayError::Lost {
+                    mesh: self.walker.name,
+                    face: FaceId::NONE,
+                })
+            }
+        }
+        Ok(())
+    }
 }
 
 /// How an overlay vertex is placed, for the angular sort around it.
@@ -996,5 +1055,84 @@ fn sort_around<D: Domain>(
     });
     for (slot, k) in slots.iter_mut().zip(keyed.iter()) {
         *slot = k.1;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mesh::{EdgeId, Mesh, Renumbering};
+    use crate::overlay::frame::{plane_frame, prepare_plane};
+    use crate::overlay::overlay_plane;
+
+    /// `m` renumbered with scattered pairs of neighbours first, each pair at least three
+    /// edges from the others: no vertex of a pair has a located neighbour at its turn, so
+    /// each needs a jump walk from far away, and once the budget is spent the edge inside
+    /// a pair joins two vertices that both waited.
+    fn far_apart_first(m: &Mesh) -> Mesh {
+        let t = &m.topology;
+        let n = t.vertex_count();
+        let mut blocked = vec![false; n];
+        let mut first = Vec::new();
+        for k in 0..n {
+            let v = VertexId(((k * 7919) % n) as u32);
+            let w = t.target(t.vertex_halfedge(v));
+            if blocked[v.index()] || blocked[w.index()] {
+                continue;
+            }
+            first.extend([v, w]);
+            for u in [v, w] {
+                for h in t.outgoing(u) {
+                    for g in t.outgoing(t.target(h)) {
+                        blocked[t.target(g).index()] = true;
+                    }
+                }
+            }
+        }
+        let mut picked = vec![false; n];
+        for v in &first {
+            picked[v.index()] = true;
+        }
+        let rest = t.vertices().filter(|v| !picked[v.index()]);
+        let vertices: Vec<VertexId> = first.iter().copied().chain(rest).collect();
+        m.renumbered(&Renumbering {
+            vertices,
+            edges: (0..t.edge_count() as u32).map(EdgeId).collect(),
+            faces: t.faces().collect(),
+        })
+    }
+
+    #[test]
+    fn jump_walks_stay_in_budget_and_deferred_vertices_are_traced_late() {
+        let a = crate::gen::random_plane(4_000, 1).expect("generated");
+        let b = crate::gen::random_plane(4_000, 2).expect("generated");
+        let fa = far_apart_first(&a);
+        let frame = plane_frame(&fa, &b);
+        let (pa, pb) = (
+            prepare_plane(&fa, 'A', frame).expect("valid"),
+            prepare_plane(&b, 'B', frame).expect("valid"),
+        );
+        let seed = (
+            VertexId(pa.real_vertices as u32),
+            Loc::Vertex(VertexId(pb.real_vertices as u32)),
+        );
+        let traced = trace_all(&pa, &pb, 'B', seed).expect("traced");
+        assert!(
+            traced.deferred > 0,
+            "the far-apart vertices spend the jump budget"
+        );
+        assert_eq!(traced.order.len(), pa.real_edges, "every real edge traced once");
+        let (o, fo) = (
+            overlay_plane(&a, &b).expect("overlay"),
+            overlay_plane(&fa, &b).expect("overlay"),
+        );
+        let counts = |o: &Overlay| (o.stats.vertices, o.stats.edges, o.stats.faces, o.stats.crossings);
+        assert_eq!(counts(&o), counts(&fo));
+        let sorted = |o: &Overlay| {
+            let mut p: Vec<[u64; 3]> = o.positions.values().iter().map(|p| p.map(f64::to_bits)).collect();
+            p.sort_unstable();
+            p
+        };
+        assert_eq!(sorted(&o), sorted(&fo), "same vertices, bit for bit");
     }
 }

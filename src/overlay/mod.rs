@@ -15,7 +15,9 @@
 //! numbered inputs (both are renumbered in Z-order when their ids are scattered) is one
 //! common spatial order: A's and B's walks then sweep both meshes, and the pieces they
 //! create, in step, which keeps large overlays cache-friendly. A vertex with no located
-//! neighbour is found by walking to it from the one located last (jump and walk). Every
+//! neighbour is found by walking to it from the one located last (jump and walk); these
+//! walks share a budget of two steps per vertex, and once it is spent such a vertex
+//! waits until an edge reaches it, so no numbering can make the traversal slow. Every
 //! decision is an exact orientation predicate on input points ([`Domain::orient`]), so
 //! degeneracies (shared vertices, vertices on edges, overlapping edges, identical
 //! meshes) are resolved exactly and consistently. Total work is O(n + k) for n input
@@ -156,9 +158,9 @@ impl Overlay {
 /// all: the result is the full subdivision either way (see [`Overlay::hole`]).
 ///
 /// # Complexity
-/// O(n + k) for n input elements and k crossings, plus O(b log b) for closing each
-/// input's b boundary edges against a common frame, plus the jump walks (see the module
-/// doc), which for coherently numbered inputs add a few percent to k.
+/// O(n + k) for n input elements and k crossings (the jump walks of the module doc take
+/// at most 2n steps), plus O(b log b) for closing each input's b boundary edges against
+/// a common frame.
 pub fn overlay_plane(a: &Mesh, b: &Mesh) -> Result<Overlay, OverlayError> {
     let frame = frame::plane_frame(a, b);
     let (pa, pb) = rayon::join(
@@ -181,8 +183,8 @@ pub fn overlay_plane(a: &Mesh, b: &Mesh) -> Result<Overlay, OverlayError> {
 ///
 /// # Complexity
 /// O(n + k) for n input elements and k crossings (one O(n) point location per input
-/// seeds the walks), plus the jump walks (see the module doc): on random 1M-vertex
-/// pairs, about 2% of the vertices and 3% more crossings.
+/// seeds the walks; the jump walks of the module doc take at most 2n steps, on random
+/// 1M-vertex pairs about 0.2n).
 pub fn overlay_sphere(a: &Mesh, b: &Mesh) -> Result<Overlay, OverlayError> {
     let (pa, pb) = rayon::join(|| frame::prepare_sphere(a, 'A'), || frame::prepare_sphere(b, 'B'));
     let (pa, pb) = (pa?, pb?);

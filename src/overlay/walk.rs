@@ -102,6 +102,28 @@ impl<D: Domain> Walker<'_, D> {
         start: Loc,
         events: &mut Vec<Event>,
     ) -> Result<Loc, OverlayError> {
+        match self.trace_at_most(p, q, start, events, usize::MAX)? {
+            (Some(l), _) => Ok(l),
+            (None, _) => Err(OverlayError::Lost {
+                mesh: self.name,
+                face: FaceId::NONE,
+            }),
+        }
+    }
+
+    /// [`Self::trace`] giving up after `steps` steps (faces or vertices passed): the
+    /// location of `q` if it was reached (`None` if not), and the steps taken.
+    ///
+    /// # Errors
+    /// As [`Self::trace`].
+    pub fn trace_at_most(
+        &self,
+        p: D::Point,
+        q: D::Point,
+        start: Loc,
+        events: &mut Vec<Event>,
+        steps: usize,
+    ) -> Result<(Option<Loc>, usize), OverlayError> {
         let t = self.topo;
         let side = |v: VertexId| D::orient(p, q, self.p(v));
         let lost = |f: FaceId| OverlayError::Lost {
@@ -109,11 +131,14 @@ impl<D: Domain> Walker<'_, D> {
             face: f,
         };
 
+        // A trace crosses each face at most once: more steps than faces means a loop.
+        let budget = t.face_count() + t.vertex_count() + 4;
+        let mut taken = 0;
         let mut state = match start {
             Loc::Vertex(v) => State::At(v),
             Loc::Face(f) => {
                 if let Some(l) = self.locate_in_face(f, q) {
-                    return Ok(l);
+                    return Ok((Some(l), taken));
                 }
                 let hs = [
                     t.face_halfedge(f),
@@ -150,7 +175,7 @@ impl<D: Domain> Walker<'_, D> {
                         let ahead_y = D::orient(p, self.p(off), self.p(y)) == D::orient(p, self.p(off), q);
                         let hv = if ahead_y { h } else { h.twin() };
                         match self.run_along(hv, p, q, off, events) {
-                            Ok(end) => return Ok(end),
+                            Ok(end) => return Ok((Some(end), taken)),
                             Err(v) => State::At(v),
                         }
                     }
@@ -159,13 +184,14 @@ impl<D: Domain> Walker<'_, D> {
             }
         };
 
-        // A trace crosses each face at most once: more steps than faces means a loop.
-        let mut budget = t.face_count() + t.vertex_count() + 4;
         loop {
-            if budget == 0 {
+            if taken == budget {
                 return Err(lost(FaceId::NONE));
             }
-            budget -= 1;
+            if taken == steps {
+                return Ok((None, taken));
+            }
+            taken += 1;
             state = match state {
                 State::Through(h) => {
                     let f = t.face(h);
@@ -178,12 +204,13 @@ impl<D: Domain> Walker<'_, D> {
                     let a = D::orient(self.p(y), self.p(k), q);
                     let b = D::orient(self.p(k), self.p(x), q);
                     if !a.is_negative() && !b.is_negative() {
-                        return Ok(match (a.is_zero(), b.is_zero()) {
+                        let l = match (a.is_zero(), b.is_zero()) {
                             (false, false) => Loc::Face(f),
                             (true, false) => Loc::Edge(hn),
                             (false, true) => Loc::Edge(hp),
                             (true, true) => Loc::Vertex(k),
-                        });
+                        };
+                        return Ok((Some(l), taken));
                     }
                     match side(k) {
                         Sign::Positive => {
@@ -239,7 +266,7 @@ impl<D: Domain> Walker<'_, D> {
                         Some(Err(hv)) => {
                             let off = self.off_line_vertex(hv);
                             match self.run_along(hv, pv, q, off, events) {
-                                Ok(end) => return Ok(end),
+                                Ok(end) => return Ok((Some(end), taken)),
                                 Err(w) => State::At(w),
                             }
                         }
@@ -247,8 +274,8 @@ impl<D: Domain> Walker<'_, D> {
                         Some(Ok(h)) => {
                             let hn = t.next(h);
                             match D::orient(self.p(t.origin(hn)), self.p(t.target(hn)), q) {
-                                Sign::Positive => return Ok(Loc::Face(t.face(h))),
-                                Sign::Zero => return Ok(Loc::Edge(hn)),
+                                Sign::Positive => return Ok((Some(Loc::Face(t.face(h))), taken)),
+                                Sign::Zero => return Ok((Some(Loc::Edge(hn)), taken)),
                                 Sign::Negative => {
                                     events.push(Event::Cross(hn));
                                     State::Through(hn.twin())
