@@ -423,8 +423,10 @@ fn assemble<D: Domain>(
     // The piece leaving the origin of each input half-edge along it.
     let mut first_a = vec![u32::MAX; 2 * a.real_edges];
     let mut first_b = vec![u32::MAX; 2 * b.real_edges];
-    // Outgoing half-edges at each crossing: A forward, B forward, A backward, B backward.
-    let mut ring4 = vec![[u32::MAX; 4]; crossings];
+    // Per crossing: A's forward half-edge leaving it, and B's forward one, replaced below
+    // by the B half-edge right after A's counterclockwise. Around a crossing the pieces
+    // of each edge are consecutive, so the backward halves leaving it are these minus one.
+    let mut at_crossing = vec![[u32::MAX; 2]; crossings];
     let mut shared: FxHashMap<u64, u32> = FxHashMap::default();
     let key = |u: u32, v: u32| (u64::from(u.min(v)) << 32) | u64::from(u.max(v));
     let is_complex = |v: u32| (v as usize) < c0 && complex[v as usize];
@@ -459,13 +461,11 @@ fn assemble<D: Domain>(
                 shared.insert(key(u, v), i / 2);
             }
             if u as usize >= c0 {
-                ring4[u as usize - c0][0] = i;
+                at_crossing[u as usize - c0][0] = i;
             } else if complex[u as usize] {
                 at_complex.push(i);
             }
-            if v as usize >= c0 {
-                ring4[v as usize - c0][2] = i + 1;
-            } else if complex[v as usize] {
+            if (v as usize) < c0 && complex[v as usize] {
                 at_complex.push(i + 1);
             }
             he_origin.extend([u, v]);
@@ -516,13 +516,11 @@ fn assemble<D: Domain>(
             }
             if fresh {
                 if u as usize >= c0 {
-                    ring4[u as usize - c0][1] = i;
+                    at_crossing[u as usize - c0][1] = i;
                 } else if complex[u as usize] {
                     at_complex.push(i);
                 }
-                if v as usize >= c0 {
-                    ring4[v as usize - c0][3] = i + 1;
-                } else if complex[v as usize] {
+                if (v as usize) < c0 && complex[v as usize] {
                     at_complex.push(i + 1);
                 }
                 he_origin.extend([u, v]);
@@ -551,8 +549,8 @@ fn assemble<D: Domain>(
         }
     };
     // At a crossing, B's forward half comes right after A's forward one (counterclockwise)
-    // when b1 is left of A's edge.
-    ring4.par_iter_mut().enumerate().try_for_each(|(c, r)| {
+    // when b1 is left of A's edge, else B's backward half.
+    at_crossing.par_iter_mut().enumerate().try_for_each(|(c, r)| {
         if r.contains(&u32::MAX) {
             return Err(OverlayError::Lost {
                 mesh: 'B',
@@ -565,7 +563,7 @@ fn assemble<D: Domain>(
         let (ah, bh) = (ea.halfedge(), eb.halfedge());
         let (p0, p1) = (a.pos[a.topo.origin(ah).index()], a.pos[a.topo.target(ah).index()]);
         if D::orient(p0, p1, b.pos[b.topo.target(bh).index()]) == Sign::Negative {
-            r.swap(1, 3);
+            r[1] = r[1].wrapping_sub(1);
         }
         Ok(())
     })?;
@@ -583,9 +581,19 @@ fn assemble<D: Domain>(
         .map(|h| {
             let t = he_origin[h ^ 1] as usize;
             if t >= c0 {
-                let r = &ring4[t - c0];
-                let k = r.iter().position(|&o| o as usize == h ^ 1).unwrap_or(0);
-                r[(k + 3) % 4]
+                // Counterclockwise: A forward, B after it, A backward, the other B half.
+                let [af, bx] = at_crossing[t - c0];
+                let by = if bx % 2 == 0 { bx.wrapping_sub(1) } else { bx + 1 };
+                let out = (h ^ 1) as u32;
+                if out == af {
+                    by
+                } else if out == af.wrapping_sub(1) {
+                    bx
+                } else if out == bx {
+                    af
+                } else {
+                    af.wrapping_sub(1)
+                }
             } else if complex[t] {
                 u32::MAX
             } else if he_a[h].is_some() {
@@ -595,7 +603,7 @@ fn assemble<D: Domain>(
             }
         })
         .collect();
-    drop(ring4);
+    drop(at_crossing);
     {
         // Complex vertices: sort their outgoing pieces exactly.
         let mut ord = vec![u32::MAX; c0];
