@@ -790,14 +790,7 @@ fn layout_on_random_meshes_and_features() {
             }
         }
         let pairs = pairs_of(&pairs);
-        let targets: Vec<Target> = pairs
-            .iter()
-            .map(|p| Target {
-                vertex: p.b,
-                direction: da[p.a],
-                line: p.line,
-            })
-            .collect();
+        let targets = Target::from_pairs(&pairs, &da);
         let plan = layout::plan(&mb.topology, &db, &targets)
             .unwrap_or_else(|e| panic!("seed {seed}, {k} features: {e}"));
         auxiliary += plan.corners.targets.len() - k;
@@ -893,14 +886,7 @@ fn layout_falls_back_to_the_warp() {
     let b = Mesh::from_triangles(pts, &faces).expect("B");
     check_sphere(&b.topology, &b.positions).expect("B is an embedding");
     let pairs = pairs_of(&[0u32, 1, 2, 3, 4, 5].map(|i| (VertexId(i), VertexId(if i == 0 { 6 } else { i }))));
-    let targets: Vec<Target> = pairs
-        .iter()
-        .map(|p| Target {
-            vertex: p.b,
-            direction: a.positions[p.a],
-            line: p.line,
-        })
-        .collect();
+    let targets = Target::from_pairs(&pairs, &a.positions);
     let crowded = LayoutFailure::CrowdedFeature {
         line: 1,
         degree: 3,
@@ -964,14 +950,7 @@ fn layout_falls_back_to_the_warp() {
             .map(|i| (VertexId(i as u32), chosen[i]))
             .collect::<Vec<_>>(),
     );
-    let targets: Vec<Target> = pairs
-        .iter()
-        .map(|p| Target {
-            vertex: p.b,
-            direction: a.positions[p.a],
-            line: p.line,
-        })
-        .collect();
+    let targets = Target::from_pairs(&pairs, &a.positions);
     let forbidden = layout::plan(&b.topology, &db, &targets).expect_err("N and S are adjacent in B");
     assert!(
         matches!(forbidden, LayoutFailure::AdjacentNotInT { lines } if lines == [1, 2] || lines == [2, 1]),

@@ -154,6 +154,18 @@ fn sphere_against_octahedron_axes_is_degenerate_but_exact() {
     assert_eq!(o.stats.edges, a.topology.edge_count());
 }
 
+/// V, E, F and crossings of an overlay.
+fn counts(o: &Overlay) -> (usize, usize, usize, usize) {
+    (o.stats.vertices, o.stats.edges, o.stats.faces, o.stats.crossings)
+}
+
+/// The overlay's vertex positions as bits, sorted: equal for the same vertices in any order.
+fn sorted_positions(o: &Overlay) -> Vec<[u64; 3]> {
+    let mut p: Vec<[u64; 3]> = o.positions.values().iter().map(|p| p.map(f64::to_bits)).collect();
+    p.sort_unstable();
+    p
+}
+
 /// `m` with vertex, edge and face ids randomly permuted (seeded), half-edge directions
 /// kept: the same embedding, numbered as badly as possible.
 fn shuffled(m: &Mesh, seed: u64) -> Mesh {
@@ -221,14 +233,12 @@ fn scattered_ids_give_the_same_overlay_in_the_inputs_ids() {
             .expect("overlay")
         };
         let (o, so) = (run(&a, &b), run(&sa, &sb));
-        let counts = |o: &Overlay| (o.stats.vertices, o.stats.edges, o.stats.faces, o.stats.crossings);
         assert_eq!(counts(&o), counts(&so));
-        let sorted = |o: &Overlay| {
-            let mut p: Vec<[u64; 3]> = o.positions.values().iter().map(|p| p.map(f64::to_bits)).collect();
-            p.sort_unstable();
-            p
-        };
-        assert_eq!(sorted(&o), sorted(&so), "same vertices, bit for bit");
+        assert_eq!(
+            sorted_positions(&o),
+            sorted_positions(&so),
+            "same vertices, bit for bit"
+        );
         for (so, sa, sb) in [(&o, &a, &b), (&so, &sa, &sb)] {
             for v in so.topology.vertices() {
                 let pr = so.provenance[v];
@@ -280,12 +290,6 @@ fn jump_walks_do_not_change_the_overlay() {
         .outgoing(VertexId(0))
         .all(|h| a.topology.target(h) != VertexId(1)));
     let b = shapespace::gen::random_sphere(3_000, 5).expect("generated");
-    let counts = |o: &Overlay| (o.stats.vertices, o.stats.edges, o.stats.faces, o.stats.crossings);
-    let sorted = |o: &Overlay| {
-        let mut p: Vec<[u64; 3]> = o.positions.values().iter().map(|p| p.map(f64::to_bits)).collect();
-        p.sort_unstable();
-        p
-    };
     let o = overlay_sphere(&a, &b).expect("overlay");
     check_invariants(&o, true);
     assert!(o.stats.crossings > 0);
@@ -295,7 +299,11 @@ fn jump_walks_do_not_change_the_overlay() {
         let so = overlay_sphere(&sa, &sb).expect("overlay of shuffled inputs");
         check_invariants(&so, true);
         assert_eq!(counts(&o), counts(&so));
-        assert_eq!(sorted(&o), sorted(&so), "same vertices, bit for bit");
+        assert_eq!(
+            sorted_positions(&o),
+            sorted_positions(&so),
+            "same vertices, bit for bit"
+        );
     }
     let (pa, pb) = (
         shapespace::gen::random_plane(3_000, 7).expect("generated"),
@@ -305,5 +313,9 @@ fn jump_walks_do_not_change_the_overlay() {
     let so = overlay_plane(&shuffled(&pa, 3), &shuffled(&pb, 4)).expect("overlay of shuffled inputs");
     check_invariants(&so, false);
     assert_eq!(counts(&o), counts(&so));
-    assert_eq!(sorted(&o), sorted(&so), "same vertices, bit for bit");
+    assert_eq!(
+        sorted_positions(&o),
+        sorted_positions(&so),
+        "same vertices, bit for bit"
+    );
 }

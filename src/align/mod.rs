@@ -125,14 +125,7 @@ pub fn align(
     if opts.check_order {
         warp::check_feature_order(pairs, a_dirs, b_dirs)?;
     }
-    let targets: Vec<Target> = pairs
-        .iter()
-        .map(|p| Target {
-            vertex: p.b,
-            direction: a_dirs[p.a],
-            line: p.line,
-        })
-        .collect();
+    let targets = Target::from_pairs(pairs, a_dirs);
     warp::check_feature_triangles(b_topology, &targets)?;
 
     let fa: Vec<Point3> = pairs.iter().map(|p| a_dirs[p.a]).collect();

@@ -101,6 +101,20 @@ pub struct Target {
     pub line: usize,
 }
 
+impl Target {
+    /// One target per pair: B's vertex, to go to A's direction of its partner.
+    pub fn from_pairs(pairs: &[FeaturePair], a_dirs: &VertexData<Point3>) -> Vec<Target> {
+        pairs
+            .iter()
+            .map(|p| Target {
+                vertex: p.b,
+                direction: a_dirs[p.a],
+                line: p.line,
+            })
+            .collect()
+    }
+}
+
 /// Rejects feature configurations whose order is reversed between A and B: a triangle of
 /// A's feature triangulation (counterclockwise) that appears with the opposite orientation
 /// in B's feature triangulation, i.e. B's features are locally a mirror image of A's. Both
