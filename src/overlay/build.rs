@@ -279,44 +279,55 @@ pub(crate) fn overlay<D: Domain>(
     }
 
     // Crossings are created along A's edges, grouped by B-edge for B's traces to find.
-    let mut cross_start = vec![0u32; b.real_edges + 1];
-    for ev in &ta.events {
-        if let Event::Cross(bh) = *ev {
-            if b.is_real_edge(bh.edge()) {
-                cross_start[bh.edge().index() + 1] += 1;
-            }
-        }
-    }
     // (Fill edges of A only record events when traced as tree edges, and those events
     // were dropped, so every event left belongs to a real A-edge.)
-    for i in 0..b.real_edges {
-        cross_start[i + 1] += cross_start[i];
-    }
-    let crossings = cross_start[b.real_edges] as usize;
-    let c0 = kinds.len(); // the first crossing vertex
-    let mut by_b: Vec<(u32, u32)> = vec![(0, 0); crossings]; // (A-edge, overlay vertex)
-    {
-        let mut fill = cross_start.clone();
-        for &e in &ta.order {
+    let real_b = |ev: &Event| match *ev {
+        Event::Cross(bh) if b.is_real_edge(bh.edge()) => Some(bh.edge()),
+        _ => None,
+    };
+    // The first crossing vertex. Crossing vertices are numbered in A's trace order, and
+    // each B-edge's group lists its crossings in that order too: the same walk over the
+    // events, on two threads (the vertex kinds on one, the groups on the other).
+    let c0 = kinds.len();
+    let in_trace_order = || {
+        ta.order.iter().flat_map(|&e| {
             let (s, t) = ta.range[e as usize];
-            for ev in &ta.events[s as usize..t as usize] {
-                if let Event::Cross(bh) = *ev {
-                    if b.is_real_edge(bh.edge()) {
-                        let slot = &mut fill[bh.edge().index()];
-                        by_b[*slot as usize] = (e, kinds.len() as u32);
-                        *slot += 1;
-                        kinds.push(Kind::Crossing {
-                            a: EdgeId(e),
-                            b: bh.edge(),
-                        });
-                    }
+            ta.events[s as usize..t as usize]
+                .iter()
+                .filter_map(real_b)
+                .map(move |bh| (e, bh))
+        })
+    };
+    let ((cross_start, by_b), ()) = rayon::join(
+        || {
+            let mut cross_start = vec![0u32; b.real_edges + 1];
+            for e in ta.events.iter().filter_map(real_b) {
+                cross_start[e.index() + 1] += 1;
+            }
+            for i in 0..b.real_edges {
+                cross_start[i + 1] += cross_start[i];
+            }
+            let crossings = cross_start[b.real_edges] as usize;
+            let mut by_b: Vec<(u32, u32)> = vec![(0, 0); crossings]; // (A-edge, overlay vertex)
+            let mut fill = cross_start.clone();
+            for (id, (e, be)) in (c0 as u32..).zip(in_trace_order()) {
+                let slot = &mut fill[be.index()];
+                by_b[*slot as usize] = (e, id);
+                *slot += 1;
+            }
+            // Long groups are sorted by A-edge for a binary search; short ones are
+            // searched in order (see `find_crossing`).
+            for w in cross_start.windows(2) {
+                let group = &mut by_b[w[0] as usize..w[1] as usize];
+                if group.len() > SHORT_GROUP {
+                    group.sort_unstable();
                 }
             }
-        }
-    }
-    for e in 0..b.real_edges {
-        by_b[cross_start[e] as usize..cross_start[e + 1] as usize].sort_unstable();
-    }
+            (cross_start, by_b)
+        },
+        || kinds.extend(in_trace_order().map(|(e, be)| Kind::Crossing { a: EdgeId(e), b: be })),
+    );
+    let crossings = by_b.len();
     let v = Vertices {
         kinds,
         ov_b,
@@ -367,9 +378,23 @@ struct Vertices {
     /// Number of input vertices (the first crossing's id).
     inputs: usize,
     /// (A-edge, crossing vertex) per B-edge `e` in `by_b[cross_start[e]..cross_start[e + 1]]`,
-    /// sorted by A-edge.
+    /// in trace order, sorted by A-edge when longer than [`SHORT_GROUP`].
     by_b: Vec<(u32, u32)>,
     cross_start: Vec<u32>,
+}
+
+/// Groups of `Vertices::by_b` up to this long are left in trace order and searched
+/// linearly; longer ones are sorted by A-edge.
+const SHORT_GROUP: usize = 16;
+
+/// The crossing vertex of A-edge `e` in one B-edge's group of `Vertices::by_b`.
+fn find_crossing(group: &[(u32, u32)], e: EdgeId) -> Option<u32> {
+    if group.len() > SHORT_GROUP {
+        let at = group.binary_search_by_key(&e.0, |&(x, _)| x).ok()?;
+        Some(group[at].1)
+    } else {
+        group.iter().find(|&&(x, _)| x == e.0).map(|&(_, id)| id)
+    }
 }
 
 /// The combinatorial result.
@@ -486,13 +511,11 @@ fn assemble<D: Domain>(
             match *ev {
                 Event::Cross(ah) => {
                     if a.is_real_edge(ah.edge()) {
-                        let at = group
-                            .binary_search_by_key(&ah.edge().0, |&(x, _)| x)
-                            .map_err(|_| OverlayError::Lost {
-                                mesh: 'A',
-                                face: a.input_face(a.topo.face(ah)),
-                            })?;
-                        seq.push(group[at].1);
+                        let id = find_crossing(group, ah.edge()).ok_or_else(|| OverlayError::Lost {
+                            mesh: 'A',
+                            face: a.input_face(a.topo.face(ah)),
+                        })?;
+                        seq.push(id);
                     }
                 }
                 Event::Vertex(av) => seq.push(av.0),
@@ -1142,5 +1165,29 @@ mod tests {
             p
         };
         assert_eq!(sorted(&o), sorted(&fo), "same vertices, bit for bit");
+    }
+
+    #[test]
+    fn long_crossing_groups_are_found_like_short_ones() {
+        // A coarse B: most of its edges are crossed by more A-edges than a short group
+        // holds, so the B pass finds its crossings by binary search; swapped, every group
+        // is short. Both orders must give the same subdivision.
+        let fine = crate::gen::random_sphere(3_000, 5).expect("generated");
+        let coarse = crate::gen::random_sphere(12, 6).expect("generated");
+        let fc = crate::overlay::overlay_sphere(&fine, &coarse).expect("overlay");
+        let cf = crate::overlay::overlay_sphere(&coarse, &fine).expect("overlay");
+        let mut per_b_edge = vec![0usize; coarse.topology.edge_count()];
+        for p in fc.provenance.values().iter().filter(|p| p.is_crossing()) {
+            if let Location::Edge { halfedge, .. } = p.b {
+                per_b_edge[halfedge.edge().index()] += 1;
+            }
+        }
+        let long = per_b_edge.iter().filter(|&&c| c > SHORT_GROUP).count();
+        assert!(long > per_b_edge.len() / 2, "{per_b_edge:?}");
+        let counts = |o: &Overlay| (o.stats.vertices, o.stats.edges, o.stats.faces, o.stats.crossings);
+        assert_eq!(counts(&fc), counts(&cf));
+        let (v, e, f, k) = counts(&fc);
+        assert_eq!(v, 3_000 + 12 + k, "generic inputs: no merged vertices");
+        assert_eq!(v + f, e + 2, "Euler on the sphere");
     }
 }
