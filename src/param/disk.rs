@@ -311,15 +311,22 @@ pub fn solve_fixed_ordered(
         }
     }
     let n = free.len();
-    // Weight of every half-edge leaving a free vertex (row = origin).
-    let w_of = |h: HalfedgeId| -> f64 {
-        match pos {
-            None => 1.0,
-            Some(p) => match weights {
-                Weights::Uniform => 1.0,
-                Weights::MeanValue => mean_value_weight(topology, p, h),
-                Weights::Cotangent => cotangent_weight(topology, p, h),
-            },
+    // The weights of the half-edges leaving a free vertex (its row), counterclockwise.
+    let weights_of = |v: VertexId, out: &mut Vec<(HalfedgeId, f64)>, scratch: &mut Vec<(Point3, f64)>| match (
+        pos, weights,
+    ) {
+        (Some(p), Weights::MeanValue) => mean_value_weights(topology, p, v, out, scratch),
+        (Some(p), Weights::Cotangent) => {
+            out.clear();
+            out.extend(
+                topology
+                    .outgoing(v)
+                    .map(|h| (h, cotangent_weight(topology, p, h))),
+            );
+        }
+        _ => {
+            out.clear();
+            out.extend(topology.outgoing(v).map(|h| (h, 1.0)));
         }
     };
     // Assemble all rows once (diagonal first), in parallel blocks of free vertices; the
@@ -366,19 +373,18 @@ pub fn solve_fixed_ordered(
                     non_finite: None,
                 };
                 let mut weights_buf: Vec<(HalfedgeId, f64)> = Vec::with_capacity(16);
+                let mut scratch: Vec<(Point3, f64)> = Vec::with_capacity(16);
                 for (k, &v) in vs.iter().enumerate() {
                     let i = b * BLOCK + k;
-                    weights_buf.clear();
+                    weights_of(v, &mut weights_buf, &mut scratch);
                     let mut diag = 0.0;
-                    for h in topology.outgoing(v) {
-                        let w = w_of(h);
+                    for &(_, w) in &weights_buf {
                         if !w.is_finite() {
                             out.non_finite = Some(v);
                             return out;
                         }
                         out.all_positive &= w > 0.0;
                         diag += w;
-                        weights_buf.push((h, w));
                     }
                     let start = out.col.len();
                     out.col.push(i as u32);
@@ -545,13 +551,50 @@ fn require_triangles(topology: &Topology) -> Result<(), ParamError> {
 
 /// `tan(θ/2)` of the angle θ between `a` and `b`, as `|a × b| / (|a||b| + a · b)`
 /// (stable for all θ < π).
+#[cfg(test)]
 fn tan_half_angle(a: Point3, b: Point3) -> f64 {
     norm(cross(a, b)) / (norm(a) * norm(b) + dot(a, b))
+}
+
+/// Floater's weights of the half-edges leaving the interior vertex `i`, counterclockwise,
+/// into `out` (cleared first; `scratch` is reused), with `tan(θ/2) = |a × b| / (|a||b| + a · b)` (stable
+/// for all θ < π). Each corner's `tan(θ/2)` serves the two edges beside it and each edge's
+/// length all three of its uses: two square roots per edge instead of seven when every
+/// weight is computed on its own, by the same operations on the same operands, so the
+/// same bits.
+fn mean_value_weights(
+    topo: &Topology,
+    p: &VertexData<Point3>,
+    i: VertexId,
+    out: &mut Vec<(HalfedgeId, f64)>,
+    scratch: &mut Vec<(Point3, f64)>,
+) {
+    let pi = p[i];
+    out.clear();
+    scratch.clear();
+    scratch.extend(topo.outgoing(i).map(|h| {
+        let e = sub(p[topo.target(h)], pi);
+        (e, norm(e))
+    }));
+    let d = scratch.len();
+    // Counterclockwise, the face of half-edge k is (i, j_k, j_{k+1}): its angle at i is
+    // δ of edge k and γ of edge k + 1.
+    let corner = |k: usize| {
+        let ((a, na), (b, nb)) = (scratch[k], scratch[(k + 1) % d]);
+        norm(cross(a, b)) / (na * nb + dot(a, b))
+    };
+    let mut before = corner(d - 1);
+    for (k, h) in topo.outgoing(i).enumerate() {
+        let here = corner(k);
+        out.push((h, (here + before) / scratch[k].1));
+        before = here;
+    }
 }
 
 /// Floater's weight of half-edge `h = i → j`: `(tan(δ/2) + tan(γ/2)) / |p_j − p_i|`, δ the
 /// angle at `i` in the face of `h`, γ the one in the face of its twin. Both faces exist
 /// because `i` is free, hence interior.
+#[cfg(test)]
 fn mean_value_weight(topo: &Topology, p: &VertexData<Point3>, h: HalfedgeId) -> f64 {
     let i = topo.origin(h);
     let j = topo.target(h);
@@ -610,6 +653,25 @@ mod tests {
             assert!(r.uv[r.boundary[1]][1] < 0.0);
             assert!(r.flipped.is_empty());
         }
+    }
+
+    #[test]
+    fn shared_corner_angles_give_each_mean_value_weight_bit_for_bit() {
+        let mesh = crate::gen::grid_disk(12, 3, 0.4, [4.0, 9.0, 13.0], false).expect("grid disk");
+        let topo = &mesh.topology;
+        let (mut out, mut scratch) = (Vec::new(), Vec::new());
+        let mut checked = 0;
+        for v in topo.vertices().filter(|&v| !topo.is_boundary_vertex(v)) {
+            mean_value_weights(topo, &mesh.positions, v, &mut out, &mut scratch);
+            let alone: Vec<(HalfedgeId, u64)> = topo
+                .outgoing(v)
+                .map(|h| (h, mean_value_weight(topo, &mesh.positions, h).to_bits()))
+                .collect();
+            let shared: Vec<(HalfedgeId, u64)> = out.iter().map(|&(h, w)| (h, w.to_bits())).collect();
+            assert_eq!(shared, alone, "vertex {v:?}");
+            checked += alone.len();
+        }
+        assert!(checked > 1000, "{checked} weights");
     }
 
     #[test]
