@@ -63,7 +63,7 @@ fn read_parallel(bytes: &[u8]) -> Option<Soup> {
     // Lines per chunk (a final line without newline counts), hence each chunk's first line.
     let counts: Vec<u64> = chunks
         .par_iter()
-        .map(|c| c.iter().filter(|&&b| b == b'\n').count() as u64 + u64::from(c.last() != Some(&b'\n')))
+        .map(|c| memchr::memchr_iter(b'\n', c).count() as u64 + u64::from(c.last() != Some(&b'\n')))
         .collect();
     let total = nv.checked_add(nf)?;
     if counts.iter().sum::<u64>() < total {
@@ -111,13 +111,20 @@ fn parse_chunk(
 ) -> Option<()> {
     // A chunk ends just after a newline (or at the end of the input): no empty last line.
     let chunk = chunk.strip_suffix(b"\n").unwrap_or(chunk);
+    // A comment in a counted line is left to the streaming reader. One vectorised scan
+    // of the chunk spares the per-line test in the usual chunk without any `#`.
+    let has_hash = memchr::memchr(b'#', chunk).is_some();
     let (mut pv, mut pt) = (positions.iter_mut(), triangles.iter_mut());
-    for (k, line) in chunk.split(|&b| b == b'\n').enumerate() {
+    let mut start = 0;
+    let ends = memchr::memchr_iter(b'\n', chunk).chain(std::iter::once(chunk.len()));
+    for (k, end) in ends.enumerate() {
+        let line = &chunk[start..end];
+        start = end + 1;
         let i = line0 + k as u64;
         if i >= total {
             break;
         }
-        if line.contains(&b'#') || is_blank(line) {
+        if (has_hash && line.contains(&b'#')) || is_blank(line) {
             return None;
         }
         let mut c = Cursor::new(line);
