@@ -4,7 +4,7 @@
 //! connectivity), embedded on the sphere, their six axis-extreme vertices aligned as
 //! features, the embeddings overlaid exactly, and the common mesh written with the
 //! geometry of each input, the halfway shape of the linear morph, and a glTF file whose
-//! one morph target takes the blob into the cube. Each stage is one [`Step`] with a
+//! one morph target takes the blob into the cube. Each stage is one `Step` with a
 //! short progress line.
 
 use std::path::{Path, PathBuf};

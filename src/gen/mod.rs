@@ -137,7 +137,7 @@ pub enum Relation<'a> {
     },
 }
 
-/// Options of [`plane`] and [`sphere`].
+/// Options of [`plane()`] and [`sphere()`].
 #[derive(Clone, Copy, Debug)]
 pub struct GenOptions<'a> {
     /// Round each new coordinate to a multiple of `1/k` (exact when `k` is a power of two).

@@ -7,7 +7,7 @@
 //! `robust`'s adaptive arithmetic does not apply: predicates of a kind `robust` has no
 //! routine for (dot products, 2×2 minors of cross products), or inputs so large or so
 //! small that Shewchuk's expansions could overflow or underflow (see
-//! [`robust_safe_2`](super::robust_safe_2)).
+//! `kernel::robust_safe_2`).
 //!
 //! Sign conventions are the ones of the filtered predicates: [`orient2d`] as
 //! [`plane::orient2d`](super::plane::orient2d), [`orient3d`] as

@@ -241,7 +241,7 @@ pub struct RelaxReport {
 pub struct SphereEmbedding {
     /// One direction per vertex (unit length except for the gnomonic map, whose directions
     /// are kept unnormalised so that they stay exact). Verified by
-    /// [`check_sphere`](super::check::check_sphere).
+    /// [`check_sphere`].
     pub directions: VertexData<Point3>,
     /// The method asked for.
     pub method: SphereMethod,
@@ -824,7 +824,7 @@ impl Geometry {
 /// [`simultaneous_move_keeps_embedding`]. With `positions` the mean area distortion is
 /// measured every [`DISTORTION_CHECK_EVERY`] sweeps and the run stops once it improves by
 /// less than `distortion_tolerance` (relative). The result is verified by
-/// [`check_sphere`](super::check::check_sphere) at the end.
+/// [`check_sphere`] at the end.
 ///
 /// `pinned[v]` vertices never move. `progress(sweep, max_iterations)` is called after each
 /// sweep.
