@@ -356,7 +356,9 @@ fn filter_fails_rarely_on_random_input() {
         ]
     };
     let pts: Vec<Point3> = (0..3000).map(|_| p3()).collect();
-    let before = shapespace::kernel::stats::snapshot();
+    // This thread's counters only: tests running beside it on other threads (some of them
+    // degenerate on purpose) do not count.
+    let before = shapespace::kernel::stats::this_thread();
     let mut positive = 0;
     for w in pts.windows(4) {
         positive += usize::from(sphere::orient(w[0], w[1], w[2]).is_positive());
@@ -366,9 +368,8 @@ fn filter_fails_rarely_on_random_input() {
         );
         positive += usize::from(sphere::dot_sign(w[0], w[1]).is_positive());
     }
-    let used = shapespace::kernel::stats::snapshot().since(before);
-    // Other tests run in parallel threads and share the counters, so only bound the rate.
-    assert!(used.calls >= 4 * 2997);
+    let used = shapespace::kernel::stats::this_thread().since(before);
+    assert_eq!(used.calls, 4 * 2997, "one counted call per predicate");
     assert!(positive > 0);
     assert!(used.fallback_rate() < 0.01, "{used:?}");
 }

@@ -76,6 +76,15 @@ pub fn snapshot() -> PredicateStats {
     total
 }
 
+/// Current totals of the calling thread alone: what a single-threaded measurement reads,
+/// unaffected by predicates other threads run meanwhile (e.g. tests running in parallel).
+pub fn this_thread() -> PredicateStats {
+    MINE.with(|s| PredicateStats {
+        calls: s.calls.load(Ordering::Relaxed),
+        exact_fallbacks: s.exact.load(Ordering::Relaxed),
+    })
+}
+
 #[inline]
 pub(crate) fn count_call() {
     bump(|s| &s.calls);
