@@ -1133,6 +1133,11 @@ mod tests {
         })
     }
 
+    /// V, E, F and crossings of an overlay.
+    fn counts(o: &Overlay) -> (usize, usize, usize, usize) {
+        (o.stats.vertices, o.stats.edges, o.stats.faces, o.stats.crossings)
+    }
+
     #[test]
     fn jump_walks_stay_in_budget_and_deferred_vertices_are_traced_late() {
         let a = crate::gen::random_plane(4_000, 1).expect("generated");
@@ -1157,7 +1162,6 @@ mod tests {
             overlay_plane(&a, &b).expect("overlay"),
             overlay_plane(&fa, &b).expect("overlay"),
         );
-        let counts = |o: &Overlay| (o.stats.vertices, o.stats.edges, o.stats.faces, o.stats.crossings);
         assert_eq!(counts(&o), counts(&fo));
         let sorted = |o: &Overlay| {
             let mut p: Vec<[u64; 3]> = o.positions.values().iter().map(|p| p.map(f64::to_bits)).collect();
@@ -1184,7 +1188,6 @@ mod tests {
         }
         let long = per_b_edge.iter().filter(|&&c| c > SHORT_GROUP).count();
         assert!(long > per_b_edge.len() / 2, "{per_b_edge:?}");
-        let counts = |o: &Overlay| (o.stats.vertices, o.stats.edges, o.stats.faces, o.stats.crossings);
         assert_eq!(counts(&fc), counts(&cf));
         let (v, e, f, k) = counts(&fc);
         assert_eq!(v, 3_000 + 12 + k, "generic inputs: no merged vertices");
