@@ -312,21 +312,18 @@ pub fn solve_fixed_ordered(
     }
     let n = free.len();
     // The weights of the half-edges leaving a free vertex (its row), counterclockwise.
-    let weights_of = |v: VertexId, out: &mut Vec<(HalfedgeId, f64)>, scratch: &mut Vec<(Point3, f64)>| match (
-        pos, weights,
-    ) {
-        (Some(p), Weights::MeanValue) => mean_value_weights(topology, p, v, out, scratch),
-        (Some(p), Weights::Cotangent) => {
-            out.clear();
-            out.extend(
-                topology
-                    .outgoing(v)
-                    .map(|h| (h, cotangent_weight(topology, p, h))),
-            );
-        }
-        _ => {
-            out.clear();
-            out.extend(topology.outgoing(v).map(|h| (h, 1.0)));
+    let weights_of = |v: VertexId, out: &mut Vec<(HalfedgeId, f64)>, scratch: &mut Vec<(Point3, f64)>| {
+        out.clear();
+        match (pos, weights) {
+            (Some(p), Weights::MeanValue) => mean_value_weights(topology, p, v, out, scratch),
+            (Some(p), Weights::Cotangent) => {
+                out.extend(
+                    topology
+                        .outgoing(v)
+                        .map(|h| (h, cotangent_weight(topology, p, h))),
+                );
+            }
+            _ => out.extend(topology.outgoing(v).map(|h| (h, 1.0))),
         }
     };
     // Assemble all rows once (diagonal first), in parallel blocks of free vertices; the
