@@ -137,61 +137,37 @@ impl Topology {
             }
         }
         let out = |v: u32| &by_origin[start[v as usize] as usize..start[v as usize + 1] as usize];
-        // The directed edges u→v (as entries of `out(u)`; the edge is the low 32 bits).
-        let edges_between = |u: u32, v: u32| {
-            let o = out(u);
-            let lo = o.partition_point(|&k| ((k >> 32) as u32) < v);
-            let hi = lo + o[lo..].partition_point(|&k| (k >> 32) as u32 == v);
-            &o[lo..hi]
-        };
-
-        // 4. Pair each directed edge with its opposite; check edge manifoldness and
-        //    orientation. Half-edges are numbered in face order: edge e gets the first
-        //    directed edge that uses it as half-edge 2e.
-        const UNSET: u32 = u32::MAX;
-        let mut dir_he = vec![UNSET; n_dir];
-        let mut he_origin: Vec<VertexId> = Vec::with_capacity(2 * n_dir);
-        let mut he_face: Vec<FaceId> = Vec::with_capacity(2 * n_dir);
-        for d in 0..n_dir {
-            if dir_he[d] != UNSET {
-                continue;
-            }
-            let (u, v) = (corners[d], dir_head[d]);
-            let same = edges_between(u, v);
-            let opposite = edges_between(v, u);
-            let uses = same.len() + opposite.len();
-            if uses > 2 {
-                return Err(MeshError::NonManifoldEdge {
-                    from: VertexId(u),
-                    to: VertexId(v),
-                    faces: uses,
-                });
-            }
-            if let Some(d2) = same.iter().map(|&k| k as u32).find(|&d2| d2 as usize != d) {
-                let (a, b) = (
-                    dir_face[d].min(dir_face[d2 as usize]),
-                    dir_face[d].max(dir_face[d2 as usize]),
-                );
-                return Err(MeshError::InconsistentOrientation {
-                    from: VertexId(u),
-                    to: VertexId(v),
-                    first: FaceId(a),
-                    second: FaceId(b),
-                });
-            }
-            let h = he_origin.len() as u32;
-            dir_he[d] = h;
-            he_origin.push(VertexId(u));
-            he_face.push(FaceId(dir_face[d]));
-            he_origin.push(VertexId(v));
-            match opposite.first().map(|&k| k as u32) {
-                Some(d2) => {
-                    dir_he[d2 as usize] = h + 1;
-                    he_face.push(FaceId(dir_face[d2 as usize]));
+        // 4. Pair each directed edge with its opposite. One pass by origin finds every
+        //    pair once, from its smaller end, and notices any edge used twice in one
+        //    direction (then the checking pass names the first offending edge in face
+        //    order). Half-edges are numbered in face order: edge e gets the first directed
+        //    edge that uses it as half-edge 2e.
+        let (dir_he, he_origin, he_face) = match opposites(vertex_count, &by_origin, &start) {
+            Some(opposite) => {
+                const UNSET: u32 = u32::MAX;
+                let mut dir_he = vec![UNSET; n_dir];
+                let mut he_origin: Vec<VertexId> = Vec::with_capacity(2 * n_dir);
+                let mut he_face: Vec<FaceId> = Vec::with_capacity(2 * n_dir);
+                for d in 0..n_dir {
+                    if dir_he[d] != UNSET {
+                        continue;
+                    }
+                    let h = he_origin.len() as u32;
+                    dir_he[d] = h;
+                    he_origin.extend([VertexId(corners[d]), VertexId(dir_head[d])]);
+                    he_face.push(FaceId(dir_face[d]));
+                    match opposite[d] {
+                        UNSET => he_face.push(FaceId::NONE),
+                        d2 => {
+                            dir_he[d2 as usize] = h + 1;
+                            he_face.push(FaceId(dir_face[d2 as usize]));
+                        }
+                    }
                 }
-                None => he_face.push(FaceId::NONE),
+                (dir_he, he_origin, he_face)
             }
-        }
+            None => return Err(first_bad_edge(corners, &dir_head, &dir_face, &by_origin, &start)),
+        };
         let n_he = he_origin.len();
 
         // 5. `next` inside faces, and one outgoing boundary half-edge per boundary vertex.
@@ -487,6 +463,77 @@ fn check_offsets(offsets: &[usize], corner_count: usize) -> Result<(), MeshError
     Ok(())
 }
 
+/// The directed edges `u → v` among `u`'s entries of `by_origin` (grouped by origin at
+/// `start`, each group sorted by head; an entry is `head << 32 | edge`).
+fn edges_between<'a>(by_origin: &'a [u64], start: &[u32], u: u32, v: u32) -> &'a [u64] {
+    let o = &by_origin[start[u as usize] as usize..start[u as usize + 1] as usize];
+    let lo = o.partition_point(|&k| ((k >> 32) as u32) < v);
+    let hi = lo + o[lo..].partition_point(|&k| (k >> 32) as u32 == v);
+    &o[lo..hi]
+}
+
+/// The opposite directed edge of every directed edge (`u32::MAX` on the boundary), or
+/// `None` if some edge is used twice in one direction (a non-manifold edge or
+/// inconsistent orientation, for [`first_bad_edge`] to name).
+fn opposites(vertex_count: usize, by_origin: &[u64], start: &[u32]) -> Option<Vec<u32>> {
+    let mut opposite = vec![u32::MAX; by_origin.len()];
+    for u in 0..vertex_count as u32 {
+        let o = &by_origin[start[u as usize] as usize..start[u as usize + 1] as usize];
+        for (i, &k) in o.iter().enumerate() {
+            let v = (k >> 32) as u32;
+            if o.get(i + 1).is_some_and(|&next| (next >> 32) as u32 == v) {
+                return None;
+            }
+            if v > u {
+                match edges_between(by_origin, start, v, u) {
+                    [] => {}
+                    [back] => {
+                        opposite[k as u32 as usize] = *back as u32;
+                        opposite[*back as u32 as usize] = k as u32;
+                    }
+                    _ => return None,
+                }
+            }
+        }
+    }
+    Some(opposite)
+}
+
+/// The error for the first directed edge, in face order, of an edge used by more than two
+/// faces or twice in one direction. Only called when [`opposites`] found one.
+fn first_bad_edge(
+    corners: &[u32],
+    dir_head: &[u32],
+    dir_face: &[u32],
+    by_origin: &[u64],
+    start: &[u32],
+) -> MeshError {
+    for (d, (&u, &v)) in corners.iter().zip(dir_head).enumerate() {
+        let same = edges_between(by_origin, start, u, v);
+        let uses = same.len() + edges_between(by_origin, start, v, u).len();
+        if uses > 2 {
+            return MeshError::NonManifoldEdge {
+                from: VertexId(u),
+                to: VertexId(v),
+                faces: uses,
+            };
+        }
+        if let Some(d2) = same.iter().map(|&k| k as u32).find(|&d2| d2 as usize != d) {
+            let (a, b) = (
+                dir_face[d].min(dir_face[d2 as usize]),
+                dir_face[d].max(dir_face[d2 as usize]),
+            );
+            return MeshError::InconsistentOrientation {
+                from: VertexId(u),
+                to: VertexId(v),
+                first: FaceId(a),
+                second: FaceId(b),
+            };
+        }
+    }
+    unreachable!("`opposites` found an edge used twice in one direction")
+}
+
 /// The number of fans at `v` (error path only): outgoing half-edges of `v` grouped by
 /// "h and `twin(prev(h))` are adjacent around v", where `prev` is known so far. Faces are
 /// complete when this runs; boundary half-edges may lack `prev`. O(half-edges).
@@ -566,6 +613,46 @@ mod tests {
 
     fn tetrahedron() -> Topology {
         Topology::from_triangles(4, &[[0, 2, 1], [0, 1, 3], [1, 2, 3], [2, 0, 3]]).expect("valid")
+    }
+
+    /// The pairing pass runs by vertex, but the error names the first bad edge in face
+    /// order: here the defect on vertices 10, 11 comes first, the one on 0, 1 last.
+    #[test]
+    fn first_bad_edge_in_face_order_is_reported() {
+        let faces = [
+            [10, 11, 12],
+            [10, 11, 13],
+            [4, 5, 6],
+            [7, 8, 9],
+            [0, 1, 2],
+            [0, 1, 3],
+        ];
+        assert_eq!(
+            Topology::from_triangles(14, &faces),
+            Err(MeshError::InconsistentOrientation {
+                from: VertexId(10),
+                to: VertexId(11),
+                first: FaceId(0),
+                second: FaceId(1),
+            })
+        );
+        let faces = [
+            [10, 11, 12],
+            [11, 10, 13],
+            [10, 11, 9],
+            [4, 5, 6],
+            [7, 8, 9],
+            [0, 1, 2],
+            [0, 1, 3],
+        ];
+        assert_eq!(
+            Topology::from_triangles(14, &faces),
+            Err(MeshError::NonManifoldEdge {
+                from: VertexId(10),
+                to: VertexId(11),
+                faces: 3,
+            })
+        );
     }
 
     #[test]
