@@ -1,0 +1,157 @@
+//! Fuzzes feature alignment on pairs of sphere embeddings built from bytes, with the
+//! feature pairs given as a features file (so the parser is fuzzed too).
+//!
+//! Each embedding is a seeded random Delaunay sphere (`gen::random_sphere`, its own
+//! directions), optionally with its directions snapped to a coarse grid (often no longer
+//! an embedding: `align` must say so) and B turned by a rotation from bytes. The features
+//! file is either arbitrary text or pairs `ia ib` from bytes (indices reduced modulo the
+//! vertex counts, so repeats and every order are common). Invariants: no panic; a text
+//! the parser accepts names existing, distinct vertices; and whenever `align` succeeds,
+//! its result is an embedding (the exact `check_sphere`), every feature of B sits bitwise
+//! on its partner in A, every non-feature direction is finite, and the report counts
+//! every feature placed.
+#![no_main]
+
+use arbitrary::Arbitrary;
+use libfuzzer_sys::fuzz_target;
+use shapespace::align::{align, parse_features, AlignOptions, LayoutOptions, WarpOptions};
+use shapespace::gen;
+use shapespace::mesh::Mesh;
+use shapespace::param::check::check_sphere;
+
+#[derive(Arbitrary, Debug)]
+struct Sphere {
+    /// Vertex count 6..=69.
+    n: u8,
+    seed: u64,
+    /// Snap directions to multiples of 2^-k (k = 1..=4) when set.
+    snap: Option<u8>,
+}
+
+#[derive(Arbitrary, Debug)]
+enum Features {
+    Text(String),
+    Pairs(Vec<(u8, u8)>),
+}
+
+#[derive(Arbitrary, Debug)]
+struct Input {
+    a: Sphere,
+    b: Sphere,
+    /// Quaternion (not normalised) turning B.
+    turn: Option<(i8, i8, i8, i8)>,
+    features: Features,
+    rotate: bool,
+    check_order: bool,
+    layout: bool,
+}
+
+fn sphere(s: &Sphere) -> Option<Mesh> {
+    let mut m = gen::random_sphere(6 + usize::from(s.n % 64), s.seed).ok()?;
+    if let Some(k) = s.snap {
+        let scale = f64::from(1u32 << (1 + k % 4));
+        for p in m.positions.values_mut() {
+            *p = p.map(|x| (x * scale).round() / scale);
+        }
+    }
+    Some(m)
+}
+
+fn turn(m: &mut Mesh, q: (i8, i8, i8, i8)) {
+    let (w, x, y, z) = (f64::from(q.0), f64::from(q.1), f64::from(q.2), f64::from(q.3));
+    let n = (w * w + x * x + y * y + z * z).sqrt();
+    if n == 0.0 {
+        return;
+    }
+    let (w, x, y, z) = (w / n, x / n, y / n, z / n);
+    let r = [
+        [
+            1.0 - 2.0 * (y * y + z * z),
+            2.0 * (x * y - w * z),
+            2.0 * (x * z + w * y),
+        ],
+        [
+            2.0 * (x * y + w * z),
+            1.0 - 2.0 * (x * x + z * z),
+            2.0 * (y * z - w * x),
+        ],
+        [
+            2.0 * (x * z - w * y),
+            2.0 * (y * z + w * x),
+            1.0 - 2.0 * (x * x + y * y),
+        ],
+    ];
+    for p in m.positions.values_mut() {
+        *p = [0, 1, 2].map(|i| r[i][0] * p[0] + r[i][1] * p[1] + r[i][2] * p[2]);
+    }
+}
+
+fuzz_target!(|input: Input| {
+    let (Some(a), Some(mut b)) = (sphere(&input.a), sphere(&input.b)) else {
+        return;
+    };
+    if let Some(q) = input.turn {
+        turn(&mut b, q);
+    }
+    let (na, nb) = (a.topology.vertex_count(), b.topology.vertex_count());
+    let text = match &input.features {
+        Features::Text(t) => t.clone(),
+        Features::Pairs(p) => p
+            .iter()
+            .take(12)
+            .map(|&(i, j)| format!("{} {}\n", usize::from(i) % na, usize::from(j) % nb))
+            .collect(),
+    };
+    let Ok(pairs) = parse_features(&text, na, nb) else {
+        return;
+    };
+    let (mut seen_a, mut seen_b) = (vec![false; na], vec![false; nb]);
+    for p in &pairs {
+        assert!(
+            p.a.index() < na && p.b.index() < nb,
+            "parsed an index out of range"
+        );
+        assert!(
+            !seen_a[p.a.index()] && !seen_b[p.b.index()],
+            "parsed a repeated vertex"
+        );
+        seen_a[p.a.index()] = true;
+        seen_b[p.b.index()] = true;
+    }
+    let opts = AlignOptions {
+        rotate: input.rotate,
+        check_order: input.check_order,
+        layout: input.layout.then(LayoutOptions::default),
+        // Few iterations: the invariants hold for any budget, and runs stay fast.
+        warp: WarpOptions {
+            max_iterations: 40,
+            ..WarpOptions::default()
+        },
+    };
+    let Ok((dirs, report)) = align(
+        &a.topology,
+        &a.positions,
+        &b.topology,
+        &b.positions,
+        &pairs,
+        &opts,
+        &mut |_, _| {},
+    ) else {
+        return;
+    };
+    assert_eq!(dirs.len(), nb);
+    if let Err(e) = check_sphere(&b.topology, &dirs) {
+        panic!("align returned a non-embedding: {e}");
+    }
+    for p in &pairs {
+        let (x, y) = (dirs[p.b], a.positions[p.a]);
+        assert_eq!(
+            x.map(f64::to_bits),
+            y.map(f64::to_bits),
+            "feature {:?} not on its target",
+            p
+        );
+    }
+    assert!(dirs.values().iter().all(|d| d.iter().all(|c| c.is_finite())));
+    assert_eq!(report.placed, pairs.len());
+});
