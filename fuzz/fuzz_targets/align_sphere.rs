@@ -4,8 +4,9 @@
 //! Each embedding is a seeded random Delaunay sphere (`gen::random_sphere`, its own
 //! directions), optionally with its directions snapped to a coarse grid (often no longer
 //! an embedding: `align` must say so) and B turned by a rotation from bytes. The features
-//! file is either arbitrary text or pairs `ia ib` from bytes (indices reduced modulo the
-//! vertex counts, so repeats and every order are common). Invariants: no panic; a text
+//! file is arbitrary text, pairs `ia ib` from bytes (indices reduced modulo the vertex
+//! counts, so repeats and every order are common) or up to 12 seeded random pairs, which
+//! pair each vertex with itself when B is A turned (a consistent configuration). Invariants: no panic; a text
 //! the parser accepts names existing, distinct vertices; and whenever `align` succeeds,
 //! its result is an embedding (the exact `check_sphere`), every feature of B sits bitwise
 //! on its partner in A, every non-feature direction is finite, and the report counts
@@ -32,12 +33,21 @@ struct Sphere {
 enum Features {
     Text(String),
     Pairs(Vec<(u8, u8)>),
+    /// `count % 13` pairs of vertices drawn from a seeded generator (repeats possible);
+    /// with `same`, pairs `v v` (consistent when B is A, turned: see `Input::b_is_a`).
+    Seeded {
+        count: u8,
+        seed: u64,
+        same: bool,
+    },
 }
 
 #[derive(Arbitrary, Debug)]
 struct Input {
     a: Sphere,
     b: Sphere,
+    /// B is A's mesh (before the turn), not `b`.
+    b_is_a: bool,
     /// Quaternion (not normalised) turning B.
     turn: Option<(i8, i8, i8, i8)>,
     features: Features,
@@ -87,7 +97,14 @@ fn turn(m: &mut Mesh, q: (i8, i8, i8, i8)) {
 }
 
 fuzz_target!(|input: Input| {
-    let (Some(a), Some(mut b)) = (sphere(&input.a), sphere(&input.b)) else {
+    let (Some(a), Some(mut b)) = (
+        sphere(&input.a),
+        if input.b_is_a {
+            sphere(&input.a)
+        } else {
+            sphere(&input.b)
+        },
+    ) else {
         return;
     };
     if let Some(q) = input.turn {
@@ -101,6 +118,23 @@ fuzz_target!(|input: Input| {
             .take(12)
             .map(|&(i, j)| format!("{} {}\n", usize::from(i) % na, usize::from(j) % nb))
             .collect(),
+        Features::Seeded { count, seed, same } => {
+            // A 64-bit LCG is enough to spread the indices.
+            let mut x = *seed;
+            let mut next = |n: usize| {
+                x = x
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
+                (x >> 33) as usize % n
+            };
+            (0..count % 13)
+                .map(|_| {
+                    let i = next(na);
+                    let j = if *same { i % nb } else { next(nb) };
+                    format!("{i} {j}\n")
+                })
+                .collect()
+        }
     };
     let Ok(pairs) = parse_features(&text, na, nb) else {
         return;

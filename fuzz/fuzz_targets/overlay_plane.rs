@@ -18,10 +18,10 @@ mod shared;
 
 use arbitrary::Arbitrary;
 use libfuzzer_sys::fuzz_target;
-use shared::constructor;
 use shapespace::gen::{self, GenOptions, Relation};
 use shapespace::mesh::Mesh;
 use shapespace::overlay::{overlay_plane, OverlayError};
+use shared::constructor;
 use spade::{DelaunayTriangulation, Point2, Triangulation};
 
 #[derive(Arbitrary, Debug, Clone)]
@@ -188,8 +188,15 @@ fuzz_target!(|input: Input| {
                 (o.stats.vertices, o.stats.edges, o.stats.faces, o.stats.crossings)
             };
             assert_eq!(counts(o), counts(r), "overlay(A, B) and overlay(B, A) differ");
-            assert!(t.halfedges().all(|h| !t.is_boundary_halfedge(h)), "every half-edge has a face");
-            assert_eq!(o.hole.is_some(), c == 2, "a face with a hole iff the inputs do not touch");
+            assert!(
+                t.halfedges().all(|h| !t.is_boundary_halfedge(h)),
+                "every half-edge has a face"
+            );
+            assert_eq!(
+                o.hole.is_some(),
+                c == 2,
+                "a face with a hole iff the inputs do not touch"
+            );
             assert_eq!(o.bounded_faces().count() + 1, o.stats.faces);
             // The common mesh exists (pinches are split) unless nothing is in common.
             match o.common_mesh() {

@@ -18,11 +18,11 @@ mod shared;
 
 use arbitrary::Arbitrary;
 use libfuzzer_sys::fuzz_target;
-use shared::constructor;
 use shapespace::align::hull::convex_hull;
 use shapespace::gen::{self, GenOptions, Relation};
 use shapespace::mesh::Mesh;
 use shapespace::overlay::overlay_sphere;
+use shared::constructor;
 
 #[derive(Arbitrary, Debug, Clone)]
 enum Source {
