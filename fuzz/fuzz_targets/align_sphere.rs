@@ -3,14 +3,15 @@
 //!
 //! Each embedding is a seeded random Delaunay sphere (`gen::random_sphere`, its own
 //! directions), optionally with its directions snapped to a coarse grid (often no longer
-//! an embedding: `align` must say so) and B turned by a rotation from bytes. The features
-//! file is arbitrary text, pairs `ia ib` from bytes (indices reduced modulo the vertex
-//! counts, so repeats and every order are common) or up to 12 seeded random pairs, which
-//! pair each vertex with itself when B is A turned (a consistent configuration). Invariants: no panic; a text
-//! the parser accepts names existing, distinct vertices; and whenever `align` succeeds,
-//! its result is an embedding (the exact `check_sphere`), every feature of B sits bitwise
-//! on its partner in A, every non-feature direction is finite, and the report counts
-//! every feature placed.
+//! an embedding: `align` must say so); B may be A's mesh, and may be turned by a rotation
+//! from bytes. The features file is arbitrary text, pairs `ia ib` from bytes (indices
+//! reduced modulo the vertex counts, so repeats and every order are common), or up to 12
+//! seeded random pairs, which may pair each vertex with itself (consistent when B is A).
+//!
+//! Invariants: no panic; a text the parser accepts names existing, distinct vertices; and
+//! whenever `align` succeeds, its result is an embedding (the exact `check_sphere`),
+//! every feature of B sits bitwise on its partner in A, every direction is finite, and
+//! the report counts every feature placed.
 #![no_main]
 
 use arbitrary::Arbitrary;
