@@ -3,8 +3,8 @@
 //!
 //! Each embedding is a seeded random Delaunay sphere (`gen::random_sphere`, its own
 //! directions), optionally with its directions snapped to a coarse grid (often no longer
-//! an embedding: `align` must say so); B may be A's mesh, and may be turned by a rotation
-//! from bytes. The features file is arbitrary text, pairs `ia ib` from bytes (indices
+//! an embedding: `align` must say so); B may be A's mesh, and may be turned by a seeded
+//! random rotation. The features file is arbitrary text, pairs `ia ib` from bytes (indices
 //! reduced modulo the vertex counts, so repeats and every order are common), or up to 12
 //! seeded random pairs, which may pair each vertex with itself (consistent when B is A).
 //!
@@ -49,8 +49,8 @@ struct Input {
     b: Sphere,
     /// B is A's mesh (before the turn), not `b`.
     b_is_a: bool,
-    /// Quaternion (not normalised) turning B.
-    turn: Option<(i8, i8, i8, i8)>,
+    /// Seed of a random rotation of B (`gen::rotate_sphere`; skipped if B is no embedding).
+    turn: Option<u64>,
     features: Features,
     rotate: bool,
     check_order: bool,
@@ -68,35 +68,6 @@ fn sphere(s: &Sphere) -> Option<Mesh> {
     Some(m)
 }
 
-fn turn(m: &mut Mesh, q: (i8, i8, i8, i8)) {
-    let (w, x, y, z) = (f64::from(q.0), f64::from(q.1), f64::from(q.2), f64::from(q.3));
-    let n = (w * w + x * x + y * y + z * z).sqrt();
-    if n == 0.0 {
-        return;
-    }
-    let (w, x, y, z) = (w / n, x / n, y / n, z / n);
-    let r = [
-        [
-            1.0 - 2.0 * (y * y + z * z),
-            2.0 * (x * y - w * z),
-            2.0 * (x * z + w * y),
-        ],
-        [
-            2.0 * (x * y + w * z),
-            1.0 - 2.0 * (x * x + z * z),
-            2.0 * (y * z - w * x),
-        ],
-        [
-            2.0 * (x * z - w * y),
-            2.0 * (y * z + w * x),
-            1.0 - 2.0 * (x * x + y * y),
-        ],
-    ];
-    for p in m.positions.values_mut() {
-        *p = [0, 1, 2].map(|i| r[i][0] * p[0] + r[i][1] * p[1] + r[i][2] * p[2]);
-    }
-}
-
 fuzz_target!(|input: Input| {
     let (Some(a), Some(mut b)) = (
         sphere(&input.a),
@@ -108,8 +79,10 @@ fuzz_target!(|input: Input| {
     ) else {
         return;
     };
-    if let Some(q) = input.turn {
-        turn(&mut b, q);
+    if let Some(seed) = input.turn {
+        if let Ok(turned) = gen::rotate_sphere(&b, seed) {
+            b = turned;
+        }
     }
     let (na, nb) = (a.topology.vertex_count(), b.topology.vertex_count());
     let text = match &input.features {

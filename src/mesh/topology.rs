@@ -619,40 +619,30 @@ mod tests {
     /// order: here the defect on vertices 10, 11 comes first, the one on 0, 1 last.
     #[test]
     fn first_bad_edge_in_face_order_is_reported() {
-        let faces = [
-            [10, 11, 12],
-            [10, 11, 13],
-            [4, 5, 6],
-            [7, 8, 9],
-            [0, 1, 2],
-            [0, 1, 3],
+        let later = [[4, 5, 6], [7, 8, 9], [0, 1, 2], [0, 1, 3]];
+        let cases = [
+            (
+                vec![[10, 11, 12], [10, 11, 13]],
+                MeshError::InconsistentOrientation {
+                    from: VertexId(10),
+                    to: VertexId(11),
+                    first: FaceId(0),
+                    second: FaceId(1),
+                },
+            ),
+            (
+                vec![[10, 11, 12], [11, 10, 13], [10, 11, 9]],
+                MeshError::NonManifoldEdge {
+                    from: VertexId(10),
+                    to: VertexId(11),
+                    faces: 3,
+                },
+            ),
         ];
-        assert_eq!(
-            Topology::from_triangles(14, &faces),
-            Err(MeshError::InconsistentOrientation {
-                from: VertexId(10),
-                to: VertexId(11),
-                first: FaceId(0),
-                second: FaceId(1),
-            })
-        );
-        let faces = [
-            [10, 11, 12],
-            [11, 10, 13],
-            [10, 11, 9],
-            [4, 5, 6],
-            [7, 8, 9],
-            [0, 1, 2],
-            [0, 1, 3],
-        ];
-        assert_eq!(
-            Topology::from_triangles(14, &faces),
-            Err(MeshError::NonManifoldEdge {
-                from: VertexId(10),
-                to: VertexId(11),
-                faces: 3,
-            })
-        );
+        for (mut faces, error) in cases {
+            faces.extend(later);
+            assert_eq!(Topology::from_triangles(14, &faces), Err(error));
+        }
     }
 
     #[test]
