@@ -2,11 +2,12 @@
 //! feature pairs given as a features file (so the parser is fuzzed too).
 //!
 //! Each embedding is a seeded random Delaunay sphere (`gen::random_sphere`, its own
-//! directions), optionally with its directions snapped to a coarse grid (often no longer
-//! an embedding: `align` must say so); B may be A's mesh, and may be turned by a seeded
-//! random rotation. The features file is arbitrary text, pairs `ia ib` from bytes (indices
-//! reduced modulo the vertex counts, so repeats and every order are common), or up to 12
-//! seeded random pairs, which may pair each vertex with itself (consistent when B is A).
+//! directions), optionally snapped to a coarse grid before the triangulation (degenerate
+//! but valid) or after it (often no longer an embedding: `align` must say so); B may be
+//! A's mesh, and may be turned by a seeded random rotation. The features file is
+//! arbitrary text, pairs `ia ib` from bytes (indices reduced modulo the vertex counts, so
+//! repeats and every order are common), or up to 12 seeded random pairs, which may pair
+//! each vertex with itself (consistent when B is A).
 //!
 //! Invariants: no panic; a text the parser accepts names existing, distinct vertices; and
 //! whenever `align` succeeds, its result is an embedding (the exact `check_sphere`),
@@ -17,7 +18,7 @@
 use arbitrary::Arbitrary;
 use libfuzzer_sys::fuzz_target;
 use shapespace::align::{align, parse_features, AlignOptions, LayoutOptions, WarpOptions};
-use shapespace::gen;
+use shapespace::gen::{self, GenOptions};
 use shapespace::mesh::Mesh;
 use shapespace::param::check::check_sphere;
 
@@ -26,8 +27,10 @@ struct Sphere {
     /// Vertex count 6..=69.
     n: u8,
     seed: u64,
-    /// Snap directions to multiples of 2^-k (k = 1..=4) when set.
-    snap: Option<u8>,
+    /// Snap directions to multiples of 2^-k (k = 1..=4): before the triangulation
+    /// (`GenOptions::snap`, an embedding full of coplanar and cocircular points), or with
+    /// `.1` after it (often no longer an embedding).
+    snap: Option<(u8, bool)>,
 }
 
 #[derive(Arbitrary, Debug)]
@@ -58,12 +61,22 @@ struct Input {
 }
 
 fn sphere(s: &Sphere) -> Option<Mesh> {
-    let mut m = gen::random_sphere(6 + usize::from(s.n % 64), s.seed).ok()?;
-    if let Some(k) = s.snap {
-        let scale = f64::from(1u32 << (1 + k % 4));
-        for p in m.positions.values_mut() {
-            *p = p.map(|x| (x * scale).round() / scale);
-        }
+    let n = 6 + usize::from(s.n % 64);
+    let Some((k, after)) = s.snap else {
+        return gen::random_sphere(n, s.seed).ok();
+    };
+    let grid = 1u32 << (1 + k % 4);
+    if !after {
+        let opts = GenOptions {
+            snap: Some(grid),
+            ..GenOptions::default()
+        };
+        return gen::sphere(n, s.seed, &opts).ok();
+    }
+    let mut m = gen::random_sphere(n, s.seed).ok()?;
+    let scale = f64::from(grid);
+    for p in m.positions.values_mut() {
+        *p = p.map(|x| (x * scale).round() / scale);
     }
     Some(m)
 }
