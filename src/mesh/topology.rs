@@ -136,7 +136,6 @@ impl Topology {
                 group.sort_unstable();
             }
         }
-        let out = |v: u32| &by_origin[start[v as usize] as usize..start[v as usize + 1] as usize];
         // 4. Pair each directed edge with its opposite. One pass by origin finds every
         //    pair once, from its smaller end, and notices any edge used twice in one
         //    direction (then the checking pass names the first offending edge in face
@@ -213,7 +212,7 @@ impl Topology {
         let mut v_halfedge = boundary_out;
         for v in 0..vertex_count {
             if v_halfedge[v].is_none() {
-                v_halfedge[v] = HalfedgeId(dir_he[out(v as u32)[0] as u32 as usize]);
+                v_halfedge[v] = HalfedgeId(dir_he[out(&by_origin, &start, v as u32)[0] as u32 as usize]);
             }
         }
         for v in 0..vertex_count {
@@ -463,10 +462,15 @@ fn check_offsets(offsets: &[usize], corner_count: usize) -> Result<(), MeshError
     Ok(())
 }
 
-/// The directed edges `u → v` among `u`'s entries of `by_origin` (grouped by origin at
+/// The entries of `by_origin` of the directed edges leaving `u` (grouped by origin at
 /// `start`, each group sorted by head; an entry is `head << 32 | edge`).
+fn out<'a>(by_origin: &'a [u64], start: &[u32], u: u32) -> &'a [u64] {
+    &by_origin[start[u as usize] as usize..start[u as usize + 1] as usize]
+}
+
+/// The directed edges `u → v`, as entries of [`out`].
 fn edges_between<'a>(by_origin: &'a [u64], start: &[u32], u: u32, v: u32) -> &'a [u64] {
-    let o = &by_origin[start[u as usize] as usize..start[u as usize + 1] as usize];
+    let o = out(by_origin, start, u);
     let lo = o.partition_point(|&k| ((k >> 32) as u32) < v);
     let hi = lo + o[lo..].partition_point(|&k| (k >> 32) as u32 == v);
     &o[lo..hi]
@@ -478,7 +482,7 @@ fn edges_between<'a>(by_origin: &'a [u64], start: &[u32], u: u32, v: u32) -> &'a
 fn opposites(vertex_count: usize, by_origin: &[u64], start: &[u32]) -> Option<Vec<u32>> {
     let mut opposite = vec![u32::MAX; by_origin.len()];
     for u in 0..vertex_count as u32 {
-        let o = &by_origin[start[u as usize] as usize..start[u as usize + 1] as usize];
+        let o = out(by_origin, start, u);
         for (i, &k) in o.iter().enumerate() {
             let v = (k >> 32) as u32;
             if o.get(i + 1).is_some_and(|&next| (next >> 32) as u32 == v) {
