@@ -7,7 +7,7 @@
 //! - the whole `shapespace param --domain disk` process (read OFF, solve, exact check,
 //!   write OFF), wall clock, best of 3,
 //! - CGAL's `parameterize()` alone as timed inside `tests/oracles/bin/cgal_param` (if
-//!   built), one run,
+//!   built), best of 3,
 //!
 //! and the ratio CGAL / whole process. `SHAPESPACE_BENCH_RADIUS` changes the grid radius
 //! (default 179 → about 100k vertices).
@@ -62,6 +62,26 @@ fn load_average() -> String {
         .unwrap_or_else(|| "n/a".to_string())
 }
 
+/// CGAL's `parameterize()` seconds as the driver reports them, best of 3 runs (the same
+/// count as the process column).
+fn cgal_seconds(cgal: &std::path::Path, off: &std::path::Path, method: &str) -> Option<f64> {
+    (0..3)
+        .filter_map(|_| {
+            let o = Command::new(cgal)
+                .arg(off)
+                .arg(method)
+                .arg("chord")
+                .output()
+                .expect("run cgal_param");
+            String::from_utf8_lossy(&o.stdout)
+                .lines()
+                .next()
+                .and_then(|l| l.strip_prefix("seconds "))
+                .and_then(|s| s.trim().parse::<f64>().ok())
+        })
+        .reduce(f64::min)
+}
+
 fn main() {
     if std::env::args().any(|a| a == "--test" || a == "--list") {
         return;
@@ -89,14 +109,14 @@ fn main() {
         "{:<11} {:>12} {:>14} {:>14} {:>12} {:>9}",
         "method", "library s", "process s", "process CPU s", "CGAL s", "CGAL/proc"
     );
-    for (weights, method) in [(Weights::Uniform, "tutte"), (Weights::MeanValue, "mean-value")] {
-        let opts = DiskOptions {
-            weights,
-            spacing: Spacing::Chord,
-            on_flip: FlipPolicy::Error,
-        };
-        let (lib_s, p) = best_of(3, || parameterize_disk(&mesh, &opts).expect("param"));
-        assert!(p.flipped.is_empty());
+    // The processes and CGAL run first, the library calls afterwards: a process timed
+    // right after a library call in this process ran up to 1.5x slower than one timed
+    // after a 2 s pause (0.34-0.50 s against 0.30-0.33 s, same binary), so something the
+    // library call leaves behind (its idle worker threads, its freed memory) competes for
+    // the two cores for a while.
+    let methods = [(Weights::Uniform, "tutte"), (Weights::MeanValue, "mean-value")];
+    let mut rows = Vec::new();
+    for (_, method) in methods {
         let out = dir.join(format!("disk-r{r}-{method}.off"));
         let mut cpu_s = f64::INFINITY;
         let (proc_s, status) = best_of(3, || {
@@ -121,26 +141,22 @@ fn main() {
             }
             status
         });
+        assert!(status.success(), "shapespace param failed");
+        let cgal_s = cgal.is_file().then(|| cgal_seconds(&cgal, &off, method)).flatten();
+        rows.push((proc_s, cpu_s, cgal_s));
+    }
+    for ((weights, method), (proc_s, cpu_s, cgal_s)) in methods.into_iter().zip(rows) {
+        let opts = DiskOptions {
+            weights,
+            spacing: Spacing::Chord,
+            on_flip: FlipPolicy::Error,
+        };
+        let (lib_s, p) = best_of(3, || parameterize_disk(&mesh, &opts).expect("param"));
+        assert!(p.flipped.is_empty());
         let cpu = if cpu_s.is_finite() {
             format!("{cpu_s:.2}")
         } else {
             "n/a".to_string()
-        };
-        assert!(status.success(), "shapespace param failed");
-        let cgal_s = if cgal.is_file() {
-            let o = Command::new(&cgal)
-                .arg(&off)
-                .arg(method)
-                .arg("chord")
-                .output()
-                .expect("run cgal_param");
-            String::from_utf8_lossy(&o.stdout)
-                .lines()
-                .next()
-                .and_then(|l| l.strip_prefix("seconds "))
-                .and_then(|s| s.trim().parse::<f64>().ok())
-        } else {
-            None
         };
         match cgal_s {
             Some(c) => println!(
