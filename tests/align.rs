@@ -225,6 +225,8 @@ fn swapped_features_are_an_order_mismatch_naming_the_triple() {
         other => panic!("unexpected {other:?}"),
     }
     assert!(err.to_string().contains("different order"), "{err}");
+    // A clockwise triple is what a mirrored (inward) mesh gives: the message says so.
+    assert!(err.to_string().contains("shapespace orient"), "{err}");
     // Three features reversed: the single triple is named.
     let pairs = pairs_of(&[(f[0], f[0]), (f[1], f[2]), (f[2], f[1])]);
     let err = align(

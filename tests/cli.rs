@@ -1,6 +1,7 @@
-//! The `shapespace` binary as a user meets it: `info` on good, odd and broken files, and
-//! `demo`. Every failure must be exactly one line on stderr starting with `shapespace:`,
-//! with exit code 2 and no panic, even with `RUST_BACKTRACE=1` set.
+//! The `shapespace` binary as a user meets it: `info` on good, odd and broken files,
+//! `orient` (exact outward orientation, bit-exact output), and `demo`. Every failure must
+//! be exactly one line on stderr starting with `shapespace:`, with exit code 2 and no
+//! panic, even with `RUST_BACKTRACE=1` set.
 
 mod common;
 
@@ -372,4 +373,186 @@ fn demo_into_an_unwritable_place_is_an_input_error() {
         last[0].starts_with("shapespace: ") && !err.contains("panicked"),
         "{err:?}"
     );
+}
+
+// ---- orient ------------------------------------------------------------------------
+
+fn orient(input: &Path, output: &Path, flags: &[&str]) -> Output {
+    let mut args = vec![
+        std::ffi::OsStr::new("orient"),
+        input.as_os_str(),
+        std::ffi::OsStr::new("-o"),
+        output.as_os_str(),
+    ];
+    args.extend(flags.iter().map(std::ffi::OsStr::new));
+    shapespace(&args)
+}
+
+/// The one JSON line of `orient --json`.
+fn orient_json(out: &Output) -> Value {
+    assert_eq!(out.status.code(), Some(0), "stderr: {}", stderr(out));
+    let text = String::from_utf8(out.stdout.clone()).expect("utf-8");
+    assert_eq!(text.lines().count(), 1, "one JSON line: {text:?}");
+    serde_json::from_str(&text).expect("valid JSON")
+}
+
+fn soup(path: &Path) -> shapespace::mesh::io::Soup {
+    shapespace::mesh::io::read_soup(path).expect("readable output")
+}
+
+fn same_bits(a: &[[f64; 3]], b: &[[f64; 3]]) -> bool {
+    a.len() == b.len()
+        && a.iter()
+            .zip(b)
+            .all(|(p, q)| p.map(f64::to_bits) == q.map(f64::to_bits))
+}
+
+fn shared(name: &str) -> Option<PathBuf> {
+    let path = common::shared_meshes_dir().join(name);
+    if !path.is_file() {
+        eprintln!("skipped: {} not found", path.display());
+        return None;
+    }
+    Some(path)
+}
+
+#[test]
+fn orient_turns_the_inward_horse_outward() {
+    let Some(horse) = shared("horse.obj") else {
+        return;
+    };
+    let dir = tempfile::tempdir().expect("tempdir");
+    let out_path = dir.path().join("horse.ply");
+    let report = orient_json(&orient(&horse, &out_path, &["--json"]));
+    let expect = serde_json::json!({
+        "components": 1, "open": 0, "reversed": 1, "signs_before": [-1], "signs_after": [1]
+    });
+    assert_eq!(report, expect);
+    // The written mesh faces outward, by the library's exact test, with every position
+    // bit for bit and every face reversed in place.
+    let mesh = shapespace::mesh::io::load(&out_path).expect("valid output");
+    assert_eq!(mesh.facings(), Ok(vec![shapespace::mesh::Facing::Outward]));
+    let (before, after) = (soup(&horse), soup(&out_path));
+    assert!(same_bits(&before.positions, &after.positions));
+    let reversed: Vec<[u32; 3]> = before.triangles.iter().map(|&[a, b, c]| [a, c, b]).collect();
+    assert_eq!(after.triangles, reversed);
+    // Orienting the result again changes nothing.
+    let again = orient_json(&orient(&out_path, &dir.path().join("again.off"), &["--json"]));
+    assert_eq!(again["reversed"], Value::from(0));
+    assert_eq!(again["signs_before"], serde_json::json!([1]));
+}
+
+#[test]
+fn orient_leaves_an_outward_mesh_bitwise_unchanged() {
+    let Some(bunny) = shared("bunny.off") else {
+        return;
+    };
+    let dir = tempfile::tempdir().expect("tempdir");
+    for name in ["bunny.off", "bunny.obj", "bunny.ply"] {
+        let out_path = dir.path().join(name);
+        let out = orient(&bunny, &out_path, &[]);
+        assert_eq!(out.status.code(), Some(0), "stderr: {}", stderr(&out));
+        let text = String::from_utf8_lossy(&out.stdout);
+        assert_eq!(
+            text,
+            "components: 1 (0 open), reversed: 0\ncomponent 0: volume positive, kept\n"
+        );
+        let (before, after) = (soup(&bunny), soup(&out_path));
+        assert!(same_bits(&before.positions, &after.positions), "{name}");
+        assert_eq!(before.triangles, after.triangles, "{name}");
+    }
+}
+
+#[test]
+fn orient_reverse_twice_gives_the_original_faces_back() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    // A closed mesh and one with boundary (a square of two triangles).
+    let octa = write(dir.path(), "octa.off", OCTAHEDRON_OFF.as_bytes());
+    let square = write(
+        dir.path(),
+        "square.obj",
+        b"v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3\nf 1 3 4\n",
+    );
+    let signs = [
+        (&octa, [1, -1].map(Value::from)),
+        (&square, [Value::Null, Value::Null]),
+    ];
+    for (input, [before, after]) in signs {
+        let once = dir.path().join("once.obj");
+        let twice = dir.path().join("twice.off");
+        let report = orient_json(&orient(input, &once, &["--reverse", "--json"]));
+        assert_eq!(report["reversed"], Value::from(1), "{report}");
+        assert_eq!(report["signs_before"], Value::Array(vec![before]));
+        assert_eq!(report["signs_after"], Value::Array(vec![after]));
+        let out = orient(&once, &twice, &["--reverse"]);
+        assert_eq!(out.status.code(), Some(0), "stderr: {}", stderr(&out));
+        assert!(String::from_utf8_lossy(&out.stdout).contains("reversed: 1"));
+        let (original, once, twice) = (soup(input), soup(&once), soup(&twice));
+        assert_ne!(once.triangles, original.triangles);
+        assert_eq!(twice.triangles, original.triangles);
+        assert!(same_bits(&twice.positions, &original.positions));
+    }
+    // Without --reverse a mesh with boundary is reported and kept.
+    let kept = dir.path().join("kept.off");
+    let report = orient_json(&orient(&square, &kept, &["--json"]));
+    assert_eq!(
+        (report["open"].clone(), report["reversed"].clone()),
+        (Value::from(1), Value::from(0))
+    );
+    assert_eq!(soup(&kept).triangles, soup(&square).triangles);
+}
+
+#[test]
+fn orient_refuses_bad_input_with_one_line_and_writes_nothing() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let inputs = dir.path().join("in");
+    let outputs = dir.path().join("out");
+    std::fs::create_dir(&inputs).expect("mkdir");
+    std::fs::create_dir(&outputs).expect("mkdir");
+    let nan = OCTAHEDRON_OFF.replacen("0 0 1\n", "0 nan 1\n", 1);
+    // A flat square covered on both sides: closed, volume exactly 0.
+    let flat = "v 0.1 0.2 0.7\nv 1.7 0.3 0.7\nv 1.9 1.1 0.7\nv 0.3 1.3 0.7\n\
+                f 1 2 3\nf 1 3 4\nf 2 1 4\nf 2 4 3\n";
+    let cases: [(&str, &[u8], &str); 5] = [
+        (
+            "fin.off",
+            b"OFF\n5 3 0\n0 0 0\n1 0 0\n0 1 0\n0 -1 0\n0 0 1\n3 0 1 2\n3 1 0 3\n3 0 1 4\n",
+            "non-manifold",
+        ),
+        (
+            "twisted.obj",
+            b"v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 -1 0\nf 1 2 3\nf 1 2 4\n",
+            "oriented inconsistently",
+        ),
+        ("nan.off", nan.as_bytes(), "non-finite"),
+        ("flat.obj", flat.as_bytes(), "volume exactly 0"),
+        (
+            "bad.off",
+            b"OFF\n3 1 0\n0 0 0\n1 zero 0\n0 1 0\n3 0 1 2\n",
+            "line 4",
+        ),
+    ];
+    let target = outputs.join("result.off");
+    for (name, bytes, needle) in cases {
+        let path = write(&inputs, name, bytes);
+        assert_input_error(&orient(&path, &target, &[]), &path, needle);
+    }
+    let missing = inputs.join("missing.off");
+    assert_input_error(&orient(&missing, &target, &[]), &missing, "No such file");
+    // An output format that would not keep the positions bit for bit, or none at all.
+    let octa = write(&inputs, "octa.off", OCTAHEDRON_OFF.as_bytes());
+    for bad in ["result.glb", "result.stl", "result"] {
+        let out_path = outputs.join(bad);
+        assert_input_error(&orient(&octa, &out_path, &[]), &out_path, "unknown mesh format");
+    }
+    // --reverse does not look at the volume, so a flat mesh is fine there.
+    let flat_path = inputs.join("flat.obj");
+    let out = orient(&flat_path, &outputs.join("flat.off"), &["--reverse", "--json"]);
+    assert_eq!(orient_json(&out)["signs_before"], serde_json::json!([0]));
+    // Nothing but that last result was written, not even a temporary file.
+    let names: Vec<String> = std::fs::read_dir(&outputs)
+        .expect("read out dir")
+        .filter_map(|e| e.ok().map(|e| e.file_name().to_string_lossy().into_owned()))
+        .collect();
+    assert_eq!(names, ["flat.off"]);
 }

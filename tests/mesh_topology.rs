@@ -1,12 +1,13 @@
 //! Half-edge topology: every construction error on a minimal input, awkward valid meshes
 //! from `tests/assets/` with their known invariants, and property tests on generated
-//! meshes (grids with random diagonals, tori, tetrahedra refined by splits and flips).
+//! meshes (grids with random diagonals, tori, tetrahedra refined by splits and flips,
+//! random sphere triangulations for face reversal and the exact volume sign).
 
 mod common;
 
 use proptest::prelude::*;
 use shapespace::mesh::{
-    FaceId, HalfedgeId, Mesh, MeshError, MeshInfo, Renumbering, Topology, VertexData, VertexId,
+    FaceId, Facing, HalfedgeId, Mesh, MeshError, MeshInfo, Renumbering, Topology, VertexData, VertexId,
 };
 use std::path::PathBuf;
 
@@ -738,6 +739,40 @@ proptest! {
             // The identity changes nothing.
             prop_assert_eq!(t.renumbered(&Renumbering::identity(&t)), t.clone());
         }
+    }
+
+    #[test]
+    fn reversal_is_an_involution_that_flips_the_exact_volume_sign(n in 8usize..60, seed in any::<u64>(), k in -600i32..600, w in 1usize..7, diag in proptest::collection::vec(any::<bool>(), 1..40)) {
+        // A sphere triangulation: every face has det(a, b, c) > 0, so the volume is
+        // positive. Scaling by 2^k is exact and keeps the sign; for large |k| every float
+        // determinant overflows or underflows and only the exact sum can answer.
+        let Ok(sphere) = shapespace::gen::random_sphere(n, seed) else {
+            return Err(TestCaseError::reject("no triangulation for these points"));
+        };
+        let scale = 2f64.powi(k);
+        let m = Mesh::new(sphere.topology, sphere.positions.map(|p| p.map(|x| x * scale))).expect("valid");
+        prop_assert_eq!(m.facings(), Ok(vec![Facing::Outward]));
+        let r = m.topology.reversed();
+        check_invariants(&r);
+        prop_assert_eq!(&r.reversed(), &m.topology);
+        for f in m.topology.faces() {
+            let [a, b, c] = m.topology.triangle(f);
+            prop_assert_eq!(r.triangle(f), [a, c, b]);
+        }
+        let flipped = Mesh::new(r, m.positions.clone()).expect("same vertices");
+        prop_assert_eq!(flipped.facings(), Ok(vec![Facing::Inward]));
+        // With boundary: a grid disk keeps one loop, run the other way.
+        let (nd, td) = grid(w, w, &diag, false, false);
+        let t = Topology::from_triangles(nd, &td).expect("grid is valid");
+        let r = t.reversed();
+        check_invariants(&r);
+        let (lt, lr) = (&t.boundary_loops()[0], &r.boundary_loops()[0]);
+        let mut back: Vec<VertexId> = lr.vertices(&r).collect();
+        back.reverse();
+        let start = back.iter().position(|&v| v == t.origin(lt.halfedges[0])).expect("same ring");
+        back.rotate_left(start);
+        prop_assert_eq!(back, lt.vertices(&t).collect::<Vec<_>>());
+        prop_assert_eq!(r.reversed(), t);
     }
 
     #[test]

@@ -52,7 +52,8 @@ pub enum AlignError {
     /// [`super::warp`] for what this check does and does not prove).
     #[error(
         "features on lines {lines:?} are in a different order: counterclockwise on A's sphere \
-         (A vertices {a:?}) but {b_sign} on B's (B vertices {b:?})"
+         (A vertices {a:?}) but {b_sign} on B's (B vertices {b:?}){}",
+        mirror_hint(b_sign)
     )]
     OrderMismatch {
         /// The three features' lines.
@@ -104,6 +105,17 @@ pub enum AlignError {
         /// Why the patch layout was not used, if it was tried.
         layout: Option<LayoutFailure>,
     },
+}
+
+/// A clockwise triple is what a mirrored embedding gives, e.g. of a mesh facing inward.
+fn mirror_hint(b_sign: &str) -> &'static str {
+    match b_sign {
+        "clockwise" => {
+            "; if one of the meshes faces inward (negative signed volume), turn it outward with \
+             `shapespace orient` and embed it again"
+        }
+        _ => "",
+    }
 }
 
 fn layout_note(layout: &Option<LayoutFailure>) -> String {

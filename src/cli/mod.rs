@@ -12,6 +12,7 @@ pub mod check_embedding;
 pub mod demo;
 pub mod gen;
 pub mod info;
+pub mod orient;
 pub mod overlay;
 pub mod param;
 
@@ -70,6 +71,8 @@ pub enum Command {
     Overlay(overlay::OverlayArgs),
     /// Rotate and warp B's sphere embedding so that its features land exactly on A's.
     Align(align::AlignArgs),
+    /// Make every closed component face outward (exact volume sign), or reverse all faces.
+    Orient(orient::OrientArgs),
 }
 
 /// Runs a parsed command line.
@@ -85,5 +88,6 @@ pub fn run(cli: &Cli) -> Result<(), CliError> {
         Command::Gen(a) => gen::run(a),
         Command::Overlay(a) => overlay::run(a),
         Command::Align(a) => align::run(a),
+        Command::Orient(a) => orient::run(a),
     }
 }

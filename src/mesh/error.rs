@@ -126,4 +126,16 @@ pub enum MeshError {
         /// Number of topology vertices.
         vertices: usize,
     },
+    /// A closed component whose signed volume is exactly zero (e.g. a flat surface
+    /// covered twice): it faces neither outward nor inward.
+    #[error(
+        "component {component} (the one with face {face}) has signed volume exactly 0, so its \
+         orientation (outward or inward) is undefined"
+    )]
+    ZeroVolume {
+        /// The component's label (as [`Topology::components`](super::Topology::components)).
+        component: usize,
+        /// Its smallest face.
+        face: FaceId,
+    },
 }

@@ -17,7 +17,7 @@ mod validate;
 
 pub use data::{EdgeData, FaceData, HalfedgeData, VertexData};
 pub use error::MeshError;
-pub use geometry::Mesh;
+pub use geometry::{Facing, Mesh};
 pub use handles::{EdgeId, FaceId, HalfedgeId, VertexId};
 pub use info::MeshInfo;
 pub use query::{BoundaryLoop, Components};

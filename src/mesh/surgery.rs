@@ -8,7 +8,7 @@
 
 use super::data::{FaceData, VertexData};
 use super::error::MeshError;
-use super::handles::{FaceId, VertexId};
+use super::handles::{FaceId, HalfedgeId, VertexId};
 use super::topology::Topology;
 
 /// Vertex correspondence between an old topology and a new one made from it.
@@ -418,6 +418,65 @@ impl Topology {
     }
 }
 
+impl Topology {
+    /// The same surface facing the other way: every face's corners in reverse order, so
+    /// every face normal (and the sign of the signed volume) flips. This is how an
+    /// inward-facing mesh is turned outward.
+    ///
+    /// All handles are kept: vertex, edge, face and half-edge ids (each half-edge keeps
+    /// its face and runs the other way), so per-vertex, per-face and per-half-edge data
+    /// stay valid with no remap. A face keeps its first corner:
+    /// `[a, b, c]` becomes `[a, c, b]`. Reversing twice gives back an equal topology.
+    ///
+    /// # Complexity
+    /// O(V + H); no validation is needed, as reversal keeps an oriented manifold one.
+    pub fn reversed(&self) -> Topology {
+        self.reversed_where(|_| true)
+    }
+
+    /// As [`Self::reversed`], but only the connected components `c` (labels of
+    /// [`Topology::components`]) with `reverse[c]`; components past the end of `reverse`
+    /// are kept. A whole component is the smallest part that can be reversed alone:
+    /// reversing part of one would make neighbouring faces disagree.
+    ///
+    /// # Complexity
+    /// O(V + H).
+    pub fn reversed_components(&self, reverse: &[bool]) -> Topology {
+        let labels = self.components().face;
+        self.reversed_where(|f| reverse.get(labels[f] as usize).copied().unwrap_or(false))
+    }
+
+    /// Reverses the faces `f` with `pick(f)`; `pick` must be constant on each component.
+    fn reversed_where(&self, pick: impl Fn(FaceId) -> bool) -> Topology {
+        // Every edge and every vertex has a face beside it, so it belongs to a picked
+        // component exactly when one of its faces is picked.
+        let picked = |h: HalfedgeId| {
+            let (f, g) = (self.face(h), self.face(h.twin()));
+            (f.is_some() && pick(f)) || (g.is_some() && pick(g))
+        };
+        let mut t = self.clone();
+        for h in self.halfedges().filter(|&h| picked(h)) {
+            let i = h.index();
+            t.he_origin[i] = self.target(h);
+            t.he_next[i] = self.prev(h);
+            t.he_prev[i] = self.next(h);
+        }
+        // The new first half-edge of a face runs from its first corner to its old last
+        // one; a vertex's new outgoing half-edge is its old incoming `prev`, which on the
+        // boundary is the boundary half-edge, as the builder's convention wants.
+        for f in self.faces().filter(|&f| pick(f)) {
+            t.f_halfedge[f.index()] = self.prev(self.face_halfedge(f));
+        }
+        for v in self.vertices() {
+            let h = self.vertex_halfedge(v);
+            if picked(h) {
+                t.v_halfedge[v.index()] = self.prev(h);
+            }
+        }
+        t
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -438,6 +497,50 @@ mod tests {
             ],
         )
         .expect("valid")
+    }
+
+    #[test]
+    fn reversal_flips_every_face_and_keeps_handles() {
+        let t = octahedron();
+        let r = t.reversed();
+        assert_eq!(r.validate(), Ok(()));
+        assert_ne!(r, t);
+        assert_eq!(r.reversed(), t);
+        for f in t.faces() {
+            let [a, b, c] = t.triangle(f);
+            assert_eq!(r.triangle(f), [a, c, b], "{f}");
+        }
+        // With boundary: the square's loop runs the other way, and twice is the identity.
+        let square = Topology::from_triangles(4, &[[0, 1, 2], [0, 2, 3]]).expect("valid");
+        let r = square.reversed();
+        assert_eq!(r.validate(), Ok(()));
+        assert_eq!(r.triangles(), vec![[0, 2, 1], [0, 3, 2]]);
+        assert_eq!(r.reversed(), square);
+        let ring: Vec<u32> = r.boundary_loops()[0].vertices(&r).map(|v| v.0).collect();
+        let i = ring.iter().position(|&v| v == 0).expect("0 on the loop");
+        assert_eq!([&ring[i..], &ring[..i]].concat(), vec![0, 1, 2, 3]);
+    }
+
+    #[test]
+    fn reversing_one_component_leaves_the_other() {
+        // Two tetrahedra; only the second is reversed.
+        let tetra = [[0, 2, 1], [0, 1, 3], [1, 2, 3], [2, 0, 3]];
+        let both: Vec<[u32; 3]> = tetra
+            .iter()
+            .chain(&tetra.map(|f| f.map(|v| v + 4)))
+            .copied()
+            .collect();
+        let t = Topology::from_triangles(8, &both).expect("valid");
+        let r = t.reversed_components(&[false, true]);
+        assert_eq!(r.validate(), Ok(()));
+        let tris = r.triangles();
+        assert_eq!(tris[..4], both[..4]);
+        assert_eq!(
+            tris[4..],
+            both[4..].iter().map(|&[a, b, c]| [a, c, b]).collect::<Vec<_>>()[..]
+        );
+        assert_eq!(t.reversed_components(&[]), t);
+        assert_eq!(t.reversed_components(&[true, true]), t.reversed());
     }
 
     #[test]
