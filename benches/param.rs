@@ -142,7 +142,11 @@ fn main() {
             status
         });
         assert!(status.success(), "shapespace param failed");
-        let cgal_s = cgal.is_file().then(|| cgal_seconds(&cgal, &off, method)).flatten();
+        let cgal_s = if cgal.is_file() {
+            cgal_seconds(&cgal, &off, method)
+        } else {
+            None
+        };
         rows.push((proc_s, cpu_s, cgal_s));
     }
     for ((weights, method), (proc_s, cpu_s, cgal_s)) in methods.into_iter().zip(rows) {
