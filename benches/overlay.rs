@@ -137,7 +137,7 @@ fn table(sizes: &[usize]) {
             let (a, b) = pair(dom, n);
             let gen_s = g.elapsed().as_secs_f64();
             let runs = if n >= 1_000_000 {
-                1
+                2
             } else if n >= 100_000 {
                 3
             } else {
