@@ -315,24 +315,8 @@ impl Symbolic {
     /// Column counts, supernodes and row structures of the postordered tree.
     fn structure(g: &Graph, perm: Vec<u32>, iperm: Vec<u32>, parent: &[u32]) -> Symbolic {
         let n = g.len();
-        // Off-diagonal column counts by row subtrees: row i of L holds the tree nodes on the
-        // paths from each neighbour j < i up to i.
-        let mut count = vec![0u32; n];
+        let count = column_counts(g, &perm, &iperm, parent);
         let mut mark = vec![NONE; n];
-        for i in 0..n {
-            mark[i] = i as u32;
-            for &w in g.nbrs(perm[i] as usize) {
-                let mut k = iperm[w as usize] as usize;
-                if k >= i {
-                    continue;
-                }
-                while mark[k] != i as u32 {
-                    mark[k] = i as u32;
-                    count[k] += 1;
-                    k = parent[k] as usize;
-                }
-            }
-        }
         // Fundamental supernodes: j joins j − 1 when j − 1 is its only child and the
         // structures nest; then relaxed amalgamation.
         let mut nchild = vec![0u32; n];
@@ -530,6 +514,72 @@ fn amalgamate(sn: &[u32], parent: &[u32], count: &[u32]) -> Vec<u32> {
 }
 
 /// Postorder of a forest given by parents (roots and children in increasing order).
+/// Off-diagonal column counts of `L` for the postordered tree (Gilbert, Ng and Peyton,
+/// 1994): column `j` gains one for each row subtree it is a leaf of and loses one where two
+/// leaves of a row subtree meet (their least common ancestor, found with path-compressed
+/// `ancestor` links) and where a child's subtree ends, so the sums over subtrees are the
+/// counts. Why not walk each row subtree: that costs O(nnz(L)) random steps, this costs
+/// O(nnz(A) α(n)) and was the largest part of the symbolic analysis.
+fn column_counts(g: &Graph, perm: &[u32], iperm: &[u32], parent: &[u32]) -> Vec<u32> {
+    let n = g.len();
+    // first[j]: the first descendant of j in postorder (the postorder is the identity).
+    let mut first = vec![NONE; n];
+    let mut delta = vec![0i64; n];
+    for k in 0..n {
+        delta[k] = i64::from(first[k] == NONE);
+        let mut j = k;
+        while j != NONE as usize && first[j] == NONE {
+            first[j] = k as u32;
+            j = parent[j] as usize;
+        }
+    }
+    let mut ancestor: Vec<u32> = (0..n as u32).collect();
+    let mut max_first = vec![NONE; n];
+    let mut prev_leaf = vec![NONE; n];
+    for j in 0..n {
+        if parent[j] != NONE {
+            delta[parent[j] as usize] -= 1;
+        }
+        for &w in g.nbrs(perm[j] as usize) {
+            let i = iperm[w as usize] as usize;
+            // Is j a leaf of row i's subtree (an entry a_ij, i > j, not below an earlier
+            // leaf)? `max_first[i]` is the latest first descendant seen for row i.
+            if i <= j || (max_first[i] != NONE && first[j] <= max_first[i]) {
+                continue;
+            }
+            max_first[i] = first[j];
+            let previous = prev_leaf[i];
+            prev_leaf[i] = j as u32;
+            delta[j] += 1;
+            if previous != NONE {
+                // Not the first leaf: the least common ancestor of this leaf and the
+                // previous one counts row i twice.
+                let mut q = previous as usize;
+                while ancestor[q] as usize != q {
+                    q = ancestor[q] as usize;
+                }
+                let mut s = previous as usize;
+                while s != q {
+                    let next = ancestor[s] as usize;
+                    ancestor[s] = q as u32;
+                    s = next;
+                }
+                delta[q] -= 1;
+            }
+        }
+        if parent[j] != NONE {
+            ancestor[j] = parent[j];
+        }
+    }
+    for j in 0..n {
+        if parent[j] != NONE {
+            delta[parent[j] as usize] += delta[j];
+        }
+    }
+    // `delta` now holds the counts with the diagonal.
+    delta.into_iter().map(|c| (c - 1) as u32).collect()
+}
+
 fn postorder(parent: &[u32]) -> Vec<u32> {
     let n = parent.len();
     let mut head = vec![0usize; n + 1];
@@ -1444,6 +1494,36 @@ mod tests {
         let perm = amd(&g);
         let err = solve_and_check(&g, &rows, &perm, Kind::Cholesky).expect_err("indefinite");
         assert!(err.unknown < 50);
+    }
+
+    #[test]
+    fn column_counts_equal_the_row_subtree_walk() {
+        for (n, degree, seed) in [(1, 1, 1), (2, 1, 2), (60, 2, 3), (300, 3, 4), (500, 1, 5)] {
+            let (g, _) = random_system(n, degree, true, 1.0, seed);
+            for perm in [amd(&g), (0..n as u32).rev().collect()] {
+                let (perm, iperm, parent) = Symbolic::tree(&g, &perm).expect("permutation");
+                // Row i of L holds the tree nodes on the paths from each neighbour k < i
+                // up to i.
+                let mut walked = vec![0u32; n];
+                let mut mark = vec![NONE; n];
+                for i in 0..n {
+                    mark[i] = i as u32;
+                    for &w in g.nbrs(perm[i] as usize) {
+                        let mut k = iperm[w as usize] as usize;
+                        while k < i && mark[k] != i as u32 {
+                            mark[k] = i as u32;
+                            walked[k] += 1;
+                            k = parent[k] as usize;
+                        }
+                    }
+                }
+                assert_eq!(
+                    column_counts(&g, &perm, &iperm, &parent),
+                    walked,
+                    "n {n} seed {seed}"
+                );
+            }
+        }
     }
 
     #[test]
