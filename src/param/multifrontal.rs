@@ -226,7 +226,8 @@ impl Symbolic {
     /// permutation of `0..g.len()`.
     ///
     /// # Complexity
-    /// O(nnz(L)) time (column counts by row subtrees), O(n + nnz(A) + Σ r) memory.
+    /// O(nnz(A) α(n)) for the column counts, plus O(Σ r log r) for the supernodes' row
+    /// structures (`r` rows each, at most the factor's size); O(n + nnz(A) + Σ r) memory.
     pub fn new(g: &Graph, perm: &[u32]) -> Option<Symbolic> {
         let (perm, iperm, parent) = Self::tree(g, perm)?;
         Some(Self::structure(g, perm, iperm, &parent))
