@@ -10,7 +10,7 @@ use shapespace::align::hull::convex_hull;
 use shapespace::align::rotation::{apply, Rotation};
 use shapespace::align::{align, parse_features, AlignError, AlignOptions, FeaturePair, WarpOptions};
 use shapespace::kernel::{vec, Point3};
-use shapespace::mesh::{io, Mesh, VertexData, VertexId};
+use shapespace::mesh::{io, Facing, Mesh, VertexData, VertexId};
 use shapespace::param::check::check_sphere;
 use shapespace::param::sphere::{embed_sphere, SphereMethod, SphereOptions};
 
@@ -623,6 +623,54 @@ fn other_real_pairs_align_by_layout() {
             assert_eq!(r.method, Method::Layout, "{a} ← {b}: {r:?}");
         }
     }
+}
+
+/// The shared horse faces inward (negative signed volume), so its sphere embedding is the
+/// mirror image of an outward mesh's and its features come in the opposite order: an
+/// order mismatch whose message names `shapespace orient`. Turned outward by its exact
+/// volume sign, it aligns with the bunny by the layout (both `relax`, the six
+/// axis-extreme vertices paired), and the pairs merge in the overlay.
+#[test]
+fn an_inward_mesh_aligns_once_it_is_turned_outward() {
+    let dir = common::shared_meshes_dir();
+    let (Ok(horse), Ok(bunny)) = (io::load(dir.join("horse.obj")), io::load(dir.join("bunny.off"))) else {
+        eprintln!("shared meshes horse.obj, bunny.off not found; skipped");
+        return;
+    };
+    assert_eq!(horse.facings(), Ok(vec![Facing::Inward]));
+    let outward = Mesh::new(horse.topology.reversed(), horse.positions.clone()).expect("same vertices");
+    assert_eq!(outward.facings(), Ok(vec![Facing::Outward]));
+    let pairs = pairs_of(
+        &extremes(&horse, &common::AXES)
+            .into_iter()
+            .zip(extremes(&bunny, &common::AXES))
+            .collect::<Vec<_>>(),
+    );
+    let db = embed(&bunny, SphereMethod::Relax);
+    let run = |a: &Mesh| {
+        let da = embed(a, SphereMethod::Relax);
+        let result = align(
+            &a.topology,
+            &da,
+            &bunny.topology,
+            &db,
+            &pairs,
+            &AlignOptions::default(),
+            &mut |_, _| {},
+        );
+        (da, result)
+    };
+    let (_, as_given) = run(&horse);
+    let err = as_given.expect_err("a mirrored configuration");
+    assert!(matches!(err, AlignError::OrderMismatch { .. }), "{err}");
+    assert!(err.to_string().contains("shapespace orient"), "{err}");
+    let (da, turned) = run(&outward);
+    let (out, report) = turned.unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(report.method, Method::Layout, "{report:?}");
+    assert_eq!(report.placed, pairs.len());
+    assert_meets(&da, &out, &pairs);
+    check_sphere(&bunny.topology, &out).expect("aligned B is an embedding");
+    assert_merged(&outward.topology, &da, &bunny.topology, &out, &pairs);
 }
 
 /// A stereo embedding of a real mesh aligned to the star embedding of the same mesh at
