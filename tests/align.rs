@@ -8,7 +8,9 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use shapespace::align::hull::convex_hull;
 use shapespace::align::rotation::{apply, Rotation};
-use shapespace::align::{align, parse_features, AlignError, AlignOptions, FeaturePair, WarpOptions};
+use shapespace::align::{
+    align, align_refining, parse_features, AlignError, AlignOptions, FeaturePair, Refined, Split, WarpOptions,
+};
 use shapespace::kernel::{vec, Point3};
 use shapespace::mesh::{io, Facing, Mesh, VertexData, VertexId};
 use shapespace::param::check::check_sphere;
@@ -435,6 +437,7 @@ fn align_command_end_to_end() {
         "{stats}"
     );
     assert!(stats["warp"].is_null() && stats["layout_failure"].is_null());
+    assert!(stats.get("splits").is_none(), "no refinement asked for: {stats}");
     let o = io::load(&po).expect("output");
     assert_meets(&a.positions, &o.positions, &pairs);
     check_sphere(&o.topology, &o.positions).expect("output is an embedding");
@@ -629,7 +632,8 @@ fn other_real_pairs_align_by_layout() {
 /// mirror image of an outward mesh's and its features come in the opposite order: an
 /// order mismatch whose message names `shapespace orient`. Turned outward by its exact
 /// volume sign, it aligns with the bunny by the layout (both `relax`, the six
-/// axis-extreme vertices paired), and the pairs merge in the overlay.
+/// axis-extreme vertices paired), and the pairs merge in the overlay. Under `stereo` it
+/// needs B refined at a crowded feature first.
 #[test]
 fn an_inward_mesh_aligns_once_it_is_turned_outward() {
     let dir = common::shared_meshes_dir();
@@ -671,6 +675,52 @@ fn an_inward_mesh_aligns_once_it_is_turned_outward() {
     assert_meets(&da, &out, &pairs);
     check_sphere(&bunny.topology, &out).expect("aligned B is an embedding");
     assert_merged(&outward.topology, &da, &bunny.topology, &out, &pairs);
+
+    // Under `stereo` a bunny feature has fewer edges than the layout needs: refining B
+    // there (split edges of its link) lets the layout align them.
+    let (da, db) = (
+        embed(&outward, SphereMethod::Stereo),
+        embed(&bunny, SphereMethod::Stereo),
+    );
+    let short = AlignOptions {
+        warp: WarpOptions {
+            max_iterations: 5,
+            ..WarpOptions::default()
+        },
+        ..AlignOptions::default()
+    };
+    let plain = align(
+        &outward.topology,
+        &da,
+        &bunny.topology,
+        &db,
+        &pairs,
+        &short,
+        &mut |_, _| {},
+    );
+    assert!(
+        matches!(
+            plain,
+            Err(AlignError::WarpDidNotConverge {
+                layout: Some(LayoutFailure::CrowdedFeature { .. }),
+                ..
+            })
+        ),
+        "{plain:?}"
+    );
+    let (refined, report) = align_refining(
+        &outward.topology,
+        &da,
+        &bunny.topology,
+        &db,
+        &pairs,
+        &short,
+        &mut |_, _| {},
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(report.method, Method::Layout, "{report:?}");
+    assert!(!refined.splits.is_empty());
+    assert_refined(&outward, &da, &bunny, &refined, &pairs);
 }
 
 /// A stereo embedding of a real mesh aligned to the star embedding of the same mesh at
@@ -877,6 +927,160 @@ fn layout_on_random_meshes_and_features() {
 /// flips would all need a triangle through two antipodal corners) needs four; and two
 /// features joined by an edge of B whose targets T does not join (no flip can join them:
 /// every triangle through both would be degenerate).
+/// A: the octahedron. B: the octahedron with a vertex (6) added in face (+x, +y, +z),
+/// which has three edges; it is paired with +x, which has four neighbours in T, and B's
+/// own +x is left free. The pairs.
+fn crowded_feature() -> (Mesh, Mesh, Vec<FeaturePair>) {
+    let a = common::octahedron();
+    let mut pts: Vec<Point3> = common::AXES.to_vec();
+    pts.push([1.0, 1.0, 1.0]);
+    let mut faces: Vec<[u32; 3]> = common::OCTAHEDRON_FACES
+        .iter()
+        .copied()
+        .filter(|f| *f != [0, 2, 4])
+        .collect();
+    faces.extend([[0, 2, 6], [2, 4, 6], [4, 0, 6]]);
+    let b = Mesh::from_triangles(pts, &faces).expect("B");
+    check_sphere(&b.topology, &b.positions).expect("B is an embedding");
+    let pairs = pairs_of(&[0u32, 1, 2, 3, 4, 5].map(|i| (VertexId(i), VertexId(if i == 0 { 6 } else { i }))));
+    (a, b, pairs)
+}
+
+/// Checks a refined alignment: a valid, finer B whose old vertices and faces' shape are
+/// kept, an exact embedding with the features bitwise on A's, merged in the overlay.
+fn assert_refined(a: &Mesh, da: &VertexData<Point3>, b: &Mesh, refined: &Refined, pairs: &[FeaturePair]) {
+    let t = &refined.topology;
+    assert_eq!(t.validate(), Ok(()));
+    assert_eq!(t.vertex_count(), b.topology.vertex_count() + refined.splits.len());
+    assert_eq!(t.face_count(), b.topology.face_count() + 2 * refined.splits.len());
+    for (k, s) in refined.splits.iter().enumerate() {
+        assert_eq!(s.vertex.index(), b.topology.vertex_count() + k);
+        assert!(s.ends.iter().all(|e| t.neighbors(s.vertex).any(|x| x == *e)));
+    }
+    check_sphere(t, &refined.directions).expect("refined B is an embedding");
+    assert_meets(da, &refined.directions, pairs);
+    assert_merged(&a.topology, da, t, &refined.directions, pairs);
+}
+
+/// `align --refine B_MESH --refined-mesh OUT_MESH`: B's embedding and its 3-D mesh come
+/// back with the same splits; a 3-D mesh with other faces is refused (exit 2, no files).
+#[test]
+fn align_command_refines_b_when_asked() {
+    let (a, b, pairs) = crowded_feature();
+    let dir = tempfile::tempdir().expect("tempdir");
+    let path = |name: &str| dir.path().join(name);
+    io::write_off(path("a.off"), &a.topology, &a.positions).expect("write a");
+    io::write_off(path("b.off"), &b.topology, &b.positions).expect("write b");
+    // B's 3-D shape: its directions stretched, so midpoints there differ from the sphere's.
+    let shape = b.positions.map(|p| [3.0 * p[0], p[1], 0.5 * p[2]]);
+    io::write_off(path("b-mesh.off"), &b.topology, &shape).expect("write b mesh");
+    let text: String = pairs.iter().map(|p| format!("{} {}\n", p.a.0, p.b.0)).collect();
+    std::fs::write(path("f.txt"), text).expect("features");
+    let run = |mesh: &str| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_shapespace"))
+            .arg("align")
+            .args([path("a.off"), path("b.off")])
+            .arg("--features")
+            .arg(path("f.txt"))
+            .arg("-o")
+            .arg(path("out.off"))
+            .arg("--refine")
+            .arg(path(mesh))
+            .arg("--refined-mesh")
+            .arg(path("out-mesh.off"))
+            .args(["--stats", "--no-rotation"])
+            .output()
+            .expect("run")
+    };
+    let out = run("b-mesh.off");
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let stats: serde_json::Value = serde_json::from_slice(&out.stdout).expect("stats JSON");
+    assert_eq!(
+        (stats["splits"].as_u64(), stats["placed"].as_u64()),
+        (Some(1), Some(6))
+    );
+    let (emb, mesh) = (
+        io::load(path("out.off")).expect("out"),
+        io::load(path("out-mesh.off")).expect("mesh"),
+    );
+    assert_eq!(emb.topology, mesh.topology);
+    assert_eq!(emb.topology.vertex_count(), 8);
+    check_sphere(&emb.topology, &emb.positions).expect("an embedding");
+    assert_meets(&a.positions, &emb.positions, &pairs);
+    // Old vertices keep their 3-D positions; the new one is the midpoint of an edge of B
+    // that the refined mesh no longer has.
+    assert_eq!(&mesh.positions.values()[..7], shape.values());
+    let new = VertexId(7);
+    let split = b.topology.edges().map(|e| e.halfedge()).find(|&h| {
+        let (p, q) = (b.topology.origin(h), b.topology.target(h));
+        vec::lerp(shape[p], shape[q], 0.5) == mesh.positions[new]
+    });
+    let h = split.expect("the new vertex is the midpoint of an edge of B");
+    let (p, q) = (b.topology.origin(h), b.topology.target(h));
+    assert!(!mesh.topology.neighbors(p).any(|x| x == q));
+    // A 3-D mesh with other faces than B's embedding is refused.
+    std::fs::remove_file(path("out.off")).expect("rm");
+    std::fs::remove_file(path("out-mesh.off")).expect("rm");
+    io::write_off(path("other.off"), &a.topology, &a.positions).expect("write other");
+    let out = run("other.off");
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(err.contains("faces differ"), "{err}");
+    assert!(!path("out.off").exists() && !path("out-mesh.off").exists());
+}
+
+/// Where the layout stops at a feature with too few edges, `align_refining` splits edges
+/// of its link (one here: 3 edges, 4 paths) and tries again. This B is too small for
+/// disjoint paths even then (the layout stops at a missing path instead, and the warp
+/// places the features); `an_inward_mesh_aligns_once_it_is_turned_outward` has real
+/// meshes that the layout aligns after a split.
+#[test]
+fn a_crowded_feature_is_refined() {
+    let (a, b, pairs) = crowded_feature();
+    let opts = AlignOptions {
+        rotate: false,
+        ..AlignOptions::default()
+    };
+    let (refined, report) = align_refining(
+        &a.topology,
+        &a.positions,
+        &b.topology,
+        &b.positions,
+        &pairs,
+        &opts,
+        &mut |_, _| {},
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    assert!(
+        !matches!(report.layout_failure, Some(LayoutFailure::CrowdedFeature { .. })),
+        "{report:?}"
+    );
+    assert_eq!(report.placed, pairs.len());
+    assert_eq!(refined.splits.len(), 1);
+    assert_eq!(refined.topology.degree(VertexId(6)), 4);
+    assert_refined(&a, &a.positions, &b, &refined, &pairs);
+    // B's 3-D data follows the splits by midpoints.
+    let mids = Split::midpoints(&b.positions, &refined.splits);
+    let [p, q] = refined.splits[0].ends.map(|v| b.positions[v]);
+    assert_eq!(mids[refined.splits[0].vertex], vec::lerp(p, q, 0.5));
+    // Without the layout there is nothing to refine for: the same as `align`.
+    let warp_only = AlignOptions {
+        layout: None,
+        ..opts.clone()
+    };
+    let r = align_refining(
+        &a.topology,
+        &a.positions,
+        &b.topology,
+        &b.positions,
+        &pairs,
+        &warp_only,
+        &mut |_, _| {},
+    );
+    assert!(r.map_or(true, |(refined, _)| refined.splits.is_empty()));
+}
+
 #[test]
 fn layout_falls_back_to_the_warp() {
     let quick = |check_order| AlignOptions {
@@ -922,23 +1126,11 @@ fn layout_falls_back_to_the_warp() {
     );
     assert_meets(&d, &out, &pairs);
 
-    // A: the octahedron. B: the octahedron with a vertex added in face (+x, +y, +z),
-    // which has three edges; it is paired with +x, B's own +x left free.
-    let a = common::octahedron();
-    let mut pts: Vec<Point3> = common::AXES.to_vec();
-    pts.push([1.0, 1.0, 1.0]);
-    let mut faces: Vec<[u32; 3]> = common::OCTAHEDRON_FACES
-        .iter()
-        .copied()
-        .filter(|f| *f != [0, 2, 4])
-        .collect();
-    faces.extend([[0, 2, 6], [2, 4, 6], [4, 0, 6]]);
-    let b = Mesh::from_triangles(pts, &faces).expect("B");
-    check_sphere(&b.topology, &b.positions).expect("B is an embedding");
-    let pairs = pairs_of(&[0u32, 1, 2, 3, 4, 5].map(|i| (VertexId(i), VertexId(if i == 0 { 6 } else { i }))));
+    let (a, b, pairs) = crowded_feature();
     let targets = Target::from_pairs(&pairs, &a.positions);
     let crowded = LayoutFailure::CrowdedFeature {
         line: 1,
+        vertex: 6,
         degree: 3,
         needed: 4,
     };

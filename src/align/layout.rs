@@ -105,6 +105,8 @@ pub enum LayoutFailure {
     CrowdedFeature {
         /// Its line.
         line: usize,
+        /// Its vertex of B (lines need not be distinct in pairs made in code).
+        vertex: u32,
         /// Its degree in B.
         degree: usize,
         /// Its degree in T.
@@ -399,6 +401,7 @@ fn corners(
         let i = (0..targets.len()).find(|&i| degree[i] > limit[i]).unwrap_or(0);
         return Err(LayoutFailure::CrowdedFeature {
             line: targets[i].line,
+            vertex: targets[i].vertex.0,
             degree: limit[i],
             needed: degree[i],
         });

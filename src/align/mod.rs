@@ -17,6 +17,10 @@
 //!    while every intermediate state stays an embedding, with a bounded number of
 //!    iterations.
 //!
+//! 4. [`refine`] (only through [`align_refining`]): where the layout finds a feature with
+//!    fewer edges in B than paths to send out, edges of its link are split and the layout
+//!    is tried again, so B comes back finer (same shape) with the splits listed.
+//!
 //! Before either, the feature configuration is checked (order of features, triangles of
 //! B made only of features); see [`warp`] for what those checks mean.
 
@@ -24,16 +28,18 @@ pub mod error;
 pub mod features;
 pub mod hull;
 pub mod layout;
+pub mod refine;
 pub mod rotation;
 pub mod warp;
 
 pub use error::AlignError;
 pub use features::{parse_features, FeaturePair};
 pub use layout::{LayoutFailure, LayoutOptions, LayoutReport};
+pub use refine::Split;
 pub use warp::{WarpOptions, WarpReport};
 
 use crate::kernel::Point3;
-use crate::mesh::{Topology, VertexData};
+use crate::mesh::{Topology, VertexData, VertexId};
 use crate::param::check::check_sphere;
 use rotation::Rotation;
 use warp::Target;
@@ -194,6 +200,96 @@ pub fn align(
             warp,
         },
     ))
+}
+
+/// B as [`align_refining`] returns it: possibly finer than the input, with the aligned
+/// directions.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Refined {
+    /// B's topology: the input's, or the input's with `splits` applied (old vertex ids
+    /// kept, new ones appended).
+    pub topology: Topology,
+    /// The aligned directions, one per vertex of `topology`.
+    pub directions: VertexData<Point3>,
+    /// The edges split, in order; [`Split::midpoints`] carries B's 3-D positions over.
+    pub splits: Vec<Split>,
+}
+
+/// Rounds of refinement [`align_refining`] tries (each makes one feature less crowded).
+pub const MAX_REFINEMENTS: usize = 16;
+
+/// [`align`], but where the patch layout stops at a feature with too few edges in B
+/// ([`LayoutFailure::CrowdedFeature`]), edges of that feature's link are split
+/// ([`refine::split_link_edges`]) and the layout is tried again, up to
+/// [`MAX_REFINEMENTS`] times. The layout is probed without the warp; the last attempt
+/// runs with `opts` as given, so the result (or error) is [`align`]'s on the refined B.
+///
+/// # Errors
+/// As [`align`].
+pub fn align_refining(
+    a_topology: &Topology,
+    a_dirs: &VertexData<Point3>,
+    b_topology: &Topology,
+    b_dirs: &VertexData<Point3>,
+    pairs: &[FeaturePair],
+    opts: &AlignOptions,
+    progress: &mut dyn FnMut(usize, usize),
+) -> Result<(Refined, AlignReport), AlignError> {
+    let (mut topology, mut dirs, mut splits) = (b_topology.clone(), b_dirs.clone(), Vec::new());
+    let probe = AlignOptions {
+        warp: WarpOptions {
+            max_iterations: 0,
+            ..opts.warp.clone()
+        },
+        ..opts.clone()
+    };
+    for _ in 0..MAX_REFINEMENTS {
+        if opts.layout.is_none() {
+            break;
+        }
+        match align(
+            a_topology,
+            a_dirs,
+            &topology,
+            &dirs,
+            pairs,
+            &probe,
+            &mut |_, _| {},
+        ) {
+            Ok((directions, report)) if report.method == Method::Layout => {
+                progress(pairs.len(), pairs.len());
+                let refined = Refined {
+                    topology,
+                    directions,
+                    splits,
+                };
+                return Ok((refined, report));
+            }
+            Err(AlignError::WarpDidNotConverge {
+                layout:
+                    Some(LayoutFailure::CrowdedFeature {
+                        vertex,
+                        degree,
+                        needed,
+                        ..
+                    }),
+                ..
+            }) if needed > degree => {
+                let split = refine::split_link_edges(&topology, &dirs, VertexId(vertex), needed - degree);
+                let Some((t, d, s)) = split else { break };
+                (topology, dirs) = (t, d);
+                splits.extend(s);
+            }
+            _ => break,
+        }
+    }
+    let (directions, report) = align(a_topology, a_dirs, &topology, &dirs, pairs, opts, progress)?;
+    let refined = Refined {
+        topology,
+        directions,
+        splits,
+    };
+    Ok((refined, report))
 }
 
 fn norm_all(p: &[Point3]) -> Vec<Point3> {

@@ -9,6 +9,13 @@
 //! layout's counters (`layout`) or why it did not apply (`layout_failure`), and the
 //! warp's counters (`warp`, when it ran).
 //!
+//! `--refine B_MESH --refined-mesh OUT_MESH`: B's 3-D mesh (the one B_EMB embeds, same
+//! faces) may be refined where the patch layout needs more edges at a feature (see
+//! [`crate::align::refine`]: edges split at their midpoints, so the shape is the same).
+//! Then B_ALIGNED has B's faces with those splits, and OUT_MESH is B's mesh with the same
+//! splits, written even when none was needed, so that the pair always matches. `--stats`
+//! then also has `splits`.
+//!
 //! Exit codes: 2 for unreadable input, a bad features file (with its line), inputs that are
 //! not embeddings, or a feature configuration that cannot be matched; 1 when the warp ran
 //! but did not converge.
@@ -16,7 +23,7 @@
 use std::path::PathBuf;
 use std::time::Instant;
 
-use crate::align::{align, parse_features, AlignError, AlignOptions, AlignReport};
+use crate::align::{align, align_refining, parse_features, AlignError, AlignOptions, AlignReport, Split};
 use crate::cli::CliError;
 use crate::mesh::io::{load, write_off};
 
@@ -42,6 +49,13 @@ pub struct AlignArgs {
     /// Upper bound on warp iterations.
     #[arg(long, default_value_t = 400)]
     pub max_iterations: usize,
+    /// B's 3-D mesh (same faces as B's embedding): allows refining B where the layout
+    /// needs more edges at a feature.
+    #[arg(long, value_name = "B_MESH", requires = "refined_mesh")]
+    pub refine: Option<PathBuf>,
+    /// Output: B's 3-D mesh with the splits of the aligned embedding (with `--refine`).
+    #[arg(long, value_name = "OUT_MESH", requires = "refine")]
+    pub refined_mesh: Option<PathBuf>,
     /// Print one JSON line of statistics.
     #[arg(long)]
     pub stats: bool,
@@ -52,6 +66,9 @@ struct Stats {
     seconds: f64,
     #[serde(flatten)]
     report: AlignReport,
+    /// Edges of B split (with `--refine`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    splits: Option<usize>,
 }
 
 /// Runs `shapespace align`.
@@ -85,25 +102,55 @@ pub fn run(args: &AlignArgs) -> Result<(), CliError> {
             .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
     );
     let mut progress = |done: usize, _total: usize| bar.set_position(done as u64);
-    let result = align(
-        &a.topology,
-        &a.positions,
-        &b.topology,
-        &b.positions,
-        &pairs,
-        &opts,
-        &mut progress,
-    );
-    bar.finish_and_clear();
-    let (dirs, report) = result.map_err(|e| match e {
+    let fail = |e: AlignError| match e {
         AlignError::WarpDidNotConverge { .. } => CliError::negative(e),
         e => CliError::input(e),
-    })?;
-    write_off(&args.output, &b.topology, &dirs).map_err(CliError::input)?;
+    };
+    let (report, splits) = if let (Some(mesh_path), Some(out_mesh)) = (&args.refine, &args.refined_mesh) {
+        let mesh = load(mesh_path).map_err(CliError::input)?;
+        if mesh.topology.triangles() != b.topology.triangles() {
+            bar.finish_and_clear();
+            return Err(CliError::input(format!(
+                "{}: not the mesh that {} embeds (its faces differ)",
+                mesh_path.display(),
+                args.b.display()
+            )));
+        }
+        let result = align_refining(
+            &a.topology,
+            &a.positions,
+            &b.topology,
+            &b.positions,
+            &pairs,
+            &opts,
+            &mut progress,
+        );
+        bar.finish_and_clear();
+        let (refined, report) = result.map_err(fail)?;
+        let positions = Split::midpoints(&mesh.positions, &refined.splits);
+        write_off(out_mesh, &refined.topology, &positions).map_err(CliError::input)?;
+        write_off(&args.output, &refined.topology, &refined.directions).map_err(CliError::input)?;
+        (report, Some(refined.splits.len()))
+    } else {
+        let result = align(
+            &a.topology,
+            &a.positions,
+            &b.topology,
+            &b.positions,
+            &pairs,
+            &opts,
+            &mut progress,
+        );
+        bar.finish_and_clear();
+        let (dirs, report) = result.map_err(fail)?;
+        write_off(&args.output, &b.topology, &dirs).map_err(CliError::input)?;
+        (report, None)
+    };
     if args.stats {
         let stats = Stats {
             seconds: t0.elapsed().as_secs_f64(),
             report,
+            splits,
         };
         println!("{}", serde_json::to_string(&stats).map_err(CliError::input)?);
     }
