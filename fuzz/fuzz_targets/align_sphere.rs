@@ -9,15 +9,19 @@
 //! repeats and every order are common), or up to 12 seeded random pairs, which may pair
 //! each vertex with itself (consistent when B is A).
 //!
+//! With `refine`, `align_refining` runs instead, which may split edges of B.
+//!
 //! Invariants: no panic; a text the parser accepts names existing, distinct vertices; and
 //! whenever `align` succeeds, its result is an embedding (the exact `check_sphere`),
 //! every feature of B sits bitwise on its partner in A, every direction is finite, and
-//! the report counts every feature placed.
+//! the report counts every feature placed. A refined B is a valid topology with one new
+//! vertex and two new faces per split, each new vertex joined to both ends of its split
+//! edge, and the same invariants hold on it.
 #![no_main]
 
 use arbitrary::Arbitrary;
 use libfuzzer_sys::fuzz_target;
-use shapespace::align::{align, parse_features, AlignOptions, LayoutOptions, WarpOptions};
+use shapespace::align::{align, align_refining, parse_features, AlignOptions, LayoutOptions, WarpOptions};
 use shapespace::gen::{self, GenOptions};
 use shapespace::mesh::Mesh;
 use shapespace::param::check::check_sphere;
@@ -58,6 +62,7 @@ struct Input {
     rotate: bool,
     check_order: bool,
     layout: bool,
+    refine: bool,
 }
 
 fn sphere(s: &Sphere) -> Option<Mesh> {
@@ -149,19 +154,43 @@ fuzz_target!(|input: Input| {
             ..WarpOptions::default()
         },
     };
-    let Ok((dirs, report)) = align(
-        &a.topology,
-        &a.positions,
-        &b.topology,
-        &b.positions,
-        &pairs,
-        &opts,
-        &mut |_, _| {},
-    ) else {
+    let result = if input.refine {
+        align_refining(
+            &a.topology,
+            &a.positions,
+            &b.topology,
+            &b.positions,
+            &pairs,
+            &opts,
+            &mut |_, _| {},
+        )
+        .map(|(r, report)| (r.topology, r.directions, r.splits, report))
+    } else {
+        align(
+            &a.topology,
+            &a.positions,
+            &b.topology,
+            &b.positions,
+            &pairs,
+            &opts,
+            &mut |_, _| {},
+        )
+        .map(|(dirs, report)| (b.topology.clone(), dirs, Vec::new(), report))
+    };
+    let Ok((topology, dirs, splits, report)) = result else {
         return;
     };
-    assert_eq!(dirs.len(), nb);
-    if let Err(e) = check_sphere(&b.topology, &dirs) {
+    assert_eq!(topology.validate(), Ok(()));
+    assert_eq!(topology.vertex_count(), nb + splits.len());
+    assert_eq!(topology.face_count(), b.topology.face_count() + 2 * splits.len());
+    for s in &splits {
+        assert!(s
+            .ends
+            .iter()
+            .all(|e| topology.neighbors(s.vertex).any(|x| x == *e)));
+    }
+    assert_eq!(dirs.len(), topology.vertex_count());
+    if let Err(e) = check_sphere(&topology, &dirs) {
         panic!("align returned a non-embedding: {e}");
     }
     for p in &pairs {
