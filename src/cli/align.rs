@@ -25,7 +25,8 @@ use std::time::Instant;
 
 use crate::align::{align, align_refining, parse_features, AlignError, AlignOptions, AlignReport, Split};
 use crate::cli::CliError;
-use crate::mesh::io::{load, write_off};
+use crate::mesh::io::{load, save, write_off};
+use crate::mesh::Mesh;
 
 /// Arguments of `shapespace align`.
 #[derive(Debug, clap::Args)]
@@ -53,7 +54,8 @@ pub struct AlignArgs {
     /// needs more edges at a feature.
     #[arg(long, value_name = "B_MESH", requires = "refined_mesh")]
     pub refine: Option<PathBuf>,
-    /// Output: B's 3-D mesh with the splits of the aligned embedding (with `--refine`).
+    /// Output: B's 3-D mesh with the splits of the aligned embedding (with `--refine`;
+    /// `.off`, `.obj` or `.ply` by extension).
     #[arg(long, value_name = "OUT_MESH", requires = "refine")]
     pub refined_mesh: Option<PathBuf>,
     /// Print one JSON line of statistics.
@@ -108,10 +110,12 @@ pub fn run(args: &AlignArgs) -> Result<(), CliError> {
     };
     let (report, splits) = if let (Some(mesh_path), Some(out_mesh)) = (&args.refine, &args.refined_mesh) {
         let mesh = load(mesh_path).map_err(CliError::input)?;
-        if mesh.topology.triangles() != b.topology.triangles() {
+        let same = mesh.topology.vertex_count() == b.topology.vertex_count()
+            && mesh.topology.triangles() == b.topology.triangles();
+        if !same {
             bar.finish_and_clear();
             return Err(CliError::input(format!(
-                "{}: not the mesh that {} embeds (its faces differ)",
+                "{}: not the mesh that {} embeds (its vertices or faces differ)",
                 mesh_path.display(),
                 args.b.display()
             )));
@@ -128,7 +132,11 @@ pub fn run(args: &AlignArgs) -> Result<(), CliError> {
         bar.finish_and_clear();
         let (refined, report) = result.map_err(fail)?;
         let positions = Split::midpoints(&mesh.positions, &refined.splits);
-        write_off(out_mesh, &refined.topology, &positions).map_err(CliError::input)?;
+        let refined_mesh = Mesh {
+            topology: refined.topology.clone(),
+            positions,
+        };
+        save(out_mesh, &refined_mesh).map_err(CliError::input)?;
         write_off(&args.output, &refined.topology, &refined.directions).map_err(CliError::input)?;
         (report, Some(refined.splits.len()))
     } else {
