@@ -9,7 +9,8 @@
 //! repeats and every order are common), or up to 12 seeded random pairs, which may pair
 //! each vertex with itself (consistent when B is A).
 //!
-//! With `refine`, `align_refining` runs instead, which may split edges of B.
+//! `align_refining` runs, with `refine` allowed to split edges of B (without, it is
+//! `align`).
 //!
 //! Invariants: no panic; a text the parser accepts names existing, distinct vertices; and
 //! whenever `align` succeeds, its result is an embedding (the exact `check_sphere`),
@@ -21,7 +22,9 @@
 
 use arbitrary::Arbitrary;
 use libfuzzer_sys::fuzz_target;
-use shapespace::align::{align, align_refining, parse_features, AlignOptions, LayoutOptions, WarpOptions};
+use shapespace::align::{
+    align_refining, parse_features, AlignOptions, LayoutOptions, WarpOptions, MAX_REFINEMENTS,
+};
 use shapespace::gen::{self, GenOptions};
 use shapespace::mesh::Mesh;
 use shapespace::param::check::check_sphere;
@@ -153,30 +156,19 @@ fuzz_target!(|input: Input| {
             max_iterations: 40,
             ..WarpOptions::default()
         },
+        // Without `refine` this is `align` itself.
+        max_refinements: if input.refine { MAX_REFINEMENTS } else { 0 },
     };
-    let result = if input.refine {
-        align_refining(
-            &a.topology,
-            &a.positions,
-            &b.topology,
-            &b.positions,
-            &pairs,
-            &opts,
-            &mut |_, _| {},
-        )
-        .map(|(r, report)| (r.topology, r.directions, r.splits, report))
-    } else {
-        align(
-            &a.topology,
-            &a.positions,
-            &b.topology,
-            &b.positions,
-            &pairs,
-            &opts,
-            &mut |_, _| {},
-        )
-        .map(|(dirs, report)| (b.topology.clone(), dirs, Vec::new(), report))
-    };
+    let result = align_refining(
+        &a.topology,
+        &a.positions,
+        &b.topology,
+        &b.positions,
+        &pairs,
+        &opts,
+        &mut |_, _| {},
+    )
+    .map(|(r, report)| (r.topology, r.directions, r.splits, report));
     let Ok((topology, dirs, splits, report)) = result else {
         return;
     };

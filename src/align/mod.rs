@@ -55,6 +55,9 @@ pub struct AlignOptions {
     pub layout: Option<LayoutOptions>,
     /// Warp settings.
     pub warp: WarpOptions,
+    /// Rounds of refinement [`align_refining`] may run (0: it is [`align`]); `align`
+    /// itself never changes B's connectivity.
+    pub max_refinements: usize,
 }
 
 impl Default for AlignOptions {
@@ -64,6 +67,7 @@ impl Default for AlignOptions {
             check_order: true,
             layout: Some(LayoutOptions::default()),
             warp: WarpOptions::default(),
+            max_refinements: MAX_REFINEMENTS,
         }
     }
 }
@@ -215,13 +219,13 @@ pub struct Refined {
     pub splits: Vec<Split>,
 }
 
-/// Rounds of refinement [`align_refining`] tries (each makes one feature less crowded).
+/// Default [`AlignOptions::max_refinements`] (each round makes one feature less crowded).
 pub const MAX_REFINEMENTS: usize = 16;
 
 /// [`align`], but where the patch layout stops at a feature with too few edges in B
 /// ([`LayoutFailure::CrowdedFeature`]), edges of that feature's link are split
 /// ([`refine::split_link_edges`]) and the layout is tried again, up to
-/// [`MAX_REFINEMENTS`] times. The layout is probed without the warp; the last attempt
+/// [`AlignOptions::max_refinements`] times. The layout is probed without the warp; the last attempt
 /// runs with `opts` as given, so the result (or error) is [`align`]'s on the refined B.
 ///
 /// # Errors
@@ -243,7 +247,7 @@ pub fn align_refining(
         },
         ..opts.clone()
     };
-    for _ in 0..MAX_REFINEMENTS {
+    for _ in 0..opts.max_refinements {
         if opts.layout.is_none() {
             break;
         }

@@ -23,7 +23,7 @@
 use std::path::PathBuf;
 use std::time::Instant;
 
-use crate::align::{align, align_refining, parse_features, AlignError, AlignOptions, AlignReport, Split};
+use crate::align::{align_refining, parse_features, AlignError, AlignOptions, AlignReport, Split};
 use crate::cli::CliError;
 use crate::mesh::io::{load, save, write_off};
 use crate::mesh::Mesh;
@@ -96,7 +96,29 @@ pub fn run(args: &AlignArgs) -> Result<(), CliError> {
             max_iterations: args.max_iterations,
             ..Default::default()
         },
+        max_refinements: if args.refine.is_some() {
+            crate::align::MAX_REFINEMENTS
+        } else {
+            0
+        },
         ..Default::default()
+    };
+    // B's 3-D mesh, read before the work so that a mismatch fails early.
+    let b_mesh = match &args.refine {
+        Some(path) => {
+            let mesh = load(path).map_err(CliError::input)?;
+            let same = mesh.topology.vertex_count() == b.topology.vertex_count()
+                && mesh.topology.triangles() == b.topology.triangles();
+            if !same {
+                return Err(CliError::input(format!(
+                    "{}: not the mesh that {} embeds (its vertices or faces differ)",
+                    path.display(),
+                    args.b.display()
+                )));
+            }
+            Some(mesh)
+        }
+        None => None,
     };
     let bar = indicatif::ProgressBar::new(pairs.len() as u64);
     bar.set_style(
@@ -104,61 +126,33 @@ pub fn run(args: &AlignArgs) -> Result<(), CliError> {
             .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
     );
     let mut progress = |done: usize, _total: usize| bar.set_position(done as u64);
-    let fail = |e: AlignError| match e {
+    let result = align_refining(
+        &a.topology,
+        &a.positions,
+        &b.topology,
+        &b.positions,
+        &pairs,
+        &opts,
+        &mut progress,
+    );
+    bar.finish_and_clear();
+    let (refined, report) = result.map_err(|e| match e {
         AlignError::WarpDidNotConverge { .. } => CliError::negative(e),
         e => CliError::input(e),
-    };
-    let (report, splits) = if let (Some(mesh_path), Some(out_mesh)) = (&args.refine, &args.refined_mesh) {
-        let mesh = load(mesh_path).map_err(CliError::input)?;
-        let same = mesh.topology.vertex_count() == b.topology.vertex_count()
-            && mesh.topology.triangles() == b.topology.triangles();
-        if !same {
-            bar.finish_and_clear();
-            return Err(CliError::input(format!(
-                "{}: not the mesh that {} embeds (its vertices or faces differ)",
-                mesh_path.display(),
-                args.b.display()
-            )));
-        }
-        let result = align_refining(
-            &a.topology,
-            &a.positions,
-            &b.topology,
-            &b.positions,
-            &pairs,
-            &opts,
-            &mut progress,
-        );
-        bar.finish_and_clear();
-        let (refined, report) = result.map_err(fail)?;
-        let positions = Split::midpoints(&mesh.positions, &refined.splits);
+    })?;
+    if let (Some(mesh), Some(out_mesh)) = (b_mesh, &args.refined_mesh) {
         let refined_mesh = Mesh {
             topology: refined.topology.clone(),
-            positions,
+            positions: Split::midpoints(&mesh.positions, &refined.splits),
         };
         save(out_mesh, &refined_mesh).map_err(CliError::input)?;
-        write_off(&args.output, &refined.topology, &refined.directions).map_err(CliError::input)?;
-        (report, Some(refined.splits.len()))
-    } else {
-        let result = align(
-            &a.topology,
-            &a.positions,
-            &b.topology,
-            &b.positions,
-            &pairs,
-            &opts,
-            &mut progress,
-        );
-        bar.finish_and_clear();
-        let (dirs, report) = result.map_err(fail)?;
-        write_off(&args.output, &b.topology, &dirs).map_err(CliError::input)?;
-        (report, None)
-    };
+    }
+    write_off(&args.output, &refined.topology, &refined.directions).map_err(CliError::input)?;
     if args.stats {
         let stats = Stats {
             seconds: t0.elapsed().as_secs_f64(),
             report,
-            splits,
+            splits: args.refine.is_some().then_some(refined.splits.len()),
         };
         println!("{}", serde_json::to_string(&stats).map_err(CliError::input)?);
     }
