@@ -110,14 +110,6 @@ fn reference(m: &Mesh, faces: &[FaceId]) -> Sign {
     exact::sign_of(&sum)
 }
 
-fn negated(s: Sign) -> Sign {
-    match s {
-        Sign::Positive => Sign::Negative,
-        Sign::Negative => Sign::Positive,
-        Sign::Zero => Sign::Zero,
-    }
-}
-
 fuzz_target!(|input: Input| {
     let mut positions: Vec<Point3> = Vec::new();
     let mut triangles: Vec<[u32; 3]> = Vec::new();
@@ -168,7 +160,7 @@ fuzz_target!(|input: Input| {
     let after = flipped.volume_signs().expect("finite");
     for c in 0..labels.count {
         let want = if reverse[c] {
-            signs[c].map(negated)
+            signs[c].map(Sign::reversed)
         } else {
             signs[c]
         };
