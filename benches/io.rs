@@ -11,6 +11,10 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
+/// As the `shapespace` command: large blocks in transparent huge pages.
+#[global_allocator]
+static ALLOCATOR: shapespace::alloc::HugePages = shapespace::alloc::HugePages;
+
 /// A torus of `n × m` quads split into 2nm triangles.
 fn torus(n: usize, m: usize) -> Mesh {
     let mut positions = Vec::with_capacity(n * m);

@@ -9,6 +9,10 @@ use shapespace::mesh::{MeshInfo, Topology};
 use std::hint::black_box;
 use std::time::Duration;
 
+/// As the `shapespace` command: large blocks in transparent huge pages.
+#[global_allocator]
+static ALLOCATOR: shapespace::alloc::HugePages = shapespace::alloc::HugePages;
+
 /// `w × h` squares with seeded random diagonals: (vertex count, 2wh triangles).
 fn grid(w: usize, h: usize, seed: u64) -> (usize, Vec<[u32; 3]>) {
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);

@@ -25,6 +25,10 @@ use std::time::Instant;
 use shapespace::mesh::{io, Mesh};
 use shapespace::param::disk::{parameterize_disk, DiskOptions, FlipPolicy, Spacing, Weights};
 
+/// As the `shapespace` command: large blocks in transparent huge pages.
+#[global_allocator]
+static ALLOCATOR: shapespace::alloc::HugePages = shapespace::alloc::HugePages;
+
 /// Perturbed grid disk of radius `r` with a gentle bump.
 fn grid_disk(r: i64, seed: u64) -> Mesh {
     shapespace::gen::grid_disk(r, seed, 0.4, [4.0, 9.0, 13.0], false).expect("grid disk")

@@ -15,6 +15,10 @@ use shapespace::param::check::check_sphere;
 use shapespace::param::sphere::{embed_sphere, SphereMap, SphereMethod, SphereOptions};
 use shapespace::param::TopologySummary;
 
+/// As the `shapespace` command: large blocks in transparent huge pages.
+#[global_allocator]
+static ALLOCATOR: shapespace::alloc::HugePages = shapespace::alloc::HugePages;
+
 fn meshes() -> Vec<PathBuf> {
     let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/data/meshes");
     let only: Option<Vec<String>> = std::env::var("SHAPESPACE_BENCH_MESHES")

@@ -6,13 +6,15 @@
 //! [`mesh`] (K, V) → [`param`] (embed on disk or sphere) → [`align`] (features)
 //! → [`overlay`] (exact map overlay, common mesh) → paths → space / anim / glyph.
 //! Everything combinatorial rests on the exact predicates of [`kernel`].
-// Unsafe code is denied crate-wide; the one audited exception is a `vzeroupper` after faer's
-// dense kernels (`param::multifrontal::clear_upper_vector_state`).
+// Unsafe code is denied crate-wide; the audited exceptions are a `vzeroupper` after faer's
+// dense kernels (`param::multifrontal::clear_upper_vector_state`) and the huge-page
+// allocator (`alloc`), which forwards to the system allocator.
 #![deny(unsafe_code)]
 #![deny(rustdoc::broken_intra_doc_links)]
 #![warn(clippy::unwrap_used)]
 
 pub mod align;
+pub mod alloc;
 pub mod cli;
 pub mod gen;
 pub mod kernel;

@@ -8,6 +8,11 @@
 
 use clap::Parser;
 
+/// Large blocks in transparent huge pages: fewer page faults and TLB misses on the big
+/// arrays of an overlay or a factorization (see `shapespace::alloc`).
+#[global_allocator]
+static ALLOCATOR: shapespace::alloc::HugePages = shapespace::alloc::HugePages;
+
 fn main() {
     std::panic::set_hook(Box::new(|info| {
         let payload = info
