@@ -29,6 +29,12 @@ pub fn orient2d(a: Point2, b: Point2, c: Point2) -> Sign {
     if -det > bound {
         return Sign::Negative;
     }
+    // A coordinate difference that is exactly zero in each product (two equal points, or
+    // three on one axis-parallel line: the frame corners of a planar overlay give these)
+    // makes both products, and so the determinant, exactly 0 without the exact stage.
+    if (a[0] == c[0] || b[1] == c[1]) && (a[1] == c[1] || b[0] == c[0]) {
+        return Sign::Zero;
+    }
     orient2d_exact(a, b, c)
 }
 
@@ -212,5 +218,28 @@ mod tests {
         let c = [24.0, f64::from_bits(24.0f64.to_bits() + 1)];
         assert_eq!(orient2d(a, b, c), Sign::Positive);
         assert_eq!(orient2d(a, b, [24.0, 24.0]), Sign::Zero);
+    }
+
+    #[test]
+    fn repeated_points_and_axis_lines_are_zero_without_the_exact_stage() {
+        let (p, q) = ([-4.0, -4.0], [12.0, -4.0]);
+        let tiny = [f64::from_bits(1), 0.5];
+        let before = stats::this_thread();
+        for (a, b, c) in [
+            (p, q, q),
+            (q, tiny, q),
+            (tiny, q, q),
+            (p, p, p),
+            (p, q, [1e300, -4.0]),
+            ([3.0, 1e-300], [3.0, 7.0], [3.0, -1e300]),
+        ] {
+            assert_eq!(orient2d(a, b, c), Sign::Zero, "{a:?} {b:?} {c:?}");
+            assert_eq!(exact::orient2d(a, b, c), Sign::Zero);
+        }
+        let used = stats::this_thread().since(before);
+        assert_eq!((used.calls, used.exact_fallbacks), (6, 0));
+        // Nearly on an axis line, or nearly repeated, still goes to the exact stage.
+        assert_eq!(orient2d(p, q, [1e300, f64::from_bits((-4.0f64).to_bits() - 1)]), Sign::Positive);
+        assert_eq!(orient2d(tiny, [f64::from_bits(2), 0.5], [f64::from_bits(3), 0.5 + 1e-16]), Sign::Positive);
     }
 }

@@ -36,6 +36,10 @@ pub fn orient(a: Point3, b: Point3, c: Point3) -> Sign {
     if -det > bound {
         return Sign::Negative;
     }
+    // Two equal vectors (a shared vertex) make the determinant exactly 0.
+    if a == b || b == c || a == c {
+        return Sign::Zero;
+    }
     orient_exact(a, b, c)
 }
 
@@ -381,6 +385,18 @@ mod tests {
         // Unnormalised, nearly coplanar with the origin.
         let c = [1.0, 1.0, f64::from_bits(1)];
         assert_eq!(orient(x, y, c), Sign::Positive);
+    }
+
+    #[test]
+    fn repeated_directions_are_zero_without_the_exact_stage() {
+        let (a, b) = ([1e-300, 2.0, -3.0], [5.0, f64::from_bits(1), 1e300]);
+        let before = stats::this_thread();
+        for (x, y, z) in [(a, a, b), (a, b, a), (b, a, a), (a, a, a)] {
+            assert_eq!(orient(x, y, z), Sign::Zero);
+            assert_eq!(exact::sphere_orient(x, y, z), Sign::Zero);
+        }
+        let used = stats::this_thread().since(before);
+        assert_eq!((used.calls, used.exact_fallbacks), (4, 0));
     }
 
     #[test]
