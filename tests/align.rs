@@ -628,6 +628,29 @@ fn other_real_pairs_align_by_layout() {
     }
 }
 
+/// Pairs whose six axis-extreme features must travel far and in different directions
+/// (the cow is long along x, the others along z, so its extremes pair nose with flank):
+/// paths traced in B's own geometry, or under the least-squares linear map, wind around
+/// each other and the layout found none. Under the interpolating guide, which puts each
+/// feature on its target, it lays all six out.
+#[test]
+fn features_travelling_far_align_under_the_interpolating_guide() {
+    for (a, b, method) in [
+        ("cow.off", "spot.obj", SphereMethod::Relax),
+        ("bunny.off", "cow.off", SphereMethod::Relax),
+        ("decimated-max.obj", "bunny.off", SphereMethod::Relax),
+        ("cow.off", "bumpy.off", SphereMethod::Stereo),
+    ] {
+        if let Some(r) = real_case(a, method, b, method, &common::AXES) {
+            assert!(
+                r.rms_angle_rotated > 0.3,
+                "{a} ← {b}: the features start far apart: {r:?}"
+            );
+            assert_eq!(r.method, Method::Layout, "{a} ← {b}: {r:?}");
+        }
+    }
+}
+
 /// The shared horse faces inward (negative signed volume), so its sphere embedding is the
 /// mirror image of an outward mesh's and its features come in the opposite order: an
 /// order mismatch whose message names `shapespace orient`. Turned outward by its exact

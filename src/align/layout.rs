@@ -18,7 +18,8 @@
 //!    corners between the right neighbouring paths (so the cyclic order around each
 //!    corner is T's), with room left there for the paths still to come. Dijkstra on B's
 //!    edge graph, lengths the angles between B's directions (pulled toward A's features
-//!    by a least-squares linear map, only as guidance), longer next to traced paths; a
+//!    by a least-squares linear map, or, when that fails, by a smooth interpolant that
+//!    puts each feature on its target; only as guidance), longer next to traced paths; a
 //!    spanning tree of T first, then the edges that close faces; on failure the failing
 //!    edge goes first and tracing restarts. A path meets its own corners only with its
 //!    end edges and has no chords, so no patch gets a *dividing edge* (an edge of B
@@ -1338,6 +1339,75 @@ fn guide_map(from: &[Point3], to: &[Point3]) -> Option<[[f64; 3]; 3]> {
     ok.then_some(m)
 }
 
+/// The map x ↦ f(x̂) / |f(x̂)| with f the polyharmonic interpolant (φ(r) = r, plus an
+/// affine part) of B's unit feature directions `from` onto A's `to`: every feature lands
+/// on its target, and f is smooth and as little bent as interpolation allows in
+/// between. Where features must travel far and in different directions, no linear map
+/// comes close, and paths measured in B's own geometry (or the linear map's) wind around
+/// each other; in this guide T's arcs are short again. It need not be injective: it only
+/// measures path lengths. `None` when the features are coplanar (the affine part is not
+/// determined) or the map degenerates (a vertex sent to 0 or a non-finite value).
+fn interpolating_guide(
+    dirs: &VertexData<Point3>,
+    from: &[Point3],
+    to: &[Point3],
+) -> Option<VertexData<Point3>> {
+    let k = from.len();
+    if k < 4 || k != to.len() {
+        return None;
+    }
+    let (b, a): (Vec<Point3>, Vec<Point3>) = (
+        from.iter().map(|&x| vec::normalize(x)).collect(),
+        to.iter().map(|&x| vec::normalize(x)).collect(),
+    );
+    // [Φ P; Pᵀ 0] [w; c] = [A; 0] with Φᵢⱼ = |b̂ᵢ − b̂ⱼ|, P = [1 b̂ᵢᵀ].
+    let m = k + 4;
+    let mut sys = nalgebra::DMatrix::<f64>::zeros(m, m);
+    let mut rhs = nalgebra::DMatrix::<f64>::zeros(m, 3);
+    for i in 0..k {
+        for j in 0..k {
+            sys[(i, j)] = vec::norm(vec::sub(b[i], b[j]));
+        }
+        let p = [1.0, b[i][0], b[i][1], b[i][2]];
+        for (c, &x) in p.iter().enumerate() {
+            sys[(i, k + c)] = x;
+            sys[(k + c, i)] = x;
+        }
+        for c in 0..3 {
+            rhs[(i, c)] = a[i][c];
+        }
+    }
+    let coef = sys.lu().solve(&rhs)?;
+    if coef.iter().any(|x| !x.is_finite()) {
+        return None;
+    }
+    let row = |r: usize| [coef[(r, 0)], coef[(r, 1)], coef[(r, 2)]];
+    let map = |x: Point3| -> Option<Point3> {
+        let mut y = row(k);
+        for (c, &xc) in x.iter().enumerate() {
+            y = vec::add(y, vec::scale(row(k + 1 + c), xc));
+        }
+        for (i, &bi) in b.iter().enumerate() {
+            y = vec::add(y, vec::scale(row(i), vec::norm(vec::sub(x, bi))));
+        }
+        let n = vec::norm(y);
+        (n > 1e-9 && n.is_finite()).then(|| vec::scale(y, 1.0 / n))
+    };
+    // A nearly singular system solves to large, finite nonsense: the interpolation
+    // itself is the test.
+    if b.iter()
+        .zip(&a)
+        .any(|(&bi, &ai)| map(bi).is_none_or(|y| angle(y, ai) > 1e-9))
+    {
+        return None;
+    }
+    dirs.values()
+        .iter()
+        .map(|&d| map(vec::normalize(d)))
+        .collect::<Option<Vec<_>>>()
+        .map(VertexData::from_vec)
+}
+
 /// [`LayoutFailure::BadInput`] unless `dirs` has one direction per vertex of B and the
 /// targets are distinct vertices of B.
 fn check_input(
@@ -1377,7 +1447,9 @@ pub struct Plan {
 
 /// Steps 1 to 4 of the module doc, checked exactly: first with B's directions `dirs`
 /// pulled toward A's feature arrangement by the least-squares linear map (when it
-/// preserves orientation), then, if that fails, with `dirs` as they are.
+/// preserves orientation), then, if that fails, with `dirs` as they are, and last with
+/// the interpolating guide, which puts every feature on its target (for features that
+/// travel far and in different directions).
 ///
 /// # Errors
 /// The first attempt's [`LayoutFailure`].
@@ -1394,6 +1466,7 @@ pub fn plan(
         guides.push(dirs.map(|&p| vec::normalize([vec::dot(m[0], p), vec::dot(m[1], p), vec::dot(m[2], p)])));
     }
     guides.push(dirs.clone());
+    guides.extend(interpolating_guide(dirs, &from, &to));
     let mut first_failure = None;
     for guide in &guides {
         match construct(topology, guide, targets) {
@@ -1534,6 +1607,50 @@ mod tests {
         // Mirrored features: no orientation-preserving linear map fits them.
         let mirrored: Vec<Point3> = to.iter().map(|p| [-p[0], p[1], p[2]]).collect();
         assert_eq!(guide_map(&mirrored, &to), None);
+    }
+
+    #[test]
+    fn the_interpolating_guide_puts_features_on_their_targets() {
+        let to: Vec<Point3> = [
+            [1.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [0.0, 0.0, 1.0],
+            [-0.6, -0.5, 0.1],
+            [0.2, -0.7, -0.6],
+            [-0.3, 0.4, -0.8],
+        ]
+        .map(vec::normalize)
+        .to_vec();
+        // B's features far from A's and moving in different directions: a twist about z
+        // by an angle that grows with height, unlike any linear map.
+        let twist = |p: Point3| {
+            let (s, c) = (1.5 * (p[2] + 1.0)).sin_cos();
+            [c * p[0] - s * p[1], s * p[0] + c * p[1], p[2]]
+        };
+        let from: Vec<Point3> = to.iter().map(|&p| twist(p)).collect();
+        // The features and a few other directions.
+        let mut dirs = from.clone();
+        dirs.extend([[0.3, 0.3, 0.9], [-0.9, 0.1, -0.1]].map(vec::normalize));
+        let g = interpolating_guide(&VertexData::from_vec(dirs.clone()), &from, &to).expect("guide");
+        for (i, a) in to.iter().enumerate() {
+            assert!(
+                angle(g.values()[i], *a) < 1e-12,
+                "feature {i}: {:?} vs {a:?}",
+                g.values()[i]
+            );
+        }
+        assert!(g.values().iter().all(|p| (vec::norm(*p) - 1.0).abs() < 1e-12));
+        // Coplanar features leave the affine part undetermined.
+        let flat: Vec<Point3> = (0..5)
+            .map(|i| {
+                let t = i as f64;
+                [t.cos(), t.sin(), 0.0]
+            })
+            .collect();
+        assert_eq!(
+            interpolating_guide(&VertexData::from_vec(flat.clone()), &flat, &to[..5]),
+            None
+        );
     }
 
     #[test]

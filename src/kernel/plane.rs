@@ -239,7 +239,13 @@ mod tests {
         let used = stats::this_thread().since(before);
         assert_eq!((used.calls, used.exact_fallbacks), (6, 0));
         // Nearly on an axis line, or nearly repeated, still goes to the exact stage.
-        assert_eq!(orient2d(p, q, [1e300, f64::from_bits((-4.0f64).to_bits() - 1)]), Sign::Positive);
-        assert_eq!(orient2d(tiny, [f64::from_bits(2), 0.5], [f64::from_bits(3), 0.5 + 1e-16]), Sign::Positive);
+        assert_eq!(
+            orient2d(p, q, [1e300, f64::from_bits((-4.0f64).to_bits() - 1)]),
+            Sign::Positive
+        );
+        assert_eq!(
+            orient2d(tiny, [f64::from_bits(2), 0.5], [f64::from_bits(3), 0.5 + 1e-16]),
+            Sign::Positive
+        );
     }
 }
