@@ -9,7 +9,8 @@ use rand_chacha::ChaCha8Rng;
 use shapespace::align::hull::convex_hull;
 use shapespace::align::rotation::{apply, Rotation};
 use shapespace::align::{
-    align, align_refining, parse_features, AlignError, AlignOptions, FeaturePair, Refined, Split, WarpOptions,
+    align, align_refining, parse_features, AlignError, AlignOptions, FeaturePair, Guide, Refined, Split,
+    WarpOptions,
 };
 use shapespace::kernel::{vec, Point3};
 use shapespace::mesh::{io, Facing, Mesh, VertexData, VertexId};
@@ -632,14 +633,17 @@ fn other_real_pairs_align_by_layout() {
 /// (the cow is long along x, the others along z, so its extremes pair nose with flank):
 /// paths traced in B's own geometry, or under the least-squares linear map, wind around
 /// each other and the layout found none. Under the interpolating guide, which puts each
-/// feature on its target, it lays all six out.
+/// feature on its target (the first four), or under B's directions moved part of the way
+/// toward it (the last two), it lays all six out.
 #[test]
 fn features_travelling_far_align_under_the_interpolating_guide() {
-    for (a, b, method) in [
-        ("cow.off", "spot.obj", SphereMethod::Relax),
-        ("bunny.off", "cow.off", SphereMethod::Relax),
-        ("decimated-max.obj", "bunny.off", SphereMethod::Relax),
-        ("cow.off", "bumpy.off", SphereMethod::Stereo),
+    for (a, b, method, partial) in [
+        ("cow.off", "spot.obj", SphereMethod::Relax, false),
+        ("bunny.off", "cow.off", SphereMethod::Relax, false),
+        ("decimated-max.obj", "bunny.off", SphereMethod::Relax, false),
+        ("cow.off", "bumpy.off", SphereMethod::Stereo, false),
+        ("cheburashka.off", "bumpy.off", SphereMethod::Relax, true),
+        ("bunny.off", "cheburashka.off", SphereMethod::Stereo, true),
     ] {
         if let Some(r) = real_case(a, method, b, method, &common::AXES) {
             assert!(
@@ -647,6 +651,15 @@ fn features_travelling_far_align_under_the_interpolating_guide() {
                 "{a} ← {b}: the features start far apart: {r:?}"
             );
             assert_eq!(r.method, Method::Layout, "{a} ← {b}: {r:?}");
+            let guide = r.layout.map(|l| l.guide);
+            if partial {
+                assert!(
+                    matches!(guide, Some(Guide::TowardInterpolant { .. })),
+                    "{a} ← {b}: {guide:?}"
+                );
+            } else {
+                assert_eq!(guide, Some(Guide::Interpolant), "{a} ← {b}");
+            }
         }
     }
 }

@@ -19,7 +19,8 @@
 //!    corner is T's), with room left there for the paths still to come. Dijkstra on B's
 //!    edge graph, lengths the angles between B's directions (pulled toward A's features
 //!    by a least-squares linear map, or, when that fails, by a smooth interpolant that
-//!    puts each feature on its target; only as guidance), longer next to traced paths; a
+//!    puts each feature on its target, or part of the way toward it; only as guidance),
+//!    longer next to traced paths; a
 //!    spanning tree of T first, then the edges that close faces; on failure the failing
 //!    edge goes first and tracing restarts. A path meets its own corners only with its
 //!    end edges and has no chords, so no patch gets a *dividing edge* (an edge of B
@@ -79,6 +80,26 @@ pub struct LayoutReport {
     pub interior_vertices: usize,
     /// Relaxation sweeps run after the layout.
     pub relax_sweeps: usize,
+    /// The guide under which the paths were found (see [`plan`]).
+    pub guide: Guide,
+}
+
+/// The geometry of B in which [`plan`] measured the paths that worked.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum Guide {
+    /// B's directions under the least-squares linear map toward A's features.
+    LinearFit,
+    /// B's directions as given.
+    #[default]
+    Own,
+    /// The interpolant that puts every feature on its target.
+    Interpolant,
+    /// B's directions moved the fraction `t` of the way toward the interpolant.
+    TowardInterpolant {
+        /// The fraction (one of [`PARTIAL_GUIDES`]).
+        t: f64,
+    },
 }
 
 /// Why the layout did not apply or failed. Lines are the features file's; line 0 is an
@@ -950,7 +971,11 @@ fn trace_paths(
 }
 
 /// Restarts of `trace_paths`, each with the edge that failed last moved to the front.
-const MAX_ATTEMPTS: usize = 40;
+pub const MAX_ATTEMPTS: usize = 40;
+
+/// How far B's directions are moved toward the interpolating guide in the last guides
+/// [`plan`] tries (1 is the interpolating guide itself, tried before these).
+pub const PARTIAL_GUIDES: [f64; 2] = [0.5, 0.25];
 
 /// The edges of T in tracing order: a spanning tree by Kruskal over `priority` (so
 /// that no path closes a cycle before every corner is reached), then the others, both
@@ -1443,16 +1468,22 @@ pub struct Plan {
     pub directions: VertexData<Point3>,
     /// Vertices placed by a Tutte solve.
     pub interior_vertices: usize,
+    /// The guide the paths were measured in.
+    pub guide: Guide,
 }
 
 /// Steps 1 to 4 of the module doc, checked exactly: first with B's directions `dirs`
 /// pulled toward A's feature arrangement by the least-squares linear map (when it
 /// preserves orientation), then, if that fails, with `dirs` as they are, and last with
 /// the interpolating guide, which puts every feature on its target (for features that
-/// travel far and in different directions).
+/// travel far and in different directions), and with `dirs` moved part of the way toward
+/// it ([`PARTIAL_GUIDES`]).
 ///
 /// # Errors
 /// The first attempt's [`LayoutFailure`].
+///
+/// # Complexity
+/// Up to five constructions; one that fails costs at most [`MAX_ATTEMPTS`] tracings.
 pub fn plan(
     topology: &Topology,
     dirs: &VertexData<Point3>,
@@ -1461,16 +1492,36 @@ pub fn plan(
     check_input(topology, dirs, targets)?;
     let from: Vec<Point3> = targets.iter().map(|t| dirs[t.vertex]).collect();
     let to: Vec<Point3> = targets.iter().map(|t| t.direction).collect();
-    let mut guides = Vec::with_capacity(2);
+    let mut guides = Vec::with_capacity(3 + PARTIAL_GUIDES.len());
     if let Some(m) = guide_map(&from, &to) {
-        guides.push(dirs.map(|&p| vec::normalize([vec::dot(m[0], p), vec::dot(m[1], p), vec::dot(m[2], p)])));
+        let fit = dirs.map(|&p| vec::normalize([vec::dot(m[0], p), vec::dot(m[1], p), vec::dot(m[2], p)]));
+        guides.push((Guide::LinearFit, fit));
     }
-    guides.push(dirs.clone());
-    guides.extend(interpolating_guide(dirs, &from, &to));
+    guides.push((Guide::Own, dirs.clone()));
+    if let Some(g) = interpolating_guide(dirs, &from, &to) {
+        // Part of the way there too: which guide lets every path through depends on B's
+        // finer geometry (measured on the shared meshes: each of these adds pairs the
+        // others miss), and a failed one costs only its tracing.
+        let partial: Vec<(Guide, VertexData<Point3>)> = PARTIAL_GUIDES
+            .iter()
+            .map(|&t| {
+                let mix = dirs.values().iter().zip(g.values());
+                let moved = mix.map(|(&d, &x)| {
+                    vec::normalize(vec::add(vec::scale(vec::normalize(d), 1.0 - t), vec::scale(x, t)))
+                });
+                (
+                    Guide::TowardInterpolant { t },
+                    VertexData::from_vec(moved.collect()),
+                )
+            })
+            .collect();
+        guides.push((Guide::Interpolant, g));
+        guides.extend(partial);
+    }
     let mut first_failure = None;
-    for guide in &guides {
+    for (kind, guide) in &guides {
         match construct(topology, guide, targets) {
-            Ok(plan) => return Ok(plan),
+            Ok(plan) => return Ok(Plan { guide: *kind, ..plan }),
             Err(e) => {
                 first_failure.get_or_insert(e);
             }
@@ -1505,6 +1556,7 @@ fn construct(
         patches,
         directions,
         interior_vertices,
+        guide: Guide::Own,
     })
 }
 
@@ -1530,6 +1582,7 @@ pub fn layout(
         path_vertices: plan.paths.iter().map(|p| p.vertices.len() - 2).sum(),
         interior_vertices: plan.interior_vertices,
         relax_sweeps: 0,
+        guide: plan.guide,
     };
     if opts.relax_sweeps > 0 {
         let mut pinned = vec![false; topology.vertex_count()];

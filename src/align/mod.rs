@@ -34,7 +34,7 @@ pub mod warp;
 
 pub use error::AlignError;
 pub use features::{parse_features, FeaturePair};
-pub use layout::{LayoutFailure, LayoutOptions, LayoutReport};
+pub use layout::{Guide, LayoutFailure, LayoutOptions, LayoutReport};
 pub use refine::Split;
 pub use warp::{WarpOptions, WarpReport};
 
