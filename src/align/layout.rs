@@ -1371,7 +1371,8 @@ fn guide_map(from: &[Point3], to: &[Point3]) -> Option<[[f64; 3]; 3]> {
 /// comes close, and paths measured in B's own geometry (or the linear map's) wind around
 /// each other; in this guide T's arcs are short again. It need not be injective: it only
 /// measures path lengths. `None` when the features are coplanar (the affine part is not
-/// determined) or the map degenerates (a vertex sent to 0 or a non-finite value).
+/// determined) or the map degenerates (a vertex sent to 0 or a non-finite value, or a
+/// feature more than 1e-9 rad from its target).
 fn interpolating_guide(
     dirs: &VertexData<Point3>,
     from: &[Point3],
@@ -1520,8 +1521,8 @@ pub fn plan(
     }
     let mut first_failure = None;
     for (kind, guide) in &guides {
-        match construct(topology, guide, targets) {
-            Ok(plan) => return Ok(Plan { guide: *kind, ..plan }),
+        match construct(topology, guide, *kind, targets) {
+            Ok(plan) => return Ok(plan),
             Err(e) => {
                 first_failure.get_or_insert(e);
             }
@@ -1530,10 +1531,11 @@ pub fn plan(
     Err(first_failure.unwrap_or(LayoutFailure::DegenerateHull))
 }
 
-/// The steps with `guide` as B's geometry.
+/// The steps with `guide` (of the given kind) as B's geometry.
 fn construct(
     topology: &Topology,
     guide: &VertexData<Point3>,
+    kind: Guide,
     targets: &[Target],
 ) -> Result<Plan, LayoutFailure> {
     let corners = corners(topology, guide, targets)?;
@@ -1556,7 +1558,7 @@ fn construct(
         patches,
         directions,
         interior_vertices,
-        guide: Guide::Own,
+        guide: kind,
     })
 }
 
