@@ -21,8 +21,8 @@
 //! CGAL's centre-(½, ½)-radius-½ circle is accounted for; faces stay counterclockwise.
 
 use super::error::ParamError;
-use super::multifrontal::{self, restrict_ordering, Graph};
-use super::solve::{solve_rows, Factorization, RowSystem, Structure};
+use super::multifrontal::{self, restrict_ordering, Graph, Symbolic};
+use super::solve::{solve_rows, Analysis, Factorization, RowSystem, Structure};
 use super::TopologySummary;
 use crate::kernel::vec::{cross, dot, norm, sub};
 use crate::kernel::{plane::orient2d, Point2, Point3, Sign};
@@ -143,9 +143,9 @@ pub enum VertexOrdering<'a> {
     /// from [`vertex_ordering`]); the fixed vertices are skipped. One that is not a
     /// permutation of the vertices is ignored (AMD is computed instead).
     Given(&'a [u32]),
-    /// As [`VertexOrdering::Given`], but asked for only when the rows are assembled (once
-    /// per solve): a caller can compute it on another thread meanwhile (the closure may
-    /// block until it is ready).
+    /// As [`VertexOrdering::Given`], but asked for only once the topology is checked (once
+    /// per solve, on a worker thread beside the assembly of the rows): a caller can compute
+    /// it on another thread meanwhile (the closure may block until it is ready).
     Deferred(&'a (dyn Fn() -> Vec<u32> + Sync)),
 }
 
@@ -337,25 +337,33 @@ pub fn solve_fixed_ordered(
         non_finite: Option<VertexId>,
     }
     const BLOCK: usize = 4096;
-    // Without a given ordering, AMD on the free vertices' graph runs beside the assembly.
-    let free_graph_amd = || {
+    // The symbolic analysis needs only the free vertices' graph and the ordering, so it is
+    // made beside the assembly of the rows. The graph's rows list the free neighbours in
+    // the order the rows do, which lets the solve check cheaply that it is their pattern.
+    let analyse = || -> Option<(Graph, Symbolic)> {
         let mut g = Graph {
             ptr: Vec::with_capacity(n + 1),
             idx: Vec::with_capacity(6 * n),
         };
         g.ptr.push(0);
         for &v in &free {
-            let start = g.idx.len();
             g.idx.extend(
                 topology
                     .neighbors(v)
                     .map(|w| index[w.index()])
                     .filter(|&j| j != FIXED),
             );
-            g.idx[start..].sort_unstable();
             g.ptr.push(g.idx.len());
         }
-        multifrontal::amd(&g)
+        let given = match ordering {
+            VertexOrdering::Amd => None,
+            VertexOrdering::Given(perm) => Some(restrict_ordering(perm, &index)),
+            VertexOrdering::Deferred(get) => Some(restrict_ordering(&get(), &index)),
+        };
+        let symbolic = given
+            .and_then(|perm| Symbolic::new(&g, &perm))
+            .or_else(|| Symbolic::new(&g, &multifrontal::amd(&g)))?;
+        Some((g, symbolic))
     };
     let assemble = || -> Vec<Block> {
         free.par_chunks(BLOCK)
@@ -407,9 +415,7 @@ pub fn solve_fixed_ordered(
             })
             .collect()
     };
-    let (blocks, computed_ordering) = rayon::join(assemble, || {
-        matches!(ordering, VertexOrdering::Amd).then(free_graph_amd)
-    });
+    let (blocks, analysis) = rayon::join(assemble, analyse);
     let nnz: usize = blocks.iter().map(|b| b.col.len()).sum();
     let mut sys = RowSystem {
         ptr: Vec::with_capacity(n + 1),
@@ -438,12 +444,11 @@ pub fn solve_fixed_ordered(
         (Weights::MeanValue, true) => Structure::MMatrix,
         _ => Structure::General,
     };
-    let free_ordering = match ordering {
-        VertexOrdering::Given(perm) => Some(restrict_ordering(perm, &index)),
-        VertexOrdering::Deferred(get) => Some(restrict_ordering(&get(), &index)),
-        VertexOrdering::Amd => computed_ordering,
+    let analysis = match &analysis {
+        Some((g, symbolic)) => Analysis::Made(g, symbolic),
+        None => Analysis::Amd,
     };
-    let (x, factorization) = solve_rows(&sys, structure, free_ordering.as_deref())?;
+    let (x, factorization) = solve_rows(&sys, structure, analysis)?;
     drop(sys);
     let uv = topology
         .vertices()

@@ -151,37 +151,50 @@ pub fn amd(g: &Graph) -> Vec<u32> {
     if n == 0 {
         return Vec::new();
     }
-    let idx: Vec<usize> = g.idx.iter().map(|&x| x as usize).collect();
     let identity = || (0..n as u32).collect();
     // faer's constructor asserts these; graphs are built here, so a violation is a bug
     // that may cost the ordering but must not panic.
     let valid = g.ptr.len() == n + 1
         && g.ptr.first() == Some(&0)
         && g.ptr.windows(2).all(|w| w[0] <= w[1])
-        && g.ptr.last() == Some(&idx.len())
-        && idx.iter().all(|&i| i < n);
+        && g.ptr.last() == Some(&g.idx.len())
+        && g.idx.iter().all(|&i| (i as usize) < n);
     if !valid {
         return identity();
     }
-    let sorted = (0..n).all(|i| idx[g.ptr[i]..g.ptr[i + 1]].windows(2).all(|w| w[0] < w[1]));
-    let sym = faer::sparse::SymbolicSparseColMatRef::new_unsorted_checked(n, n, &g.ptr, None, &idx);
-    let mut perm = vec![0usize; n];
-    let mut inv = vec![0usize; n];
+    // 32-bit indices when AMD's workspace (about 1.2 nnz + 8 n) surely stays within faer's
+    // signed 32-bit range: half the memory traffic of `usize`, the same ordering (on the
+    // 100k disk of `benches/param.rs`, 21 ms instead of 27).
+    let ordered = if 2 * (g.idx.len() + 8 * n) < i32::MAX as usize {
+        let ptr: Vec<u32> = g.ptr.iter().map(|&p| p as u32).collect();
+        amd_with::<u32>(n, &ptr, &g.idx)
+    } else {
+        let idx: Vec<usize> = g.idx.iter().map(|&x| x as usize).collect();
+        amd_with::<usize>(n, &g.ptr, &idx).map(|perm| perm.into_iter().map(|x| x as u32).collect())
+    };
+    ordered.unwrap_or_else(identity)
+}
+
+/// faer's AMD on the validated pattern `(ptr, idx)` with index type `I`; `None` if faer
+/// refuses (allocation failure).
+fn amd_with<I: faer::Index>(n: usize, ptr: &[I], idx: &[I]) -> Option<Vec<I>> {
+    use faer::sparse::linalg::amd;
+    let sorted = (0..n).all(|i| idx[ptr[i].zx()..ptr[i + 1].zx()].windows(2).all(|w| w[0] < w[1]));
+    let sym = faer::sparse::SymbolicSparseColMatRef::new_unsorted_checked(n, n, ptr, None, idx);
+    let mut perm = vec![I::truncate(0); n];
+    let mut inv = vec![I::truncate(0); n];
     // Without aggressive absorption: on the 100k disk of `benches/param.rs` as fast, and
     // 3 % fewer flops in the factor.
-    let control = faer::sparse::linalg::amd::Control {
+    let control = amd::Control {
         aggressive: false,
         ..Default::default()
     };
-    use faer::sparse::linalg::amd;
     let req = if sorted {
-        amd::order_scratch::<usize>(n, idx.len())
+        amd::order_scratch::<I>(n, idx.len())
     } else {
-        amd::order_maybe_unsorted_scratch::<usize>(n, idx.len())
+        amd::order_maybe_unsorted_scratch::<I>(n, idx.len())
     };
-    let Ok(mut mem) = faer::dyn_stack::MemBuffer::try_new(req) else {
-        return identity();
-    };
+    let mut mem = faer::dyn_stack::MemBuffer::try_new(req).ok()?;
     let stack = faer::dyn_stack::MemStack::new(&mut mem);
     // Sorted rows (the triangle graph) skip faer's sorting copy.
     let done = if sorted {
@@ -189,10 +202,7 @@ pub fn amd(g: &Graph) -> Vec<u32> {
     } else {
         amd::order_maybe_unsorted(&mut perm, &mut inv, sym, control, stack)
     };
-    match done {
-        Ok(_) => perm.into_iter().map(|x| x as u32).collect(),
-        Err(_) => identity(),
-    }
+    done.ok().map(|_| perm)
 }
 
 /// The symbolic analysis: ordering, supernodes, row structures, storage offsets.
@@ -216,6 +226,9 @@ pub struct Symbolic {
     l_ptr: Vec<usize>,
     /// Offsets of the `U` row panels (`k·r` values each; LU only).
     u_ptr: Vec<usize>,
+    /// Offsets of the diagonal blocks alone (`k·k` values each), the storage of an LU
+    /// factor that keeps only `U` (see [`factor_forward`]).
+    d_ptr: Vec<usize>,
     /// Largest front order `k + r`.
     max_front: usize,
 }
@@ -231,25 +244,6 @@ impl Symbolic {
     pub fn new(g: &Graph, perm: &[u32]) -> Option<Symbolic> {
         let (perm, iperm, parent) = Self::tree(g, perm)?;
         Some(Self::structure(g, perm, iperm, &parent))
-    }
-
-    /// [`Symbolic::new`] and [`Permuted::new`] of the matrix `(ptr, col, val)` at once: the
-    /// permuted matrix is built on another thread while the column counts, supernodes and
-    /// row structures are computed (both need only the postordered permutation).
-    pub fn with_matrix(
-        g: &Graph,
-        perm: &[u32],
-        ptr: &[usize],
-        col: &[u32],
-        val: &[f64],
-    ) -> Option<(Symbolic, Permuted)> {
-        let (perm, iperm, parent) = Self::tree(g, perm)?;
-        let (p2, i2) = (perm.clone(), iperm.clone());
-        let (sym, a) = rayon::join(
-            || Self::structure(g, perm, iperm, &parent),
-            || Permuted::build(&p2, &i2, ptr, col, val),
-        );
-        Some((sym, a?))
     }
 
     /// The elimination tree in postorder: the postordered permutation, its inverse, and
@@ -406,14 +400,17 @@ impl Symbolic {
         }
         let mut l_ptr = Vec::with_capacity(ns + 1);
         let mut u_ptr = Vec::with_capacity(ns + 1);
+        let mut d_ptr = Vec::with_capacity(ns + 1);
         l_ptr.push(0usize);
         u_ptr.push(0usize);
+        d_ptr.push(0usize);
         let mut max_front = 0;
         for s in 0..ns {
             let k = (sn[s + 1] - sn[s]) as usize;
             let r = row_ptr[s + 1] - row_ptr[s];
             l_ptr.push(l_ptr[s] + (k + r) * k);
             u_ptr.push(u_ptr[s] + k * r);
+            d_ptr.push(d_ptr[s] + k * k);
             max_front = max_front.max(k + r);
         }
         Symbolic {
@@ -427,6 +424,7 @@ impl Symbolic {
             children,
             l_ptr,
             u_ptr,
+            d_ptr,
             max_front,
         }
     }
@@ -643,56 +641,127 @@ impl Permuted {
     }
 
     fn build(perm: &[u32], iperm: &[u32], ptr: &[usize], col: &[u32], val: &[f64]) -> Option<Permuted> {
+        use rayon::prelude::*;
         let n = perm.len();
-        if ptr.len() != n + 1 || col.len() != val.len() || ptr.last() != Some(&col.len()) {
+        if iperm.len() != n || ptr.len() != n + 1 || col.len() != val.len() || ptr.last() != Some(&col.len())
+        {
             return None;
         }
         let mut out_ptr = Vec::with_capacity(n + 1);
         out_ptr.push(0usize);
-        let mut out_col: Vec<u32> = Vec::with_capacity(col.len());
-        let mut row_val: Vec<f64> = Vec::with_capacity(col.len());
-        let mut buf: Vec<(u32, f64)> = Vec::with_capacity(16);
-        for (new, &old) in perm.iter().enumerate() {
+        for &old in perm {
             let old = old as usize;
-            let (lo, hi) = (*ptr.get(old)?, *ptr.get(old + 1)?);
-            buf.clear();
-            for t in lo..hi {
-                let c = *iperm.get(*col.get(t)? as usize)?;
-                buf.push((c, val[t]));
-            }
-            buf.sort_unstable_by_key(|e| e.0);
-            if buf.windows(2).any(|w| w[0].0 == w[1].0)
-                || buf.binary_search_by_key(&(new as u32), |e| e.0).is_err()
-            {
-                return None;
-            }
-            out_col.extend(buf.iter().map(|e| e.0));
-            row_val.extend(buf.iter().map(|e| e.1));
-            out_ptr.push(out_col.len());
+            let len = ptr.get(old + 1)?.checked_sub(*ptr.get(old)?)?;
+            out_ptr.push(out_ptr[out_ptr.len() - 1] + len);
         }
-        // Column part by a counting-sort transpose: scanning rows in increasing order puts
-        // the transposed entries of row j in increasing column order, i.e. in the order of
-        // row j's own (symmetric) pattern.
-        let mut next: Vec<usize> = out_ptr[..n].to_vec();
-        let mut col_val = vec![0.0; row_val.len()];
-        for i in 0..n {
-            for t in out_ptr[i]..out_ptr[i + 1] {
-                let j = out_col[t] as usize;
-                let slot = next[j];
-                if slot >= out_ptr[j + 1] || out_col[slot] as usize != i {
-                    return None; // not structurally symmetric
+        let nnz = col.len();
+        if out_ptr[n] != nnz {
+            return None; // `perm` is not a permutation
+        }
+        let mut out_col = vec![0u32; nnz];
+        let mut row_val = vec![0.0f64; nnz];
+        // Rows in parallel blocks: each block owns the slices of its rows.
+        let blocks = row_blocks(&out_ptr, &mut out_col, &mut row_val, PERMUTE_BLOCK);
+        let rows_ok = blocks.into_par_iter().all(|(rows, cols, vals)| {
+            let base = out_ptr[rows.start];
+            let mut buf: Vec<(u32, f64)> = Vec::with_capacity(16);
+            rows.into_iter().all(|new| {
+                let old = perm[new] as usize;
+                buf.clear();
+                for t in ptr[old]..ptr[old + 1] {
+                    match iperm.get(col[t] as usize) {
+                        Some(&c) if (c as usize) < n => buf.push((c, val[t])),
+                        _ => return false,
+                    }
                 }
-                col_val[slot] = row_val[t];
-                next[j] += 1;
-            }
+                buf.sort_unstable_by_key(|e| e.0);
+                if buf.windows(2).any(|w| w[0].0 == w[1].0)
+                    || buf.binary_search_by_key(&(new as u32), |e| e.0).is_err()
+                {
+                    return false;
+                }
+                let at = out_ptr[new] - base;
+                for (k, &(c, v)) in buf.iter().enumerate() {
+                    cols[at + k] = c;
+                    vals[at + k] = v;
+                }
+                true
+            })
+        });
+        if !rows_ok {
+            return None;
         }
-        Some(Permuted {
+        // Column part: entry (i, j) gets a_ji, found in row j (sorted) by binary search; a
+        // missing partner means the pattern is not structurally symmetric.
+        let mut col_val = vec![0.0f64; nnz];
+        let blocks = value_blocks(&out_ptr, &mut col_val, PERMUTE_BLOCK);
+        let cols_ok = blocks.into_par_iter().all(|(rows, dst)| {
+            let base = out_ptr[rows.start];
+            rows.into_iter().all(|i| {
+                (out_ptr[i]..out_ptr[i + 1]).all(|t| {
+                    let j = out_col[t] as usize;
+                    let partner = &out_col[out_ptr[j]..out_ptr[j + 1]];
+                    match partner.binary_search(&(i as u32)) {
+                        Ok(q) => {
+                            dst[t - base] = row_val[out_ptr[j] + q];
+                            true
+                        }
+                        Err(_) => false,
+                    }
+                })
+            })
+        });
+        cols_ok.then_some(Permuted {
             ptr: out_ptr,
             col: out_col,
             row_val,
             col_val,
         })
     }
+}
+
+/// Rows per parallel block of [`Permuted::new`].
+const PERMUTE_BLOCK: usize = 4096;
+
+/// Splits two arrays laid out by the row offsets `ptr` into blocks of `rows` rows each:
+/// `(row range, its columns, its values)`.
+#[allow(clippy::type_complexity)]
+fn row_blocks<'a>(
+    ptr: &[usize],
+    cols: &'a mut [u32],
+    vals: &'a mut [f64],
+    rows: usize,
+) -> Vec<(std::ops::Range<usize>, &'a mut [u32], &'a mut [f64])> {
+    let n = ptr.len() - 1;
+    let mut out = Vec::with_capacity(n.div_ceil(rows));
+    let (mut cols, mut vals) = (cols, vals);
+    for start in (0..n).step_by(rows) {
+        let end = (start + rows).min(n);
+        let len = ptr[end] - ptr[start];
+        let (c, c_rest) = std::mem::take(&mut cols).split_at_mut(len);
+        let (v, v_rest) = std::mem::take(&mut vals).split_at_mut(len);
+        (cols, vals) = (c_rest, v_rest);
+        out.push((start..end, c, v));
+    }
+    out
+}
+
+/// As [`row_blocks`], for one array of values.
+fn value_blocks<'a>(
+    ptr: &[usize],
+    vals: &'a mut [f64],
+    rows: usize,
+) -> Vec<(std::ops::Range<usize>, &'a mut [f64])> {
+    let n = ptr.len() - 1;
+    let mut out = Vec::with_capacity(n.div_ceil(rows));
+    let mut vals = vals;
+    for start in (0..n).step_by(rows) {
+        let end = (start + rows).min(n);
+        let (v, rest) = std::mem::take(&mut vals).split_at_mut(ptr[end] - ptr[start]);
+        vals = rest;
+        out.push((start..end, v));
+    }
+    out
 }
 
 /// Which factorization.
@@ -704,12 +773,15 @@ pub enum Kind {
     Lu,
 }
 
-/// A numeric factorization, for [`solve_in_place`].
+/// A numeric factorization, for [`solve_in_place`] and [`solve_upper_in_place`].
 #[derive(Clone, Debug)]
 pub struct Factor {
     kind: Kind,
+    /// The `L` panels (offsets `l_ptr`), or for an LU factor without `L` only the diagonal
+    /// blocks (offsets `d_ptr`), whose upper triangles belong to `U`.
     l: Vec<f64>,
     u: Vec<f64>,
+    lower: bool,
 }
 
 impl Factor {
@@ -717,11 +789,30 @@ impl Factor {
     pub fn kind(&self) -> Kind {
         self.kind
     }
+
+    /// Whether `L` is kept, as [`solve_in_place`] needs (a Cholesky factor always keeps it;
+    /// an LU factor from [`factor_forward`] does not).
+    pub fn has_lower(&self) -> bool {
+        self.lower
+    }
+
+    /// Offsets into `l` and the row stride of its panels for supernode `s`.
+    fn panel<'a>(&'a self, sym: &Symbolic, s: usize) -> (&'a [f64], usize) {
+        let k = (sym.sn[s + 1] - sym.sn[s]) as usize;
+        if self.lower {
+            let m = k + sym.row_ptr[s + 1] - sym.row_ptr[s];
+            (&self.l[sym.l_ptr[s]..sym.l_ptr[s + 1]], m)
+        } else {
+            (&self.l[sym.d_ptr[s]..sym.d_ptr[s + 1]], k)
+        }
+    }
 }
 
 /// Reusable buffers of the numeric phase.
 struct Work {
     front: Vec<f64>,
+    /// The front's right-hand sides, when the forward elimination runs with the factor.
+    b: Option<Vec<[f64; 2]>>,
     map: Vec<u32>,
     stack: Vec<f64>,
     starts: Vec<usize>,
@@ -731,8 +822,10 @@ struct Work {
 
 /// Assembles the front of supernode `s` into `w.front` (`m × m`, column-major, zeroed
 /// here): the matrix entries of the block's columns (and, for LU, rows), then the children's
-/// update matrices, which are the top entries of the stack (popped).
-fn assemble(sym: &Symbolic, s: usize, a: &Permuted, kind: Kind, w: &mut Work) {
+/// update matrices, which are the top entries of the stack (popped). With a forward
+/// elimination, also the front's right-hand sides into `w.b`: `rhs` (the block's own) and
+/// the children's eliminated ones.
+fn assemble(sym: &Symbolic, s: usize, a: &Permuted, kind: Kind, w: &mut Work, rhs: &[[f64; 2]]) {
     let (b, e) = (sym.sn[s] as usize, sym.sn[s + 1] as usize);
     let k = e - b;
     let rows = &sym.rows[sym.row_ptr[s]..sym.row_ptr[s + 1]];
@@ -766,6 +859,10 @@ fn assemble(sym: &Symbolic, s: usize, a: &Permuted, kind: Kind, w: &mut Work) {
             }
         }
     }
+    if let Some(bf) = &mut w.b {
+        bf[..m].fill([0.0; 2]);
+        bf[..k].copy_from_slice(rhs);
+    }
     let kids = &sym.children[sym.child_ptr[s]..sym.child_ptr[s + 1]];
     if kids.is_empty() {
         return;
@@ -779,6 +876,14 @@ fn assemble(sym: &Symbolic, s: usize, a: &Permuted, kind: Kind, w: &mut Work) {
         let upd = &w.stack[st..st + rc * rc];
         w.loc.clear();
         w.loc.extend(crow.iter().map(|&g| map[g as usize] as usize));
+        // The child's eliminated right-hand sides follow its update matrix.
+        if let Some(bf) = &mut w.b {
+            let vec = &w.stack[st + rc * rc..st + rc * rc + 2 * rc];
+            for (q, &lq) in w.loc.iter().enumerate() {
+                bf[lq][0] += vec[2 * q];
+                bf[lq][1] += vec[2 * q + 1];
+            }
+        }
         // Runs of consecutive local rows: each is added as one slice.
         w.runs.clear();
         let mut p = 0;
@@ -981,9 +1086,10 @@ fn clear_upper_vector_state() {
 }
 
 impl Work {
-    fn new(n: usize, max_front: usize) -> Work {
+    fn new(n: usize, max_front: usize, forward: bool) -> Work {
         Work {
             front: vec![0.0; max_front * max_front],
+            b: forward.then(|| vec![[0.0; 2]; max_front]),
             map: vec![0u32; n],
             stack: Vec::new(),
             starts: Vec::new(),
@@ -993,8 +1099,12 @@ impl Work {
     }
 }
 
-/// Assembles, factors and stores supernode `s`: its `L` panel into `l` and (LU) its `U`
-/// panel into `u` (both exactly the supernode's slices), its update matrix onto the stack.
+/// Assembles, factors and stores supernode `s`: its `L` panel into `l` (or, without `L`,
+/// its diagonal block) and (LU) its `U` panel into `u` (all exactly the supernode's
+/// slices), its update matrix onto the stack. With a forward elimination (`w.b`), `rhs`
+/// (the block's right-hand sides) becomes the block's part of `L⁻¹ b`, and the rows'
+/// part follows the update matrix onto the stack.
+#[allow(clippy::too_many_arguments)]
 fn front(
     sym: &Symbolic,
     a: &Permuted,
@@ -1003,26 +1113,53 @@ fn front(
     w: &mut Work,
     l: &mut [f64],
     u: &mut [f64],
+    rhs: &mut [[f64; 2]],
 ) -> Result<(), PivotFailure> {
     let b = sym.sn[s] as usize;
     let k = (sym.sn[s + 1] - sym.sn[s]) as usize;
     let r = sym.row_ptr[s + 1] - sym.row_ptr[s];
     let m = k + r;
-    assemble(sym, s, a, kind, w);
+    assemble(sym, s, a, kind, w, rhs);
     let f = &mut w.front;
     partial(f, m, k, kind).map_err(|j| PivotFailure {
         unknown: sym.perm[b + j] as usize,
     })?;
-    l.copy_from_slice(&f[..m * k]);
+    if l.len() == m * k {
+        l.copy_from_slice(&f[..m * k]);
+    } else {
+        for (c, dcol) in l.chunks_exact_mut(k).enumerate() {
+            dcol.copy_from_slice(&f[c * m..c * m + k]);
+        }
+    }
     if kind == Kind::Lu && r > 0 {
         for (p, ucol) in u.chunks_exact_mut(k).enumerate() {
             ucol.copy_from_slice(&f[(k + p) * m..(k + p) * m + k]);
         }
     }
+    if let Some(bf) = &mut w.b {
+        // L's columns are in the front just factored: b₁ ← L₁₁⁻¹ b₁, b₂ −= L₂₁ b₁.
+        let lu = kind == Kind::Lu;
+        for j in 0..k {
+            let col = &f[j * m..(j + 1) * m];
+            let mut bj = bf[j];
+            if !lu {
+                bj = [bj[0] / col[j], bj[1] / col[j]];
+                bf[j] = bj;
+            }
+            for (bi, &c) in bf[j + 1..m].iter_mut().zip(&col[j + 1..]) {
+                bi[0] -= c * bj[0];
+                bi[1] -= c * bj[1];
+            }
+        }
+        rhs.copy_from_slice(&bf[..k]);
+    }
     if r > 0 {
         w.starts.push(w.stack.len());
         for q in 0..r {
             w.stack.extend_from_slice(&f[(k + q) * m + k..(k + q + 1) * m]);
+        }
+        if let Some(bf) = &w.b {
+            w.stack.extend(bf[k..m].iter().flatten());
         }
     }
     Ok(())
@@ -1096,36 +1233,91 @@ fn subtree_start(sym: &Symbolic, mut s: usize) -> usize {
 /// The flops of the factor (`Σ` over fronts of `k r² + k² r + k³/3`, twice that for LU),
 /// plus O(nnz(L)) assembly.
 pub fn factor(sym: &Symbolic, a: &Permuted, kind: Kind) -> Result<Factor, PivotFailure> {
-    factor_split(sym, a, kind, rayon::current_num_threads(), PARALLEL_MIN_WORK)
+    factor_split(
+        sym,
+        a,
+        kind,
+        None,
+        rayon::current_num_threads(),
+        PARALLEL_MIN_WORK,
+    )
 }
 
-/// [`factor`] with the split planned for `threads` threads above `min_work`.
+/// [`factor`] with the forward elimination of the right-hand sides `y` (`b` in the
+/// solver's order, as for [`solve_in_place`]) done front by front while the fronts are
+/// factored: afterwards `y = L⁻¹ b`, and [`solve_upper_in_place`] finishes the solve. An LU
+/// factor made so keeps only `U` (a Cholesky factor needs `L` for the backward solve and
+/// keeps it): on the 100k disk of `benches/param.rs` that is about a quarter of the
+/// factor's memory and its forward pass not written or read again.
+///
+/// # Errors
+/// As [`factor`]; `y` is then unspecified.
+///
+/// # Panics
+/// If `y.len()` is not the number of unknowns.
+pub fn factor_forward(
+    sym: &Symbolic,
+    a: &Permuted,
+    kind: Kind,
+    y: &mut [[f64; 2]],
+) -> Result<Factor, PivotFailure> {
+    assert_eq!(y.len(), sym.n, "one right-hand side pair per unknown");
+    factor_split(
+        sym,
+        a,
+        kind,
+        Some(y),
+        rayon::current_num_threads(),
+        PARALLEL_MIN_WORK,
+    )
+}
+
+/// [`factor`] (with `y`: [`factor_forward`]) with the split planned for `threads` threads
+/// above `min_work`.
 fn factor_split(
     sym: &Symbolic,
     a: &Permuted,
     kind: Kind,
+    y: Option<&mut [[f64; 2]]>,
     threads: usize,
     min_work: f64,
 ) -> Result<Factor, PivotFailure> {
     use rayon::prelude::*;
     let ns = sym.supernodes();
-    let mut l = vec![0.0; sym.factor_len()];
+    let lu = kind == Kind::Lu;
+    let forward = y.is_some();
+    let lower = !(forward && lu);
+    let l_ptr = if lower { &sym.l_ptr } else { &sym.d_ptr };
+    let mut l = vec![0.0; l_ptr[ns]];
     let mut u = match kind {
         Kind::Lu => vec![0.0; sym.u_ptr[ns]],
         Kind::Cholesky => Vec::new(),
     };
+    // Without right-hand sides, every front gets an empty slice of this.
+    let mut no_rhs: Vec<[f64; 2]> = Vec::new();
+    let rhs_all: &mut [[f64; 2]] = match y {
+        Some(y) => y,
+        None => &mut no_rhs,
+    };
+    let cols = |s: usize| -> (usize, usize) {
+        if forward {
+            (sym.sn[s] as usize, sym.sn[s + 1] as usize)
+        } else {
+            (0, 0)
+        }
+    };
     let (tasks, top) = plan(sym, threads, min_work);
-    let lu = kind == Kind::Lu;
-    // Parallel phase: each task factors its subtree into its own slices of `l` and `u`
-    // and returns the update matrix of its root.
+    // Parallel phase: each task factors its subtree into its own slices of `l`, `u` and
+    // the right-hand sides, and returns the update matrix of its root.
     let mut updates: Vec<Vec<f64>> = Vec::with_capacity(tasks.len());
     if !tasks.is_empty() {
         let mut jobs = Vec::with_capacity(tasks.len());
         let (mut l_rest, mut u_rest): (&mut [f64], &mut [f64]) = (&mut l, &mut u);
-        let (mut l_at, mut u_at) = (0usize, 0usize);
+        let mut y_rest: &mut [[f64; 2]] = &mut *rhs_all;
+        let (mut l_at, mut u_at, mut y_at) = (0usize, 0usize, 0usize);
         for &t in &tasks {
             let first = subtree_start(sym, t);
-            let (lo, hi) = (sym.l_ptr[first], sym.l_ptr[t + 1]);
+            let (lo, hi) = (l_ptr[first], l_ptr[t + 1]);
             let (_, tail) = std::mem::take(&mut l_rest).split_at_mut(lo - l_at);
             let (mine, tail) = tail.split_at_mut(hi - lo);
             l_rest = tail;
@@ -1139,31 +1331,38 @@ fn factor_split(
             let (umine, utail) = utail.split_at_mut(uhi - ulo);
             u_rest = utail;
             u_at = uhi;
-            jobs.push((first, t, mine, umine));
+            let (ylo, yhi) = (cols(first).0, cols(t).1);
+            let (_, ytail) = std::mem::take(&mut y_rest).split_at_mut(ylo - y_at);
+            let (ymine, ytail) = ytail.split_at_mut(yhi - ylo);
+            y_rest = ytail;
+            y_at = yhi;
+            jobs.push((first, t, mine, umine, ymine));
         }
         let results: Vec<Result<Vec<f64>, PivotFailure>> = jobs
             .into_par_iter()
-            .map(|(first, t, l_part, u_part)| {
+            .map(|(first, t, l_part, u_part, y_part)| {
                 let max_front = (first..=t)
                     .map(|s| (sym.sn[s + 1] - sym.sn[s]) as usize + sym.row_ptr[s + 1] - sym.row_ptr[s])
                     .max()
                     .unwrap_or(0);
-                let mut w = Work::new(sym.n, max_front);
-                let (l0, u0) = (sym.l_ptr[first], if lu { sym.u_ptr[first] } else { 0 });
+                let mut w = Work::new(sym.n, max_front, forward);
+                let (l0, u0, y0) = (l_ptr[first], if lu { sym.u_ptr[first] } else { 0 }, cols(first).0);
                 for s in first..=t {
                     let (ul, uh) = if lu {
                         (sym.u_ptr[s] - u0, sym.u_ptr[s + 1] - u0)
                     } else {
                         (0, 0)
                     };
+                    let (yl, yh) = cols(s);
                     front(
                         sym,
                         a,
                         kind,
                         s,
                         &mut w,
-                        &mut l_part[sym.l_ptr[s] - l0..sym.l_ptr[s + 1] - l0],
+                        &mut l_part[l_ptr[s] - l0..l_ptr[s + 1] - l0],
                         &mut u_part[ul..uh],
+                        &mut y_part[yl - y0..yh - y0],
                     )?;
                 }
                 Ok(w.stack)
@@ -1175,7 +1374,7 @@ fn factor_split(
     }
     // Sequential phase: the top of the tree in postorder; a task's root contributes its
     // update matrix at its place in the postorder, so the stack discipline holds.
-    let mut w = Work::new(sym.n, sym.max_front);
+    let mut w = Work::new(sym.n, sym.max_front, forward);
     let mut next_task = 0;
     for s in 0..ns {
         if next_task < tasks.len() && s == tasks[next_task] {
@@ -1195,17 +1394,19 @@ fn factor_split(
         } else {
             (0, 0)
         };
+        let (yl, yh) = cols(s);
         front(
             sym,
             a,
             kind,
             s,
             &mut w,
-            &mut l[sym.l_ptr[s]..sym.l_ptr[s + 1]],
+            &mut l[l_ptr[s]..l_ptr[s + 1]],
             &mut u[ul..uh],
+            &mut rhs_all[yl..yh],
         )?;
     }
-    Ok(Factor { kind, l, u })
+    Ok(Factor { kind, l, u, lower })
 }
 
 /// Access to the unknowns of a solve.
@@ -1229,7 +1430,7 @@ fn forward(sym: &Symbolic, fac: &Factor, s: usize, x: &mut impl Unknowns) {
     let k = (sym.sn[s + 1] - sym.sn[s]) as usize;
     let rows = &sym.rows[sym.row_ptr[s]..sym.row_ptr[s + 1]];
     let m = k + rows.len();
-    let panel = &fac.l[sym.l_ptr[s]..sym.l_ptr[s + 1]];
+    let (panel, _) = fac.panel(sym, s);
     for j in 0..k {
         let col = &panel[j * m..(j + 1) * m];
         let mut xj = *x.at(b + j);
@@ -1254,9 +1455,7 @@ fn backward(sym: &Symbolic, fac: &Factor, s: usize, x: &mut impl Unknowns, y: &m
     let b = sym.sn[s] as usize;
     let k = (sym.sn[s + 1] - sym.sn[s]) as usize;
     let rows = &sym.rows[sym.row_ptr[s]..sym.row_ptr[s + 1]];
-    let r = rows.len();
-    let m = k + r;
-    let panel = &fac.l[sym.l_ptr[s]..sym.l_ptr[s + 1]];
+    let (panel, m) = fac.panel(sym, s);
     if fac.kind == Kind::Lu {
         // Column-oriented: y −= U₁₂ x_rows (U₁₂ column-major), then U₁₁ x = y column by
         // column, so that every inner loop runs down a contiguous column.
@@ -1306,18 +1505,32 @@ fn backward(sym: &Symbolic, fac: &Factor, s: usize, x: &mut impl Unknowns, y: &m
 /// unknown `i` of the solver's order (see [`Symbolic::perm`]). Sequential: a solve over
 /// the subtrees the factorization split, each summing its contributions to the rows
 /// outside it, measured slower on two cores (25 ms against 18 ms on the 100k disk) than
-/// this plain pass.
+/// this plain pass. Returns `false` (and leaves `x` alone) for a factor without `L`
+/// ([`Factor::has_lower`]).
 ///
 /// # Complexity
 /// O(nnz(L)) (twice for LU).
-pub fn solve_in_place(sym: &Symbolic, fac: &Factor, x: &mut [[f64; 2]]) {
-    let ns = sym.supernodes();
+pub fn solve_in_place(sym: &Symbolic, fac: &Factor, x: &mut [[f64; 2]]) -> bool {
+    if !fac.lower {
+        return false;
+    }
     let mut whole = Whole(x);
-    for s in 0..ns {
+    for s in 0..sym.supernodes() {
         forward(sym, fac, s, &mut whole);
     }
+    solve_upper_in_place(sym, fac, x);
+    true
+}
+
+/// The second half of [`solve_in_place`]: `x ← U⁻¹ x` (LU) or `x ← L⁻ᵀ x` (Cholesky), for
+/// the `y = L⁻¹ b` left by [`factor_forward`].
+///
+/// # Complexity
+/// O(nnz(U)).
+pub fn solve_upper_in_place(sym: &Symbolic, fac: &Factor, x: &mut [[f64; 2]]) {
+    let mut whole = Whole(x);
     let mut y = Vec::new();
-    for s in (0..ns).rev() {
+    for s in (0..sym.supernodes()).rev() {
         backward(sym, fac, s, &mut whole, &mut y);
     }
 }
@@ -1401,24 +1614,34 @@ mod tests {
         let sym = Symbolic::new(g, perm).expect("valid permutation");
         let (ptr, col, val) = csr(rows);
         let a = Permuted::new(&sym, &ptr, &col, &val).expect("pattern");
-        let fac = factor(&sym, &a, kind)?;
         let b: Vec<[f64; 2]> = (0..n)
             .map(|i| [(i % 7) as f64 - 3.0, 1.0 + (i % 3) as f64])
             .collect();
-        let mut y: Vec<[f64; 2]> = sym.perm().iter().map(|&o| b[o as usize]).collect();
-        solve_in_place(&sym, &fac, &mut y);
-        let x: Vec<[f64; 2]> = sym.iperm().iter().map(|&p| y[p as usize]).collect();
+        let permuted = || -> Vec<[f64; 2]> { sym.perm().iter().map(|&o| b[o as usize]).collect() };
+        // Two ways to the same solution: factor, then solve; or factor with the forward
+        // elimination, then the backward solve.
+        let fac = factor(&sym, &a, kind)?;
+        assert!(fac.has_lower());
+        let mut y = permuted();
+        assert!(solve_in_place(&sym, &fac, &mut y));
+        let mut y_fused = permuted();
+        let fused = factor_forward(&sym, &a, kind, &mut y_fused)?;
+        assert_eq!(fused.has_lower(), kind == Kind::Cholesky);
+        solve_upper_in_place(&sym, &fused, &mut y_fused);
         let dense = nalgebra::DMatrix::from_fn(n, n, |i, j| {
             rows[i].iter().find(|e| e.0 as usize == j).map_or(0.0, |e| e.1)
         });
         let lu = dense.clone().lu();
         let mut worst = 0.0f64;
-        for c in 0..2 {
-            let bc = nalgebra::DVector::from_fn(n, |i, _| b[i][c]);
-            let want = lu.solve(&bc).expect("nonsingular");
-            for i in 0..n {
-                let scale = want.amax().max(1.0);
-                worst = worst.max((x[i][c] - want[i]).abs() / scale);
+        for y in [&y, &y_fused] {
+            let x: Vec<[f64; 2]> = sym.iperm().iter().map(|&p| y[p as usize]).collect();
+            for c in 0..2 {
+                let bc = nalgebra::DVector::from_fn(n, |i, _| b[i][c]);
+                let want = lu.solve(&bc).expect("nonsingular");
+                for i in 0..n {
+                    let scale = want.amax().max(1.0);
+                    worst = worst.max((x[i][c] - want[i]).abs() / scale);
+                }
             }
         }
         Ok(worst)
@@ -1481,11 +1704,33 @@ mod tests {
                 "a real split: {} tasks",
                 tasks.len()
             );
-            let seq = factor_split(&sym, &a, kind, 1, 0.0).expect("pivots");
-            let par = factor_split(&sym, &a, kind, 4, 0.0).expect("pivots");
+            let seq = factor_split(&sym, &a, kind, None, 1, 0.0).expect("pivots");
+            let par = factor_split(&sym, &a, kind, None, 4, 0.0).expect("pivots");
             let bits = |f: &Factor| f.l.iter().chain(&f.u).map(|x| x.to_bits()).collect::<Vec<_>>();
             assert_eq!(bits(&seq), bits(&par), "sym {symmetric}");
+            // With the forward elimination: the same factor and the same eliminated sides.
+            let b: Vec<[f64; 2]> = (0..600).map(|i| [i as f64 * 0.01 - 2.0, 1.0]).collect();
+            let (mut y_seq, mut y_par) = (b.clone(), b);
+            let seq = factor_split(&sym, &a, kind, Some(&mut y_seq), 1, 0.0).expect("pivots");
+            let par = factor_split(&sym, &a, kind, Some(&mut y_par), 4, 0.0).expect("pivots");
+            assert_eq!(bits(&seq), bits(&par), "sym {symmetric}, forward");
+            let pair_bits = |y: &[[f64; 2]]| y.iter().flatten().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(pair_bits(&y_seq), pair_bits(&y_par), "sym {symmetric}, forward");
         }
+    }
+
+    #[test]
+    fn an_lu_factor_without_lower_refuses_the_whole_solve() {
+        let (g, rows) = random_system(80, 3, false, 0.05, 13);
+        let sym = Symbolic::new(&g, &amd(&g)).expect("perm");
+        let (ptr, col, val) = csr(&rows);
+        let a = Permuted::new(&sym, &ptr, &col, &val).expect("pattern");
+        let mut y = vec![[1.0, 2.0]; 80];
+        let fac = factor_forward(&sym, &a, Kind::Lu, &mut y).expect("pivots");
+        assert!(!fac.has_lower());
+        let mut x = vec![[1.0, 2.0]; 80];
+        assert!(!solve_in_place(&sym, &fac, &mut x));
+        assert!(x.iter().all(|&p| p == [1.0, 2.0]), "left alone");
     }
 
     #[test]

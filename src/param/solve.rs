@@ -20,7 +20,7 @@
 //! [`Factorization`] records which one solved the system.
 
 use super::error::ParamError;
-use super::multifrontal::{self, amd, Graph, Kind, Symbolic};
+use super::multifrontal::{self, amd, Graph, Kind, Permuted, Symbolic};
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::sparse::linalg::cholesky::{
     factorize_symbolic_cholesky, CholeskySymbolicParams, SymmetricOrdering,
@@ -138,19 +138,33 @@ impl RowSystem {
 /// solve gives a few units of roundoff (~1e-16); this only catches a breakdown.
 pub const MAX_RELATIVE_RESIDUAL: f64 = 1e-12;
 
+/// Where the multifrontal paths get their symbolic analysis from.
+#[derive(Clone, Copy, Debug)]
+pub enum Analysis<'a> {
+    /// AMD on the matrix's own pattern, computed here.
+    Amd,
+    /// This fill-reducing ordering (`perm[new] = old` over `0..n`); AMD if it is not a
+    /// permutation.
+    Ordering(&'a [u32]),
+    /// An analysis made beforehand (for instance while the rows were being assembled) of
+    /// `graph`, which must be the matrix's off-diagonal pattern row by row, in the rows'
+    /// order; if it is not, AMD on the matrix's own pattern is used instead.
+    Made(&'a Graph, &'a Symbolic),
+}
+
 /// Solves a fixed-boundary system for both right-hand sides; see the module doc for the
-/// choice of factorization. `ordering` (`perm[new] = old` over `0..n`) replaces the AMD
-/// ordering computed here; it is ignored if it is not a permutation.
+/// choice of factorization, and [`Analysis`] for where its ordering comes from.
 ///
 /// # Errors
 /// [`ParamError::Solver`] when even the pivoting LU fails (a singular matrix).
 ///
 /// # Complexity
-/// One symbolic analysis and one numeric factorization; O(nnz(L)) per solve.
+/// One symbolic analysis (unless made beforehand) and one numeric factorization;
+/// O(nnz(L)) per solve.
 pub fn solve_rows(
     sys: &RowSystem,
     structure: Structure,
-    ordering: Option<&[u32]>,
+    analysis: Analysis<'_>,
 ) -> Result<(Vec<[f64; 2]>, Factorization), ParamError> {
     let n = sys.len();
     if n == 0 {
@@ -162,7 +176,7 @@ pub fn solve_rows(
         Structure::General => None,
     };
     if let Some(kind) = kind {
-        if let Some(x) = multifrontal_solve(sys, kind, ordering) {
+        if let Some(x) = multifrontal_solve(sys, kind, analysis) {
             let f = match kind {
                 Kind::Cholesky => Factorization::Cholesky,
                 Kind::Lu => Factorization::LuNoPivoting,
@@ -178,38 +192,81 @@ pub fn solve_rows(
     ))
 }
 
+impl RowSystem {
+    /// The off-diagonal pattern, row by row in the rows' order.
+    fn graph(&self) -> Graph {
+        let n = self.len();
+        let mut graph = Graph {
+            ptr: Vec::with_capacity(n + 1),
+            idx: Vec::with_capacity(self.col.len().saturating_sub(n)),
+        };
+        graph.ptr.push(0);
+        for i in 0..n {
+            graph.idx.extend(
+                self.col[self.ptr[i]..self.ptr[i + 1]]
+                    .iter()
+                    .filter(|&&c| c as usize != i),
+            );
+            graph.ptr.push(graph.idx.len());
+        }
+        graph
+    }
+
+    /// Whether `g` is the off-diagonal pattern, row by row in the rows' order, with every
+    /// row's diagonal entry first.
+    fn has_pattern(&self, g: &Graph) -> bool {
+        let n = self.len();
+        g.ptr.len() == n + 1
+            && self.ptr.len() == n + 1
+            && (0..n).all(|i| {
+                let row = &self.col[self.ptr[i]..self.ptr[i + 1]];
+                row.first() == Some(&(i as u32)) && row[1..] == g.idx[g.ptr[i]..g.ptr[i + 1]]
+            })
+    }
+}
+
 /// The multifrontal path: `None` when it cannot vouch for its result (a failed pivot, a
 /// pattern it cannot use, a residual that one refinement step does not bring below
 /// [`MAX_RELATIVE_RESIDUAL`]).
-fn multifrontal_solve(sys: &RowSystem, kind: Kind, ordering: Option<&[u32]>) -> Option<Vec<[f64; 2]>> {
+fn multifrontal_solve(sys: &RowSystem, kind: Kind, analysis: Analysis<'_>) -> Option<Vec<[f64; 2]>> {
     let n = sys.len();
     if sys.ptr.len() != n + 1 {
         return None;
     }
-    let mut graph = Graph {
-        ptr: Vec::with_capacity(n + 1),
-        idx: Vec::with_capacity(sys.col.len().saturating_sub(n)),
+    let made;
+    let symbolic = match analysis {
+        Analysis::Made(graph, symbolic) if symbolic.len() == n && sys.has_pattern(graph) => symbolic,
+        Analysis::Ordering(perm) => {
+            let graph = sys.graph();
+            made = Symbolic::new(&graph, perm).or_else(|| Symbolic::new(&graph, &amd(&graph)))?;
+            &made
+        }
+        Analysis::Amd | Analysis::Made(..) => {
+            let graph = sys.graph();
+            made = Symbolic::new(&graph, &amd(&graph))?;
+            &made
+        }
     };
-    graph.ptr.push(0);
-    for i in 0..n {
-        graph.idx.extend(
-            sys.col[sys.ptr[i]..sys.ptr[i + 1]]
-                .iter()
-                .filter(|&&c| c as usize != i),
-        );
-        graph.ptr.push(graph.idx.len());
-    }
-    let analyse = |perm: &[u32]| Symbolic::with_matrix(&graph, perm, &sys.ptr, &sys.col, &sys.val);
-    let (symbolic, a) = ordering.and_then(analyse).or_else(|| analyse(&amd(&graph)))?;
-    let factor = multifrontal::factor(&symbolic, &a, kind).ok()?;
+    let a = Permuted::new(symbolic, &sys.ptr, &sys.col, &sys.val)?;
+    // The first solve's forward elimination runs with the factorization; a refinement
+    // step, if one is needed, solves again from a factor that keeps `L`.
     let perm = symbolic.perm();
     let iperm = symbolic.iperm();
-    let solve = |b: &[[f64; 2]]| -> Vec<[f64; 2]> {
+    let mut y: Vec<[f64; 2]> = perm.iter().map(|&old| sys.rhs[old as usize]).collect();
+    let first = multifrontal::factor_forward(symbolic, &a, kind, &mut y).ok()?;
+    multifrontal::solve_upper_in_place(symbolic, &first, &mut y);
+    let mut x: Vec<[f64; 2]> = iperm.iter().map(|&new| y[new as usize]).collect();
+    drop(y);
+    let mut factor = Some(first).filter(|f| f.has_lower());
+    let mut solve = |b: &[[f64; 2]]| -> Option<Vec<[f64; 2]>> {
+        if factor.is_none() {
+            factor = Some(multifrontal::factor(symbolic, &a, kind).ok()?);
+        }
+        let factor = factor.as_ref()?;
         let mut y: Vec<[f64; 2]> = perm.iter().map(|&old| b[old as usize]).collect();
-        multifrontal::solve_in_place(&symbolic, &factor, &mut y);
-        iperm.iter().map(|&new| y[new as usize]).collect()
+        multifrontal::solve_in_place(symbolic, factor, &mut y).then_some(())?;
+        Some(iperm.iter().map(|&new| y[new as usize]).collect())
     };
-    let mut x = solve(&sys.rhs);
     for step in 0..2 {
         let (r, scale) = sys.residual(&x);
         let worst = r.iter().fold(0.0f64, |m, ri| m.max(ri[0].abs()).max(ri[1].abs()));
@@ -222,7 +279,7 @@ fn multifrontal_solve(sys: &RowSystem, kind: Kind, ordering: Option<&[u32]>) -> 
         if step == 1 {
             return None;
         }
-        let d = solve(&r);
+        let d = solve(&r)?;
         for (xi, di) in x.iter_mut().zip(&d) {
             xi[0] += di[0];
             xi[1] += di[1];
@@ -439,22 +496,41 @@ mod tests {
             assert!(worst <= 1e-14 * scale, "residual {worst:e}");
         };
         let spd = tridiagonal(50, 2.0);
-        let (x, f) = solve_rows(&spd, Structure::SymmetricPositive, None).expect("spd");
+        let (x, f) = solve_rows(&spd, Structure::SymmetricPositive, Analysis::Amd).expect("spd");
         assert_eq!(f, Factorization::Cholesky);
         check(&spd, &x);
-        let (x, f) = solve_rows(&spd, Structure::MMatrix, None).expect("m-matrix");
+        let (x, f) = solve_rows(&spd, Structure::MMatrix, Analysis::Amd).expect("m-matrix");
         assert_eq!(f, Factorization::LuNoPivoting);
         check(&spd, &x);
-        let (x, f) = solve_rows(&spd, Structure::General, None).expect("general");
+        let (x, f) = solve_rows(&spd, Structure::General, Analysis::Amd).expect("general");
         assert_eq!(f, Factorization::Lu);
         check(&spd, &x);
         // A given ordering is used; a bad one is ignored.
         let reversed: Vec<u32> = (0..50).rev().collect();
-        let (x, f) = solve_rows(&spd, Structure::SymmetricPositive, Some(&reversed)).expect("spd");
+        let (x, f) =
+            solve_rows(&spd, Structure::SymmetricPositive, Analysis::Ordering(&reversed)).expect("spd");
         assert_eq!(f, Factorization::Cholesky);
         check(&spd, &x);
-        let (_, f) = solve_rows(&spd, Structure::SymmetricPositive, Some(&[0, 0, 1])).expect("spd");
+        let (_, f) =
+            solve_rows(&spd, Structure::SymmetricPositive, Analysis::Ordering(&[0, 0, 1])).expect("spd");
         assert_eq!(f, Factorization::Cholesky);
+        // An analysis made beforehand is used when it is of the matrix's pattern, and
+        // replaced when it is of another one (here: no edges at all).
+        for graph in [
+            spd.graph(),
+            Graph {
+                ptr: vec![0; 51],
+                idx: Vec::new(),
+            },
+        ] {
+            let symbolic = Symbolic::new(&graph, &reversed).expect("permutation");
+            for structure in [Structure::SymmetricPositive, Structure::MMatrix] {
+                let (x, _) = solve_rows(&spd, structure, Analysis::Made(&graph, &symbolic)).expect("spd");
+                check(&spd, &x);
+            }
+        }
+        assert!(spd.has_pattern(&spd.graph()));
+        assert!(!spd.has_pattern(&tridiagonal(49, 2.0).graph()));
         // Indefinite (diagonal 1.5 < 2): Cholesky and LU without pivoting break down (or
         // cannot vouch for the result); pivoting LU solves it.
         let indefinite = tridiagonal(50, 1.5);
@@ -463,12 +539,12 @@ mod tests {
             Structure::Symmetric,
             Structure::MMatrix,
         ] {
-            let (x, f) = solve_rows(&indefinite, structure, None).expect("nonsingular");
+            let (x, f) = solve_rows(&indefinite, structure, Analysis::Amd).expect("nonsingular");
             assert_eq!(f, Factorization::Lu, "{structure:?}");
             check(&indefinite, &x);
         }
         assert_eq!(
-            solve_rows(&RowSystem::default(), Structure::General, None).map(|r| r.0.len()),
+            solve_rows(&RowSystem::default(), Structure::General, Analysis::Amd).map(|r| r.0.len()),
             Ok(0)
         );
     }
@@ -486,7 +562,7 @@ mod tests {
                 }
             }
         }
-        let (x, f) = solve_rows(&sys, Structure::Symmetric, None).expect("spd");
+        let (x, f) = solve_rows(&sys, Structure::Symmetric, Analysis::Amd).expect("spd");
         assert_eq!(f, Factorization::Cholesky);
         let (r, scale) = sys.residual(&x);
         let worst = r.iter().fold(0.0f64, |m, ri| m.max(ri[0].abs()).max(ri[1].abs()));
@@ -505,7 +581,10 @@ mod tests {
         };
         for structure in [Structure::Symmetric, Structure::General] {
             assert!(
-                matches!(solve_rows(&sys, structure, None), Err(ParamError::Solver { .. })),
+                matches!(
+                    solve_rows(&sys, structure, Analysis::Amd),
+                    Err(ParamError::Solver { .. })
+                ),
                 "{structure:?}"
             );
         }
