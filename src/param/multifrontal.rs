@@ -1169,11 +1169,12 @@ fn front(
 const PARALLEL_MIN_WORK: f64 = 2e7;
 
 /// A split of the supernodal tree for two or more threads: disjoint subtrees (`tasks`, by
-/// root, in postorder) factored in parallel, then the supernodes above them (`top`) in
-/// postorder on the calling thread. Greedy: the largest subtree is split into its
-/// children's subtrees (its root goes to the top) while it holds more than a
-/// `1 / (4 · threads)` share of the work.
-fn plan(sym: &Symbolic, threads: usize, min_work: f64) -> (Vec<usize>, Vec<bool>) {
+/// root, in postorder), each factored by one thread, and the supernodes above them
+/// (`top`), each factored as soon as its children are. Greedy: the largest subtree is
+/// split into its children's subtrees (its root goes to the top) while it holds more than
+/// a `1 / (4 · threads)` share of the work. Also returns the estimated work of every
+/// subtree, by root.
+fn plan(sym: &Symbolic, threads: usize, min_work: f64) -> (Vec<usize>, Vec<bool>, Vec<f64>) {
     let ns = sym.supernodes();
     let mut work = vec![0.0f64; ns];
     let mut parent = vec![usize::MAX; ns];
@@ -1191,7 +1192,7 @@ fn plan(sym: &Symbolic, threads: usize, min_work: f64) -> (Vec<usize>, Vec<bool>
     let roots: Vec<usize> = (0..ns).filter(|&s| parent[s] == usize::MAX).collect();
     let total: f64 = roots.iter().map(|&r| work[r]).sum();
     if threads < 2 || total < min_work {
-        return (Vec::new(), top);
+        return (Vec::new(), top, work);
     }
     let limit = total / (4.0 * threads as f64);
     let mut tasks = roots;
@@ -1209,7 +1210,7 @@ fn plan(sym: &Symbolic, threads: usize, min_work: f64) -> (Vec<usize>, Vec<bool>
         tasks.extend(kids.iter().map(|&c| c as usize));
     }
     tasks.sort_unstable();
-    (tasks, top)
+    (tasks, top, work)
 }
 
 /// First supernode of the subtree rooted at `s` (subtrees are contiguous in postorder).
@@ -1272,8 +1273,37 @@ pub fn factor_forward(
     )
 }
 
+/// One unit of the parallel factorization: a whole subtree (supernodes `first..=root`) or
+/// one supernode of the top (`first == root`), with its slices of the factor and of the
+/// right-hand sides.
+struct Job<'a> {
+    first: usize,
+    root: usize,
+    top: bool,
+    l: &'a mut [f64],
+    u: &'a mut [f64],
+    y: &'a mut [[f64; 2]],
+}
+
+/// The shared state of the parallel factorization's workers.
+struct Board<'a> {
+    /// Jobs whose inputs are all there, and how many jobs are not finished.
+    ready: Vec<Job<'a>>,
+    unfinished: usize,
+    /// Per top supernode: children whose update matrices are still missing.
+    pending: Vec<u32>,
+    /// The update matrix (and eliminated right-hand sides) of each finished job's root.
+    updates: Vec<Option<Vec<f64>>>,
+    /// Top jobs by root, until ready.
+    waiting: Vec<Option<Job<'a>>>,
+    failed: Option<PivotFailure>,
+}
+
 /// [`factor`] (with `y`: [`factor_forward`]) with the split planned for `threads` threads
-/// above `min_work`.
+/// above `min_work`. The subtrees and the top supernodes form a dependency tree that
+/// `threads` workers go through, each taking the ready job that matters most (a top
+/// supernode, on the critical path, before any subtree; larger subtrees first), so that
+/// the top of the tree overlaps the last subtrees instead of waiting for all of them.
 fn factor_split(
     sym: &Symbolic,
     a: &Permuted,
@@ -1282,7 +1312,6 @@ fn factor_split(
     threads: usize,
     min_work: f64,
 ) -> Result<Factor, PivotFailure> {
-    use rayon::prelude::*;
     let ns = sym.supernodes();
     let lu = kind == Kind::Lu;
     let forward = y.is_some();
@@ -1306,106 +1335,180 @@ fn factor_split(
             (0, 0)
         }
     };
-    let (tasks, top) = plan(sym, threads, min_work);
-    // Parallel phase: each task factors its subtree into its own slices of `l`, `u` and
-    // the right-hand sides, and returns the update matrix of its root.
-    let mut updates: Vec<Vec<f64>> = Vec::with_capacity(tasks.len());
-    if !tasks.is_empty() {
-        let mut jobs = Vec::with_capacity(tasks.len());
-        let (mut l_rest, mut u_rest): (&mut [f64], &mut [f64]) = (&mut l, &mut u);
-        let mut y_rest: &mut [[f64; 2]] = &mut *rhs_all;
-        let (mut l_at, mut u_at, mut y_at) = (0usize, 0usize, 0usize);
-        for &t in &tasks {
-            let first = subtree_start(sym, t);
-            let (lo, hi) = (l_ptr[first], l_ptr[t + 1]);
-            let (_, tail) = std::mem::take(&mut l_rest).split_at_mut(lo - l_at);
-            let (mine, tail) = tail.split_at_mut(hi - lo);
-            l_rest = tail;
-            l_at = hi;
-            let (ulo, uhi) = if lu {
-                (sym.u_ptr[first], sym.u_ptr[t + 1])
-            } else {
-                (0, 0)
-            };
-            let (_, utail) = std::mem::take(&mut u_rest).split_at_mut(ulo - u_at);
-            let (umine, utail) = utail.split_at_mut(uhi - ulo);
-            u_rest = utail;
-            u_at = uhi;
-            let (ylo, yhi) = (cols(first).0, cols(t).1);
-            let (_, ytail) = std::mem::take(&mut y_rest).split_at_mut(ylo - y_at);
-            let (ymine, ytail) = ytail.split_at_mut(yhi - ylo);
-            y_rest = ytail;
-            y_at = yhi;
-            jobs.push((first, t, mine, umine, ymine));
-        }
-        let results: Vec<Result<Vec<f64>, PivotFailure>> = jobs
-            .into_par_iter()
-            .map(|(first, t, l_part, u_part, y_part)| {
-                let max_front = (first..=t)
-                    .map(|s| (sym.sn[s + 1] - sym.sn[s]) as usize + sym.row_ptr[s + 1] - sym.row_ptr[s])
-                    .max()
-                    .unwrap_or(0);
-                let mut w = Work::new(sym.n, max_front, forward);
-                let (l0, u0, y0) = (l_ptr[first], if lu { sym.u_ptr[first] } else { 0 }, cols(first).0);
-                for s in first..=t {
-                    let (ul, uh) = if lu {
-                        (sym.u_ptr[s] - u0, sym.u_ptr[s + 1] - u0)
-                    } else {
-                        (0, 0)
-                    };
-                    let (yl, yh) = cols(s);
-                    front(
-                        sym,
-                        a,
-                        kind,
-                        s,
-                        &mut w,
-                        &mut l_part[l_ptr[s] - l0..l_ptr[s + 1] - l0],
-                        &mut u_part[ul..uh],
-                        &mut y_part[yl - y0..yh - y0],
-                    )?;
-                }
-                Ok(w.stack)
-            })
-            .collect();
-        for r in results {
-            updates.push(r?);
-        }
-    }
-    // Sequential phase: the top of the tree in postorder; a task's root contributes its
-    // update matrix at its place in the postorder, so the stack discipline holds.
-    let mut w = Work::new(sym.n, sym.max_front, forward);
-    let mut next_task = 0;
-    for s in 0..ns {
-        if next_task < tasks.len() && s == tasks[next_task] {
-            let upd = std::mem::take(&mut updates[next_task]);
-            if !upd.is_empty() {
-                w.starts.push(w.stack.len());
-                w.stack.extend_from_slice(&upd);
-            }
-            next_task += 1;
-            continue;
-        }
-        if !tasks.is_empty() && !top[s] {
-            continue; // inside a task's subtree
-        }
-        let (ul, uh) = if lu {
+    let u_range = |s: usize| -> (usize, usize) {
+        if lu {
             (sym.u_ptr[s], sym.u_ptr[s + 1])
         } else {
             (0, 0)
+        }
+    };
+    // Runs supernodes `first..=root` (a subtree in postorder, or one top supernode whose
+    // children's updates are on the stack) into the job's slices.
+    let run = |job: &mut Job<'_>, w: &mut Work| -> Result<(), PivotFailure> {
+        let (l0, u0, y0) = (l_ptr[job.first], u_range(job.first).0, cols(job.first).0);
+        for s in job.first..=job.root {
+            let (ul, uh) = u_range(s);
+            let (yl, yh) = cols(s);
+            front(
+                sym,
+                a,
+                kind,
+                s,
+                w,
+                &mut job.l[l_ptr[s] - l0..l_ptr[s + 1] - l0],
+                &mut job.u[ul - u0..uh - u0],
+                &mut job.y[yl - y0..yh - y0],
+            )?;
+        }
+        Ok(())
+    };
+    let (tasks, top, work) = plan(sym, threads, min_work);
+    if tasks.is_empty() {
+        let mut job = Job {
+            first: 0,
+            root: ns.saturating_sub(1),
+            top: false,
+            l: &mut l,
+            u: &mut u,
+            y: rhs_all,
         };
-        let (yl, yh) = cols(s);
-        front(
-            sym,
-            a,
-            kind,
-            s,
-            &mut w,
-            &mut l[l_ptr[s]..l_ptr[s + 1]],
-            &mut u[ul..uh],
-            &mut rhs_all[yl..yh],
-        )?;
+        if ns > 0 {
+            run(&mut job, &mut Work::new(sym.n, sym.max_front, forward))?;
+        }
+        return Ok(Factor { kind, l, u, lower });
     }
+    // Cut the jobs' slices in postorder (a subtree's supernodes are contiguous).
+    let mut parent = vec![NONE; ns];
+    for s in 0..ns {
+        for &c in &sym.children[sym.child_ptr[s]..sym.child_ptr[s + 1]] {
+            parent[c as usize] = s as u32;
+        }
+    }
+    let mut roots: Vec<(usize, bool)> = tasks.iter().map(|&t| (t, false)).collect();
+    roots.extend((0..ns).filter(|&s| top[s]).map(|s| (s, true)));
+    roots.sort_unstable();
+    let mut jobs = Vec::with_capacity(roots.len());
+    {
+        let (mut l_rest, mut u_rest, mut y_rest): (&mut [f64], &mut [f64], &mut [[f64; 2]]) =
+            (&mut l, &mut u, rhs_all);
+        let (mut l_at, mut u_at, mut y_at) = (0usize, 0usize, 0usize);
+        for &(root, is_top) in &roots {
+            let first = if is_top { root } else { subtree_start(sym, root) };
+            let (lo, hi) = (l_ptr[first], l_ptr[root + 1]);
+            let (_, tail) = std::mem::take(&mut l_rest).split_at_mut(lo - l_at);
+            let (lj, tail) = tail.split_at_mut(hi - lo);
+            (l_rest, l_at) = (tail, hi);
+            let (ulo, uhi) = (u_range(first).0, u_range(root).1);
+            let (_, tail) = std::mem::take(&mut u_rest).split_at_mut(ulo - u_at);
+            let (uj, tail) = tail.split_at_mut(uhi - ulo);
+            (u_rest, u_at) = (tail, uhi);
+            let (ylo, yhi) = (cols(first).0, cols(root).1);
+            let (_, tail) = std::mem::take(&mut y_rest).split_at_mut(ylo - y_at);
+            let (yj, tail) = tail.split_at_mut(yhi - ylo);
+            (y_rest, y_at) = (tail, yhi);
+            jobs.push(Job {
+                first,
+                root,
+                top: is_top,
+                l: lj,
+                u: uj,
+                y: yj,
+            });
+        }
+    }
+    let mut board = Board {
+        ready: Vec::new(),
+        unfinished: jobs.len(),
+        pending: (0..ns)
+            .map(|s| (sym.child_ptr[s + 1] - sym.child_ptr[s]) as u32)
+            .collect(),
+        updates: (0..ns).map(|_| None).collect(),
+        waiting: (0..ns).map(|_| None).collect(),
+        failed: None,
+    };
+    for job in jobs {
+        if job.top {
+            let root = job.root;
+            board.waiting[root] = Some(job);
+        } else {
+            board.ready.push(job);
+        }
+    }
+    let board = std::sync::Mutex::new(board);
+    let wake = std::sync::Condvar::new();
+    // The most urgent ready job: a top supernode first, then the largest subtree.
+    let urgency = |j: &Job<'_>| (j.top, work[j.root]);
+    let worker = || {
+        let mut w = Work::new(sym.n, sym.max_front, forward);
+        loop {
+            let mut job = {
+                let Ok(mut b) = board.lock() else { return };
+                loop {
+                    if b.unfinished == 0 || b.failed.is_some() {
+                        return;
+                    }
+                    let best = (0..b.ready.len()).max_by(|&i, &j| {
+                        let (ti, wi) = urgency(&b.ready[i]);
+                        let (tj, wj) = urgency(&b.ready[j]);
+                        ti.cmp(&tj).then(wi.total_cmp(&wj))
+                    });
+                    if let Some(i) = best {
+                        break b.ready.swap_remove(i);
+                    }
+                    let Ok(next) = wake.wait(b) else { return };
+                    b = next;
+                }
+            };
+            // A top supernode's children's updates go onto the stack in child order, as
+            // the sequential postorder would have left them.
+            w.stack.clear();
+            w.starts.clear();
+            if job.top {
+                let Ok(mut b) = board.lock() else { return };
+                for &c in &sym.children[sym.child_ptr[job.root]..sym.child_ptr[job.root + 1]] {
+                    if let Some(upd) = b.updates[c as usize].take() {
+                        if !upd.is_empty() {
+                            w.starts.push(w.stack.len());
+                            w.stack.extend_from_slice(&upd);
+                        }
+                    }
+                }
+            }
+            let done = run(&mut job, &mut w);
+            let Ok(mut b) = board.lock() else { return };
+            match done {
+                Err(e) => b.failed = Some(e),
+                Ok(()) => {
+                    b.unfinished -= 1;
+                    b.updates[job.root] = Some(std::mem::take(&mut w.stack));
+                    let p = parent[job.root];
+                    if p != NONE {
+                        let p = p as usize;
+                        b.pending[p] -= 1;
+                        if b.pending[p] == 0 {
+                            if let Some(next) = b.waiting[p].take() {
+                                b.ready.push(next);
+                            }
+                        }
+                    }
+                }
+            }
+            drop(b);
+            wake.notify_all();
+        }
+    };
+    rayon::scope(|scope| {
+        for _ in 0..threads {
+            scope.spawn(|_| worker());
+        }
+    });
+    let board = board
+        .into_inner()
+        .unwrap_or_else(std::sync::PoisonError::into_inner);
+    if let Some(e) = board.failed {
+        return Err(e);
+    }
+    drop(board);
     Ok(Factor { kind, l, u, lower })
 }
 
@@ -1698,7 +1801,7 @@ mod tests {
             let (ptr, col, val) = csr(&rows);
             let a = Permuted::new(&sym, &ptr, &col, &val).expect("pattern");
             let kind = if symmetric { Kind::Cholesky } else { Kind::Lu };
-            let (tasks, top) = plan(&sym, 4, 0.0);
+            let (tasks, top, _) = plan(&sym, 4, 0.0);
             assert!(
                 tasks.len() > 4 && top.iter().any(|&t| t),
                 "a real split: {} tasks",
