@@ -29,7 +29,7 @@
 //!
 //! # Writing
 //! Writers go through a temporary file in the target's directory that is renamed over the
-//! target only after everything was written and synced, so a failed write never leaves a
+//! target only after everything was written, so a failed write never leaves a
 //! partial file behind (see [`mod@write`]).
 
 pub mod gltf;

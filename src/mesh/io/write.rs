@@ -1,10 +1,13 @@
 //! Atomic writers: OFF, OBJ and binary little-endian PLY (and, in [`super::gltf`], glTF).
 //!
 //! Each `write_*` checks its input, writes to a temporary file in the target's directory
-//! (same file system, so the final rename is atomic), syncs it and renames it over the
-//! target. On any error the temporary file is removed and the target is untouched: no
-//! reader ever sees a partial file. The `write_*_to` functions write the same bytes to
-//! any [`Write`] without the atomic dance.
+//! (same file system, so the final rename is atomic) and renames it over the target. On
+//! any error the temporary file is removed and the target is untouched: no reader ever
+//! sees a partial file. The file is not forced to disk first (no `fsync`: on an 8 MB OFF
+//! here that took 5–6 ms, more than formatting the text), so what a *system crash* leaves
+//! is the file system's choice (ext4, for one, writes a file's data before a rename that
+//! replaces another file commits). The `write_*_to` functions write the same bytes to any
+//! [`Write`] without the atomic dance.
 //!
 //! Text formats write coordinates as the shortest decimal that reads back to the same
 //! `f64` (the digits of Rust's `{:?}`, by the `zmij` algorithm, which is several times
@@ -74,7 +77,6 @@ pub(crate) fn atomically(
         write(&mut w).map_err(wrap)?;
         w.flush().map_err(wrap)?;
     }
-    tmp.as_file().sync_all().map_err(wrap)?;
     // Temporary files are created private (0600); a mesh file is an ordinary file.
     #[cfg(unix)]
     {
