@@ -22,7 +22,7 @@
 
 use super::error::ParamError;
 use super::multifrontal::{self, restrict_ordering, Graph, Symbolic};
-use super::solve::{solve_rows, Analysis, Factorization, RowSystem, Structure};
+use super::solve::{solve_assembled, Factorization, RowSystem, Structure};
 use super::TopologySummary;
 use crate::kernel::vec::{cross, dot, norm, sub};
 use crate::kernel::{plane::orient2d, Point2, Point3, Sign};
@@ -415,41 +415,40 @@ pub fn solve_fixed_ordered(
             })
             .collect()
     };
-    let (blocks, analysis) = rayon::join(assemble, analyse);
-    let nnz: usize = blocks.iter().map(|b| b.col.len()).sum();
-    let mut sys = RowSystem {
-        ptr: Vec::with_capacity(n + 1),
-        col: Vec::with_capacity(nnz),
-        val: Vec::with_capacity(nnz),
-        rhs: Vec::with_capacity(n),
-    };
-    sys.ptr.push(0);
-    let mut all_positive = true;
-    for block in blocks {
-        if let Some(v) = block.non_finite {
-            return Err(ParamError::NonFinite { vertex: v });
+    // The rows, merged in order, and what their weights' signs say about the matrix.
+    let rows = || -> Result<(RowSystem, Structure), ParamError> {
+        let blocks = assemble();
+        let nnz: usize = blocks.iter().map(|b| b.col.len()).sum();
+        let mut sys = RowSystem {
+            ptr: Vec::with_capacity(n + 1),
+            col: Vec::with_capacity(nnz),
+            val: Vec::with_capacity(nnz),
+            rhs: Vec::with_capacity(n),
+        };
+        sys.ptr.push(0);
+        let mut all_positive = true;
+        for block in blocks {
+            if let Some(v) = block.non_finite {
+                return Err(ParamError::NonFinite { vertex: v });
+            }
+            all_positive &= block.all_positive;
+            for len in block.lens {
+                let last = sys.ptr[sys.ptr.len() - 1];
+                sys.ptr.push(last + len);
+            }
+            sys.col.extend_from_slice(&block.col);
+            sys.val.extend_from_slice(&block.val);
+            sys.rhs.extend_from_slice(&block.rhs);
         }
-        all_positive &= block.all_positive;
-        for len in block.lens {
-            let last = sys.ptr[sys.ptr.len() - 1];
-            sys.ptr.push(last + len);
-        }
-        sys.col.extend_from_slice(&block.col);
-        sys.val.extend_from_slice(&block.val);
-        sys.rhs.extend_from_slice(&block.rhs);
-    }
-    let structure = match (weights, all_positive) {
-        (Weights::Uniform | Weights::Cotangent, true) => Structure::SymmetricPositive,
-        (Weights::Cotangent, false) => Structure::Symmetric,
-        (Weights::MeanValue, true) => Structure::MMatrix,
-        _ => Structure::General,
+        let structure = match (weights, all_positive) {
+            (Weights::Uniform | Weights::Cotangent, true) => Structure::SymmetricPositive,
+            (Weights::Cotangent, false) => Structure::Symmetric,
+            (Weights::MeanValue, true) => Structure::MMatrix,
+            _ => Structure::General,
+        };
+        Ok((sys, structure))
     };
-    let analysis = match &analysis {
-        Some((g, symbolic)) => Analysis::Made(g, symbolic),
-        None => Analysis::Amd,
-    };
-    let (x, factorization) = solve_rows(&sys, structure, analysis)?;
-    drop(sys);
+    let (x, factorization) = solve_assembled(rows, analyse)?;
     let uv = topology
         .vertices()
         .map(|v| match fixed[v] {

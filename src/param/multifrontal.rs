@@ -747,7 +747,7 @@ fn row_blocks<'a>(
 }
 
 /// As [`row_blocks`], for one array of values.
-fn value_blocks<'a>(
+pub(super) fn value_blocks<'a>(
     ptr: &[usize],
     vals: &'a mut [f64],
     rows: usize,
@@ -762,6 +762,84 @@ fn value_blocks<'a>(
         out.push((start..end, v));
     }
     out
+}
+
+/// A square matrix as the numeric factorization reads it: each row of the solver's order
+/// with, for every stored entry, its column and both its value and its transposed partner's.
+/// Sealed: [`Permuted`] is the public one; the solve uses a view of the assembled rows
+/// whose pattern it has checked.
+pub trait Entries: sealed::Sealed + Sync {
+    /// Calls `f(i, a_ji, a_ij)` for each entry `a_ji` of row `j` (solver's order).
+    fn row(&self, j: usize, f: impl FnMut(usize, f64, f64));
+}
+
+mod sealed {
+    pub trait Sealed {}
+    impl Sealed for super::Permuted {}
+    impl Sealed for super::Unpermuted<'_> {}
+}
+
+impl Entries for Permuted {
+    #[inline]
+    fn row(&self, j: usize, mut f: impl FnMut(usize, f64, f64)) {
+        for t in self.ptr[j]..self.ptr[j + 1] {
+            f(self.col[t] as usize, self.row_val[t], self.col_val[t]);
+        }
+    }
+}
+
+/// The rows of a system in their own numbering, read in the solver's order through the
+/// analysis' permutation, with their transposed values: what [`Permuted`] would hold,
+/// without building it. Only the solve makes one, for rows whose pattern is the analysed
+/// graph's and structurally symmetric (both checked), so that every entry lands in its
+/// front.
+pub(crate) struct Unpermuted<'a> {
+    perm: &'a [u32],
+    iperm: &'a [u32],
+    ptr: &'a [usize],
+    col: &'a [u32],
+    val: &'a [f64],
+    transposed: &'a [f64],
+}
+
+impl<'a> Unpermuted<'a> {
+    /// The view; `None` if the lengths do not fit `sym`.
+    pub(crate) fn new(
+        sym: &'a Symbolic,
+        ptr: &'a [usize],
+        col: &'a [u32],
+        val: &'a [f64],
+        transposed: &'a [f64],
+    ) -> Option<Unpermuted<'a>> {
+        let n = sym.n;
+        let fits = ptr.len() == n + 1
+            && ptr.last() == Some(&col.len())
+            && val.len() == col.len()
+            && transposed.len() == col.len()
+            && col.iter().all(|&c| (c as usize) < n);
+        fits.then_some(Unpermuted {
+            perm: &sym.perm,
+            iperm: &sym.iperm,
+            ptr,
+            col,
+            val,
+            transposed,
+        })
+    }
+}
+
+impl Entries for Unpermuted<'_> {
+    #[inline]
+    fn row(&self, j: usize, mut f: impl FnMut(usize, f64, f64)) {
+        let old = self.perm[j] as usize;
+        for t in self.ptr[old]..self.ptr[old + 1] {
+            f(
+                self.iperm[self.col[t] as usize] as usize,
+                self.val[t],
+                self.transposed[t],
+            );
+        }
+    }
 }
 
 /// Which factorization.
@@ -825,7 +903,7 @@ struct Work {
 /// update matrices, which are the top entries of the stack (popped). With a forward
 /// elimination, also the front's right-hand sides into `w.b`: `rhs` (the block's own) and
 /// the children's eliminated ones.
-fn assemble(sym: &Symbolic, s: usize, a: &Permuted, kind: Kind, w: &mut Work, rhs: &[[f64; 2]]) {
+fn assemble(sym: &Symbolic, s: usize, a: &impl Entries, kind: Kind, w: &mut Work, rhs: &[[f64; 2]]) {
     let (b, e) = (sym.sn[s] as usize, sym.sn[s + 1] as usize);
     let k = e - b;
     let rows = &sym.rows[sym.row_ptr[s]..sym.row_ptr[s + 1]];
@@ -841,23 +919,22 @@ fn assemble(sym: &Symbolic, s: usize, a: &Permuted, kind: Kind, w: &mut Work, rh
     let lu = kind == Kind::Lu;
     for j in b..e {
         let lj = j - b;
-        for t in a.ptr[j]..a.ptr[j + 1] {
-            let i = a.col[t] as usize;
+        a.row(j, |i, a_ji, a_ij| {
             // Columns left of the block were eliminated in earlier fronts; a pair inside
             // the block is taken once, from its smaller row.
             if i < b || (i < e && i < j) {
-                continue;
+                return;
             }
             let li = map[i] as usize;
             if i == j {
-                f[lj + lj * m] += a.row_val[t];
+                f[lj + lj * m] += a_ji;
             } else {
-                f[li + lj * m] += a.col_val[t];
+                f[li + lj * m] += a_ij;
                 if lu {
-                    f[lj + li * m] += a.row_val[t];
+                    f[lj + li * m] += a_ji;
                 }
             }
-        }
+        });
     }
     if let Some(bf) = &mut w.b {
         bf[..m].fill([0.0; 2]);
@@ -1107,7 +1184,7 @@ impl Work {
 #[allow(clippy::too_many_arguments)]
 fn front(
     sym: &Symbolic,
-    a: &Permuted,
+    a: &impl Entries,
     kind: Kind,
     s: usize,
     w: &mut Work,
@@ -1233,7 +1310,7 @@ fn subtree_start(sym: &Symbolic, mut s: usize) -> usize {
 /// # Complexity
 /// The flops of the factor (`Σ` over fronts of `k r² + k² r + k³/3`, twice that for LU),
 /// plus O(nnz(L)) assembly.
-pub fn factor(sym: &Symbolic, a: &Permuted, kind: Kind) -> Result<Factor, PivotFailure> {
+pub fn factor(sym: &Symbolic, a: &impl Entries, kind: Kind) -> Result<Factor, PivotFailure> {
     factor_split(
         sym,
         a,
@@ -1258,7 +1335,7 @@ pub fn factor(sym: &Symbolic, a: &Permuted, kind: Kind) -> Result<Factor, PivotF
 /// If `y.len()` is not the number of unknowns.
 pub fn factor_forward(
     sym: &Symbolic,
-    a: &Permuted,
+    a: &impl Entries,
     kind: Kind,
     y: &mut [[f64; 2]],
 ) -> Result<Factor, PivotFailure> {
@@ -1306,7 +1383,7 @@ struct Board<'a> {
 /// the top of the tree overlaps the last subtrees instead of waiting for all of them.
 fn factor_split(
     sym: &Symbolic,
-    a: &Permuted,
+    a: &impl Entries,
     kind: Kind,
     y: Option<&mut [[f64; 2]]>,
     threads: usize,
@@ -1514,7 +1591,8 @@ fn factor_split(
 
 /// Access to the unknowns of a solve.
 trait Unknowns {
-    fn at(&mut self, g: usize) -> &mut [f64; 2];
+    fn get(&self, g: usize) -> [f64; 2];
+    fn set(&mut self, g: usize, v: [f64; 2]);
 }
 
 /// All unknowns.
@@ -1522,8 +1600,36 @@ struct Whole<'a>(&'a mut [[f64; 2]]);
 
 impl Unknowns for Whole<'_> {
     #[inline(always)]
-    fn at(&mut self, g: usize) -> &mut [f64; 2] {
-        &mut self.0[g]
+    fn get(&self, g: usize) -> [f64; 2] {
+        self.0[g]
+    }
+
+    #[inline(always)]
+    fn set(&mut self, g: usize, v: [f64; 2]) {
+        self.0[g] = v;
+    }
+}
+
+/// A subtree's unknowns `lo..lo + own.len()` in a backward solve, beside the final values
+/// of all the others it reads (its ancestors').
+struct Subtree<'a> {
+    lo: usize,
+    own: &'a mut [[f64; 2]],
+    frozen: &'a [[f64; 2]],
+}
+
+impl Unknowns for Subtree<'_> {
+    #[inline(always)]
+    fn get(&self, g: usize) -> [f64; 2] {
+        match g.checked_sub(self.lo) {
+            Some(i) if i < self.own.len() => self.own[i],
+            _ => self.frozen[g],
+        }
+    }
+
+    #[inline(always)]
+    fn set(&mut self, g: usize, v: [f64; 2]) {
+        self.own[g - self.lo] = v;
     }
 }
 
@@ -1536,20 +1642,18 @@ fn forward(sym: &Symbolic, fac: &Factor, s: usize, x: &mut impl Unknowns) {
     let (panel, _) = fac.panel(sym, s);
     for j in 0..k {
         let col = &panel[j * m..(j + 1) * m];
-        let mut xj = *x.at(b + j);
+        let mut xj = x.get(b + j);
         if !lu {
             xj = [xj[0] / col[j], xj[1] / col[j]];
-            *x.at(b + j) = xj;
+            x.set(b + j, xj);
         }
         for (i, &c) in (j + 1..k).zip(&col[j + 1..k]) {
-            let xi = x.at(b + i);
-            xi[0] -= c * xj[0];
-            xi[1] -= c * xj[1];
+            let xi = x.get(b + i);
+            x.set(b + i, [xi[0] - c * xj[0], xi[1] - c * xj[1]]);
         }
         for (&g, &c) in rows.iter().zip(&col[k..]) {
-            let xg = x.at(g as usize);
-            xg[0] -= c * xj[0];
-            xg[1] -= c * xj[1];
+            let xg = x.get(g as usize);
+            x.set(g as usize, [xg[0] - c * xj[0], xg[1] - c * xj[1]]);
         }
     }
 }
@@ -1563,10 +1667,10 @@ fn backward(sym: &Symbolic, fac: &Factor, s: usize, x: &mut impl Unknowns, y: &m
         // Column-oriented: y −= U₁₂ x_rows (U₁₂ column-major), then U₁₁ x = y column by
         // column, so that every inner loop runs down a contiguous column.
         y.clear();
-        y.extend((0..k).map(|j| *x.at(b + j)));
+        y.extend((0..k).map(|j| x.get(b + j)));
         let upanel = &fac.u[sym.u_ptr[s]..sym.u_ptr[s + 1]];
         for (&g, ucol) in rows.iter().zip(upanel.chunks_exact(k.max(1))) {
-            let xg = *x.at(g as usize);
+            let xg = x.get(g as usize);
             for (yj, &c) in y.iter_mut().zip(ucol) {
                 yj[0] -= c * xg[0];
                 yj[1] -= c * xg[1];
@@ -1583,24 +1687,24 @@ fn backward(sym: &Symbolic, fac: &Factor, s: usize, x: &mut impl Unknowns, y: &m
             }
         }
         for (j, &yj) in y.iter().enumerate() {
-            *x.at(b + j) = yj;
+            x.set(b + j, yj);
         }
         return;
     }
     for j in (0..k).rev() {
-        let mut acc = *x.at(b + j);
+        let mut acc = x.get(b + j);
         let col = &panel[j * m..(j + 1) * m];
         for (&g, &c) in rows.iter().zip(&col[k..]) {
-            let xg = *x.at(g as usize);
+            let xg = x.get(g as usize);
             acc[0] -= c * xg[0];
             acc[1] -= c * xg[1];
         }
         for (i, &c) in (j + 1..k).zip(&col[j + 1..k]) {
-            let xi = *x.at(b + i);
+            let xi = x.get(b + i);
             acc[0] -= c * xi[0];
             acc[1] -= c * xi[1];
         }
-        *x.at(b + j) = [acc[0] / col[j], acc[1] / col[j]];
+        x.set(b + j, [acc[0] / col[j], acc[1] / col[j]]);
     }
 }
 
@@ -1626,16 +1730,59 @@ pub fn solve_in_place(sym: &Symbolic, fac: &Factor, x: &mut [[f64; 2]]) -> bool 
 }
 
 /// The second half of [`solve_in_place`]: `x ← U⁻¹ x` (LU) or `x ← L⁻ᵀ x` (Cholesky), for
-/// the `y = L⁻¹ b` left by [`factor_forward`].
+/// the `y = L⁻¹ b` left by [`factor_forward`]. With the factorization's split, the top of
+/// the tree is solved first and then the subtrees in parallel: each writes only its own
+/// unknowns and reads only its ancestors', final by then (bit for bit the sequential
+/// result).
 ///
 /// # Complexity
 /// O(nnz(U)).
 pub fn solve_upper_in_place(sym: &Symbolic, fac: &Factor, x: &mut [[f64; 2]]) {
-    let mut whole = Whole(x);
+    solve_upper_split(sym, fac, x, rayon::current_num_threads(), PARALLEL_MIN_WORK);
+}
+
+fn solve_upper_split(sym: &Symbolic, fac: &Factor, x: &mut [[f64; 2]], threads: usize, min_work: f64) {
+    use rayon::prelude::*;
+    let ns = sym.supernodes();
+    let (tasks, top, _) = plan(sym, threads, min_work);
     let mut y = Vec::new();
-    for s in (0..sym.supernodes()).rev() {
+    if tasks.is_empty() {
+        let mut whole = Whole(x);
+        for s in (0..ns).rev() {
+            backward(sym, fac, s, &mut whole, &mut y);
+        }
+        return;
+    }
+    let mut whole = Whole(x);
+    for s in (0..ns).rev().filter(|&s| top[s]) {
         backward(sym, fac, s, &mut whole, &mut y);
     }
+    let frozen = x.to_vec();
+    let mut parts = Vec::with_capacity(tasks.len());
+    let mut rest: &mut [[f64; 2]] = x;
+    let mut at = 0usize;
+    for &t in &tasks {
+        let first = subtree_start(sym, t);
+        let (lo, hi) = (sym.sn[first] as usize, sym.sn[t + 1] as usize);
+        let (_, tail) = std::mem::take(&mut rest).split_at_mut(lo - at);
+        let (own, tail) = tail.split_at_mut(hi - lo);
+        (rest, at) = (tail, hi);
+        parts.push((
+            first,
+            t,
+            Subtree {
+                lo,
+                own,
+                frozen: &frozen,
+            },
+        ));
+    }
+    parts.into_par_iter().for_each(|(first, t, mut part)| {
+        let mut y = Vec::new();
+        for s in (first..=t).rev() {
+            backward(sym, fac, s, &mut part, &mut y);
+        }
+    });
 }
 
 #[cfg(test)]
@@ -1819,6 +1966,10 @@ mod tests {
             assert_eq!(bits(&seq), bits(&par), "sym {symmetric}, forward");
             let pair_bits = |y: &[[f64; 2]]| y.iter().flatten().map(|x| x.to_bits()).collect::<Vec<_>>();
             assert_eq!(pair_bits(&y_seq), pair_bits(&y_par), "sym {symmetric}, forward");
+            // The backward solve over the same split: the sequential bits again.
+            solve_upper_split(&sym, &seq, &mut y_seq, 1, 0.0);
+            solve_upper_split(&sym, &par, &mut y_par, 4, 0.0);
+            assert_eq!(pair_bits(&y_seq), pair_bits(&y_par), "sym {symmetric}, backward");
         }
     }
 

@@ -20,7 +20,7 @@
 //! [`Factorization`] records which one solved the system.
 
 use super::error::ParamError;
-use super::multifrontal::{self, amd, Graph, Kind, Permuted, Symbolic};
+use super::multifrontal::{self, amd, Entries, Graph, Kind, Permuted, Symbolic, Unpermuted};
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::sparse::linalg::cholesky::{
     factorize_symbolic_cholesky, CholeskySymbolicParams, SymmetricOrdering,
@@ -98,26 +98,28 @@ impl RowSystem {
         self.rhs.is_empty()
     }
 
-    /// `b − A x`, and the scale `‖A‖∞ ‖x‖∞ + ‖b‖∞` that makes it relative.
+    /// `b − A x`, and the scale `‖A‖∞ ‖x‖∞ + ‖b‖∞` that makes it relative (rows in
+    /// parallel blocks).
     fn residual(&self, x: &[[f64; 2]]) -> (Vec<[f64; 2]>, f64) {
-        let (mut norm_a, mut norm_x, mut norm_b) = (0.0f64, 0.0f64, 0.0f64);
-        let r = (0..self.len())
+        use rayon::prelude::*;
+        let entries = |i: usize| (self.ptr[i]..self.ptr[i + 1]).map(|t| (self.col[t] as usize, self.val[t]));
+        let rows = || (0..self.len()).into_par_iter().with_min_len(4096);
+        let max_abs = |p: &[[f64; 2]]| {
+            p.par_iter()
+                .map(|q| q[0].abs().max(q[1].abs()))
+                .reduce(|| 0.0, f64::max)
+        };
+        let r = rows()
             .map(|i| {
-                let mut acc = self.rhs[i];
-                let mut row = 0.0;
-                for t in self.ptr[i]..self.ptr[i + 1] {
-                    let (c, v) = (self.col[t] as usize, self.val[t]);
-                    acc[0] -= v * x[c][0];
-                    acc[1] -= v * x[c][1];
-                    row += v.abs();
-                }
-                norm_a = norm_a.max(row);
-                norm_x = norm_x.max(x[i][0].abs()).max(x[i][1].abs());
-                norm_b = norm_b.max(self.rhs[i][0].abs()).max(self.rhs[i][1].abs());
-                acc
+                entries(i).fold(self.rhs[i], |acc, (c, v)| {
+                    [acc[0] - v * x[c][0], acc[1] - v * x[c][1]]
+                })
             })
             .collect();
-        (r, norm_a * norm_x + norm_b)
+        let norm_a = rows()
+            .map(|i| entries(i).map(|(_, v)| v.abs()).sum::<f64>())
+            .reduce(|| 0.0, f64::max);
+        (r, norm_a * max_abs(x) + max_abs(&self.rhs))
     }
 
     fn column_system(&self) -> ColumnSystem {
@@ -166,6 +168,49 @@ pub fn solve_rows(
     structure: Structure,
     analysis: Analysis<'_>,
 ) -> Result<(Vec<[f64; 2]>, Factorization), ParamError> {
+    solve_rows_with(sys, structure, analysis, None)
+}
+
+/// [`solve_rows`] for rows still to be assembled: `assemble` (the rows and what is known
+/// of their matrix) and `analyse` (a symbolic analysis of the rows' pattern, see
+/// [`Analysis::Made`]; `None` for AMD on the rows' own pattern) run in parallel, and the
+/// assembling side, once done, prepares the matrix's column part for the factorization
+/// while the analysis finishes.
+///
+/// # Errors
+/// Those of `assemble`, and as [`solve_rows`].
+pub fn solve_assembled<A, S>(assemble: A, analyse: S) -> Result<(Vec<[f64; 2]>, Factorization), ParamError>
+where
+    A: FnOnce() -> Result<(RowSystem, Structure), ParamError> + Send,
+    S: FnOnce() -> Option<(Graph, Symbolic)> + Send,
+{
+    let (rows, analysis) = rayon::join(
+        || {
+            assemble().map(|(sys, structure)| {
+                let transposed = (structure != Structure::General)
+                    .then(|| sys.transposed())
+                    .flatten();
+                (sys, structure, transposed)
+            })
+        },
+        analyse,
+    );
+    let (sys, structure, transposed) = rows?;
+    let analysis = match &analysis {
+        Some((graph, symbolic)) => Analysis::Made(graph, symbolic),
+        None => Analysis::Amd,
+    };
+    solve_rows_with(&sys, structure, analysis, transposed.as_deref())
+}
+
+/// [`solve_rows`] with the column part of the matrix (from [`RowSystem::transposed`]) if
+/// it was prepared.
+fn solve_rows_with(
+    sys: &RowSystem,
+    structure: Structure,
+    analysis: Analysis<'_>,
+    transposed: Option<&[f64]>,
+) -> Result<(Vec<[f64; 2]>, Factorization), ParamError> {
     let n = sys.len();
     if n == 0 {
         return Ok((Vec::new(), Factorization::Cholesky));
@@ -176,7 +221,7 @@ pub fn solve_rows(
         Structure::General => None,
     };
     if let Some(kind) = kind {
-        if let Some(x) = multifrontal_solve(sys, kind, analysis) {
+        if let Some(x) = multifrontal_solve(sys, kind, analysis, transposed) {
             let f = match kind {
                 Kind::Cholesky => Factorization::Cholesky,
                 Kind::Lu => Factorization::LuNoPivoting,
@@ -193,6 +238,39 @@ pub fn solve_rows(
 }
 
 impl RowSystem {
+    /// The column part of every stored entry: for `a_ij` at `col[t] = j` of row `i`, the
+    /// value `a_ji` (from row `j`). `None` unless the pattern is structurally symmetric (and
+    /// in range), which this checks. Rows in parallel blocks.
+    fn transposed(&self) -> Option<Vec<f64>> {
+        use rayon::prelude::*;
+        let n = self.len();
+        if self.ptr.len() != n + 1 || self.ptr.last() != Some(&self.col.len()) {
+            return None;
+        }
+        let mut out = vec![0.0; self.col.len()];
+        let blocks = multifrontal::value_blocks(&self.ptr, &mut out, 4096);
+        let ok = blocks.into_par_iter().all(|(rows, dst)| {
+            let base = self.ptr[rows.start];
+            rows.into_iter().all(|i| {
+                (self.ptr[i]..self.ptr[i + 1]).all(|t| {
+                    let j = self.col[t] as usize;
+                    if j >= n {
+                        return false;
+                    }
+                    let (lo, hi) = (self.ptr[j], self.ptr[j + 1]);
+                    match self.col[lo..hi].iter().position(|&c| c as usize == i) {
+                        Some(q) => {
+                            dst[t - base] = self.val[lo + q];
+                            true
+                        }
+                        None => false,
+                    }
+                })
+            })
+        });
+        ok.then_some(out)
+    }
+
     /// The off-diagonal pattern, row by row in the rows' order.
     fn graph(&self) -> Graph {
         let n = self.len();
@@ -228,7 +306,12 @@ impl RowSystem {
 /// The multifrontal path: `None` when it cannot vouch for its result (a failed pivot, a
 /// pattern it cannot use, a residual that one refinement step does not bring below
 /// [`MAX_RELATIVE_RESIDUAL`]).
-fn multifrontal_solve(sys: &RowSystem, kind: Kind, analysis: Analysis<'_>) -> Option<Vec<[f64; 2]>> {
+fn multifrontal_solve(
+    sys: &RowSystem,
+    kind: Kind,
+    analysis: Analysis<'_>,
+    transposed: Option<&[f64]>,
+) -> Option<Vec<[f64; 2]>> {
     let n = sys.len();
     if sys.ptr.len() != n + 1 {
         return None;
@@ -247,20 +330,39 @@ fn multifrontal_solve(sys: &RowSystem, kind: Kind, analysis: Analysis<'_>) -> Op
             &made
         }
     };
-    let a = Permuted::new(symbolic, &sys.ptr, &sys.col, &sys.val)?;
-    // The first solve's forward elimination runs with the factorization; a refinement
-    // step, if one is needed, solves again from a factor that keeps `L`.
+    // With the column part prepared (which also checked the pattern's symmetry), the factor
+    // reads the rows where they are; otherwise they are permuted (and checked) first.
+    match transposed.and_then(|t| Unpermuted::new(symbolic, &sys.ptr, &sys.col, &sys.val, t)) {
+        Some(a) => factor_and_solve(sys, symbolic, &a, kind),
+        None => factor_and_solve(
+            sys,
+            symbolic,
+            &Permuted::new(symbolic, &sys.ptr, &sys.col, &sys.val)?,
+            kind,
+        ),
+    }
+}
+
+/// The numeric part of [`multifrontal_solve`]: factor (with the first solve's forward
+/// elimination), solve, check the residual, refine once if needed.
+fn factor_and_solve(
+    sys: &RowSystem,
+    symbolic: &Symbolic,
+    a: &impl Entries,
+    kind: Kind,
+) -> Option<Vec<[f64; 2]>> {
+    // A refinement step, if one is needed, solves again from a factor that keeps `L`.
     let perm = symbolic.perm();
     let iperm = symbolic.iperm();
     let mut y: Vec<[f64; 2]> = perm.iter().map(|&old| sys.rhs[old as usize]).collect();
-    let first = multifrontal::factor_forward(symbolic, &a, kind, &mut y).ok()?;
+    let first = multifrontal::factor_forward(symbolic, a, kind, &mut y).ok()?;
     multifrontal::solve_upper_in_place(symbolic, &first, &mut y);
     let mut x: Vec<[f64; 2]> = iperm.iter().map(|&new| y[new as usize]).collect();
     drop(y);
     let mut factor = Some(first).filter(|f| f.has_lower());
     let mut solve = |b: &[[f64; 2]]| -> Option<Vec<[f64; 2]>> {
         if factor.is_none() {
-            factor = Some(multifrontal::factor(symbolic, &a, kind).ok()?);
+            factor = Some(multifrontal::factor(symbolic, a, kind).ok()?);
         }
         let factor = factor.as_ref()?;
         let mut y: Vec<[f64; 2]> = perm.iter().map(|&old| b[old as usize]).collect();
@@ -486,6 +588,95 @@ mod tests {
             sys.rhs.push([1.0, i as f64]);
         }
         sys
+    }
+
+    /// A nonsymmetric M-matrix on a `w × w` grid graph with random positive weights.
+    fn grid_m_matrix(w: usize, seed: u64) -> RowSystem {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+        let mut sys = RowSystem::default();
+        sys.ptr.push(0);
+        for i in 0..w * w {
+            let (x, y) = (i % w, i / w);
+            let mut nbrs = Vec::new();
+            if x > 0 {
+                nbrs.push(i - 1);
+            }
+            if x + 1 < w {
+                nbrs.push(i + 1);
+            }
+            if y > 0 {
+                nbrs.push(i - w);
+            }
+            if y + 1 < w {
+                nbrs.push(i + w);
+            }
+            let weights: Vec<f64> = nbrs.iter().map(|_| rng.random_range(0.5..2.0)).collect();
+            sys.col.push(i as u32);
+            sys.val.push(weights.iter().sum::<f64>() + 0.1);
+            for (&j, &wt) in nbrs.iter().zip(&weights) {
+                sys.col.push(j as u32);
+                sys.val.push(-wt);
+            }
+            sys.ptr.push(sys.col.len());
+            sys.rhs.push([1.0, (i % 5) as f64]);
+        }
+        sys
+    }
+
+    #[test]
+    fn transposed_values_need_a_symmetric_pattern() {
+        let sys = grid_m_matrix(6, 3);
+        let t = sys.transposed().expect("symmetric pattern");
+        for i in 0..sys.len() {
+            let (lo, hi) = (sys.ptr[i], sys.ptr[i + 1]);
+            for (&j, &tk) in sys.col[lo..hi].iter().zip(&t[lo..hi]) {
+                let j = j as usize;
+                let back = (sys.ptr[j]..sys.ptr[j + 1])
+                    .find(|&q| sys.col[q] as usize == i)
+                    .expect("partner");
+                assert_eq!(tk.to_bits(), sys.val[back].to_bits());
+            }
+        }
+        // Drop one off-diagonal entry: the pattern is no longer symmetric.
+        let mut broken = sys.clone();
+        broken.col.remove(1);
+        broken.val.remove(1);
+        for p in &mut broken.ptr[1..] {
+            *p -= 1;
+        }
+        assert!(broken.transposed().is_none());
+    }
+
+    #[test]
+    fn the_overlapped_solve_reads_the_rows_in_place_and_gives_the_same_bits() {
+        let sys = grid_m_matrix(30, 7);
+        let graph = sys.graph();
+        let perm = amd(&graph);
+        let symbolic = Symbolic::new(&graph, &perm).expect("permutation");
+        let bits = |x: &[[f64; 2]]| x.iter().flatten().map(|v| v.to_bits()).collect::<Vec<_>>();
+        let (permuted, f) =
+            solve_rows(&sys, Structure::MMatrix, Analysis::Made(&graph, &symbolic)).expect("m-matrix");
+        assert_eq!(f, Factorization::LuNoPivoting);
+        let (in_place, f) = solve_assembled(
+            || Ok((sys.clone(), Structure::MMatrix)),
+            || Some((graph.clone(), symbolic.clone())),
+        )
+        .expect("m-matrix");
+        assert_eq!(f, Factorization::LuNoPivoting);
+        assert_eq!(bits(&permuted), bits(&in_place));
+        // An assembly error is passed on; an analysis of another pattern is replaced.
+        let err = solve_assembled(|| Err(ParamError::DegenerateBoundary), || None);
+        assert!(matches!(err, Err(ParamError::DegenerateBoundary)));
+        let other = Graph {
+            ptr: vec![0; sys.len() + 1],
+            idx: Vec::new(),
+        };
+        let wrong = Symbolic::new(&other, &perm).expect("permutation");
+        let (x, _) = solve_assembled(|| Ok((sys.clone(), Structure::MMatrix)), || Some((other, wrong)))
+            .expect("m-matrix");
+        let (r, scale) = sys.residual(&x);
+        assert!(r.iter().flatten().all(|v| v.abs() <= 1e-14 * scale));
     }
 
     #[test]
