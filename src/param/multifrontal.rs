@@ -1541,13 +1541,19 @@ fn factor_split(
             w.stack.clear();
             w.starts.clear();
             if job.top {
-                let Ok(mut b) = board.lock() else { return };
-                for &c in &sym.children[sym.child_ptr[job.root]..sym.child_ptr[job.root + 1]] {
-                    if let Some(upd) = b.updates[c as usize].take() {
-                        if !upd.is_empty() {
-                            w.starts.push(w.stack.len());
-                            w.stack.extend_from_slice(&upd);
-                        }
+                let kids = &sym.children[sym.child_ptr[job.root]..sym.child_ptr[job.root + 1]];
+                let updates: Vec<Vec<f64>> = {
+                    let Ok(mut b) = board.lock() else { return };
+                    kids.iter()
+                        .filter_map(|&c| b.updates[c as usize].take())
+                        .collect()
+                };
+                for upd in updates.into_iter().filter(|u| !u.is_empty()) {
+                    w.starts.push(w.stack.len());
+                    if w.stack.is_empty() {
+                        w.stack = upd; // the first one moves in, uncopied
+                    } else {
+                        w.stack.extend_from_slice(&upd);
                     }
                 }
             }
