@@ -1715,11 +1715,11 @@ fn backward(sym: &Symbolic, fac: &Factor, s: usize, x: &mut impl Unknowns, y: &m
 }
 
 /// Solves `A x = b` in place for two right-hand sides stored side by side, `x[i]` for
-/// unknown `i` of the solver's order (see [`Symbolic::perm`]). Sequential: a solve over
-/// the subtrees the factorization split, each summing its contributions to the rows
-/// outside it, measured slower on two cores (25 ms against 18 ms on the 100k disk) than
-/// this plain pass. Returns `false` (and leaves `x` alone) for a factor without `L`
-/// ([`Factor::has_lower`]).
+/// unknown `i` of the solver's order (see [`Symbolic::perm`]). The forward pass is
+/// sequential (subtrees that each sum their contributions to the rows outside them were
+/// measured slower on two cores, 25 ms against 18 ms on the 100k disk); the backward pass
+/// is [`solve_upper_in_place`]'s. Returns `false` (and leaves `x` alone) for a factor
+/// without `L` ([`Factor::has_lower`]).
 ///
 /// # Complexity
 /// O(nnz(L)) (twice for LU).
