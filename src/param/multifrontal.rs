@@ -661,8 +661,11 @@ impl Permuted {
         let mut out_col = vec![0u32; nnz];
         let mut row_val = vec![0.0f64; nnz];
         // Rows in parallel blocks: each block owns the slices of its rows.
-        let blocks = row_blocks(&out_ptr, &mut out_col, &mut row_val, PERMUTE_BLOCK);
-        let rows_ok = blocks.into_par_iter().all(|(rows, cols, vals)| {
+        let blocks: Vec<_> = row_blocks(&out_ptr, &mut out_col, PERMUTE_BLOCK)
+            .into_iter()
+            .zip(row_blocks(&out_ptr, &mut row_val, PERMUTE_BLOCK))
+            .collect();
+        let rows_ok = blocks.into_par_iter().all(|((rows, cols), (_, vals))| {
             let base = out_ptr[rows.start];
             let mut buf: Vec<(u32, f64)> = Vec::with_capacity(16);
             rows.into_iter().all(|new| {
@@ -694,7 +697,7 @@ impl Permuted {
         // Column part: entry (i, j) gets a_ji, found in row j (sorted) by binary search; a
         // missing partner means the pattern is not structurally symmetric.
         let mut col_val = vec![0.0f64; nnz];
-        let blocks = value_blocks(&out_ptr, &mut col_val, PERMUTE_BLOCK);
+        let blocks = row_blocks(&out_ptr, &mut col_val, PERMUTE_BLOCK);
         let cols_ok = blocks.into_par_iter().all(|(rows, dst)| {
             let base = out_ptr[rows.start];
             rows.into_iter().all(|i| {
@@ -723,43 +726,21 @@ impl Permuted {
 /// Rows per parallel block of [`Permuted::new`].
 const PERMUTE_BLOCK: usize = 4096;
 
-/// Splits two arrays laid out by the row offsets `ptr` into blocks of `rows` rows each:
-/// `(row range, its columns, its values)`.
-#[allow(clippy::type_complexity)]
-fn row_blocks<'a>(
+/// Splits an array laid out by the row offsets `ptr` into blocks of `rows` rows each:
+/// `(row range, its slice)`, for filling the blocks in parallel.
+pub(super) fn row_blocks<'a, T>(
     ptr: &[usize],
-    cols: &'a mut [u32],
-    vals: &'a mut [f64],
+    values: &'a mut [T],
     rows: usize,
-) -> Vec<(std::ops::Range<usize>, &'a mut [u32], &'a mut [f64])> {
+) -> Vec<(std::ops::Range<usize>, &'a mut [T])> {
     let n = ptr.len() - 1;
     let mut out = Vec::with_capacity(n.div_ceil(rows));
-    let (mut cols, mut vals) = (cols, vals);
+    let mut rest = values;
     for start in (0..n).step_by(rows) {
         let end = (start + rows).min(n);
-        let len = ptr[end] - ptr[start];
-        let (c, c_rest) = std::mem::take(&mut cols).split_at_mut(len);
-        let (v, v_rest) = std::mem::take(&mut vals).split_at_mut(len);
-        (cols, vals) = (c_rest, v_rest);
-        out.push((start..end, c, v));
-    }
-    out
-}
-
-/// As [`row_blocks`], for one array of values.
-pub(super) fn value_blocks<'a>(
-    ptr: &[usize],
-    vals: &'a mut [f64],
-    rows: usize,
-) -> Vec<(std::ops::Range<usize>, &'a mut [f64])> {
-    let n = ptr.len() - 1;
-    let mut out = Vec::with_capacity(n.div_ceil(rows));
-    let mut vals = vals;
-    for start in (0..n).step_by(rows) {
-        let end = (start + rows).min(n);
-        let (v, rest) = std::mem::take(&mut vals).split_at_mut(ptr[end] - ptr[start]);
-        vals = rest;
-        out.push((start..end, v));
+        let (block, tail) = std::mem::take(&mut rest).split_at_mut(ptr[end] - ptr[start]);
+        rest = tail;
+        out.push((start..end, block));
     }
     out
 }

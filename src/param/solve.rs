@@ -248,7 +248,7 @@ impl RowSystem {
             return None;
         }
         let mut out = vec![0.0; self.col.len()];
-        let blocks = multifrontal::value_blocks(&self.ptr, &mut out, 4096);
+        let blocks = multifrontal::row_blocks(&self.ptr, &mut out, 4096);
         let ok = blocks.into_par_iter().all(|(rows, dst)| {
             let base = self.ptr[rows.start];
             rows.into_iter().all(|i| {
