@@ -637,16 +637,15 @@ impl Permuted {
     /// # Complexity
     /// O(nnz), one sort of each (short) row.
     pub fn new(sym: &Symbolic, ptr: &[usize], col: &[u32], val: &[f64]) -> Option<Permuted> {
-        Self::build(&sym.perm, &sym.iperm, ptr, col, val)
-    }
-
-    fn build(perm: &[u32], iperm: &[u32], ptr: &[usize], col: &[u32], val: &[f64]) -> Option<Permuted> {
         use rayon::prelude::*;
+        let (perm, iperm) = (&sym.perm, &sym.iperm);
         let n = perm.len();
         if iperm.len() != n || ptr.len() != n + 1 || col.len() != val.len() || ptr.last() != Some(&col.len())
         {
             return None;
         }
+        // The column part in the rows' own numbering (this also checks the symmetry).
+        let transposed = transposed_values(ptr, col, val)?;
         let mut out_ptr = Vec::with_capacity(n + 1);
         out_ptr.push(0usize);
         for &old in perm {
@@ -660,61 +659,41 @@ impl Permuted {
         }
         let mut out_col = vec![0u32; nnz];
         let mut row_val = vec![0.0f64; nnz];
+        let mut col_val = vec![0.0f64; nnz];
         // Rows in parallel blocks: each block owns the slices of its rows.
         let blocks: Vec<_> = row_blocks(&out_ptr, &mut out_col, PERMUTE_BLOCK)
             .into_iter()
             .zip(row_blocks(&out_ptr, &mut row_val, PERMUTE_BLOCK))
+            .zip(row_blocks(&out_ptr, &mut col_val, PERMUTE_BLOCK))
             .collect();
-        let rows_ok = blocks.into_par_iter().all(|((rows, cols), (_, vals))| {
-            let base = out_ptr[rows.start];
-            let mut buf: Vec<(u32, f64)> = Vec::with_capacity(16);
-            rows.into_iter().all(|new| {
-                let old = perm[new] as usize;
-                buf.clear();
-                for t in ptr[old]..ptr[old + 1] {
-                    match iperm.get(col[t] as usize) {
-                        Some(&c) if (c as usize) < n => buf.push((c, val[t])),
-                        _ => return false,
+        let ok = blocks
+            .into_par_iter()
+            .all(|(((rows, cols), (_, vals)), (_, tvals))| {
+                let base = out_ptr[rows.start];
+                let mut buf: Vec<(u32, f64, f64)> = Vec::with_capacity(16);
+                rows.into_iter().all(|new| {
+                    let old = perm[new] as usize;
+                    buf.clear();
+                    // In range: `transposed_values` checked every column.
+                    buf.extend(
+                        (ptr[old]..ptr[old + 1]).map(|t| (iperm[col[t] as usize], val[t], transposed[t])),
+                    );
+                    buf.sort_unstable_by_key(|e| e.0);
+                    if buf.windows(2).any(|w| w[0].0 == w[1].0)
+                        || buf.binary_search_by_key(&(new as u32), |e| e.0).is_err()
+                    {
+                        return false;
                     }
-                }
-                buf.sort_unstable_by_key(|e| e.0);
-                if buf.windows(2).any(|w| w[0].0 == w[1].0)
-                    || buf.binary_search_by_key(&(new as u32), |e| e.0).is_err()
-                {
-                    return false;
-                }
-                let at = out_ptr[new] - base;
-                for (k, &(c, v)) in buf.iter().enumerate() {
-                    cols[at + k] = c;
-                    vals[at + k] = v;
-                }
-                true
-            })
-        });
-        if !rows_ok {
-            return None;
-        }
-        // Column part: entry (i, j) gets a_ji, found in row j (sorted) by binary search; a
-        // missing partner means the pattern is not structurally symmetric.
-        let mut col_val = vec![0.0f64; nnz];
-        let blocks = row_blocks(&out_ptr, &mut col_val, PERMUTE_BLOCK);
-        let cols_ok = blocks.into_par_iter().all(|(rows, dst)| {
-            let base = out_ptr[rows.start];
-            rows.into_iter().all(|i| {
-                (out_ptr[i]..out_ptr[i + 1]).all(|t| {
-                    let j = out_col[t] as usize;
-                    let partner = &out_col[out_ptr[j]..out_ptr[j + 1]];
-                    match partner.binary_search(&(i as u32)) {
-                        Ok(q) => {
-                            dst[t - base] = row_val[out_ptr[j] + q];
-                            true
-                        }
-                        Err(_) => false,
+                    let at = out_ptr[new] - base;
+                    for (k, &(c, v, tv)) in buf.iter().enumerate() {
+                        cols[at + k] = c;
+                        vals[at + k] = v;
+                        tvals[at + k] = tv;
                     }
+                    true
                 })
-            })
-        });
-        cols_ok.then_some(Permuted {
+            });
+        ok.then_some(Permuted {
             ptr: out_ptr,
             col: out_col,
             row_val,
@@ -723,7 +702,42 @@ impl Permuted {
     }
 }
 
-/// Rows per parallel block of [`Permuted::new`].
+/// The column part of every stored entry of a matrix given by rows (`col[ptr[i]..ptr[i +
+/// 1]]` and `val` alike): for `a_ij` at `t`, the value `a_ji` from row `j`. `None` unless
+/// every column is in range and the pattern is structurally symmetric, which this checks.
+/// Rows in parallel blocks.
+pub(super) fn transposed_values(ptr: &[usize], col: &[u32], val: &[f64]) -> Option<Vec<f64>> {
+    use rayon::prelude::*;
+    let n = ptr.len().checked_sub(1)?;
+    if ptr.last() != Some(&col.len()) || val.len() != col.len() {
+        return None;
+    }
+    let mut out = vec![0.0; col.len()];
+    let ok = row_blocks(ptr, &mut out, PERMUTE_BLOCK)
+        .into_par_iter()
+        .all(|(rows, dst)| {
+            let base = ptr[rows.start];
+            rows.into_iter().all(|i| {
+                (ptr[i]..ptr[i + 1]).all(|t| {
+                    let j = col[t] as usize;
+                    if j >= n {
+                        return false;
+                    }
+                    let (lo, hi) = (ptr[j], ptr[j + 1]);
+                    match col[lo..hi].iter().position(|&c| c as usize == i) {
+                        Some(q) => {
+                            dst[t - base] = val[lo + q];
+                            true
+                        }
+                        None => false,
+                    }
+                })
+            })
+        });
+    ok.then_some(out)
+}
+
+/// Rows per parallel block of [`Permuted::new`] and [`transposed_values`].
 const PERMUTE_BLOCK: usize = 4096;
 
 /// Splits an array laid out by the row offsets `ptr` into blocks of `rows` rows each:
@@ -735,14 +749,22 @@ pub(super) fn row_blocks<'a, T>(
 ) -> Vec<(std::ops::Range<usize>, &'a mut [T])> {
     let n = ptr.len() - 1;
     let mut out = Vec::with_capacity(n.div_ceil(rows));
-    let mut rest = values;
+    let (mut rest, mut at) = (values, 0);
     for start in (0..n).step_by(rows) {
         let end = (start + rows).min(n);
-        let (block, tail) = std::mem::take(&mut rest).split_at_mut(ptr[end] - ptr[start]);
-        rest = tail;
-        out.push((start..end, block));
+        out.push((start..end, carve(&mut rest, &mut at, ptr[start], ptr[end])));
     }
     out
+}
+
+/// The part `lo..hi` of an array of which `rest` is the tail not yet handed out, starting
+/// at index `at`: for cutting one array into disjoint parts, in increasing order, that
+/// parallel jobs then own.
+fn carve<'a, T>(rest: &mut &'a mut [T], at: &mut usize, lo: usize, hi: usize) -> &'a mut [T] {
+    let (_, tail) = std::mem::take(rest).split_at_mut(lo - *at);
+    let (part, tail) = tail.split_at_mut(hi - lo);
+    (*rest, *at) = (tail, hi);
+    part
 }
 
 /// A square matrix as the numeric factorization reads it: each row of the solver's order
@@ -1452,25 +1474,13 @@ fn factor_split(
         let (mut l_at, mut u_at, mut y_at) = (0usize, 0usize, 0usize);
         for &(root, is_top) in &roots {
             let first = if is_top { root } else { subtree_start(sym, root) };
-            let (lo, hi) = (l_ptr[first], l_ptr[root + 1]);
-            let (_, tail) = std::mem::take(&mut l_rest).split_at_mut(lo - l_at);
-            let (lj, tail) = tail.split_at_mut(hi - lo);
-            (l_rest, l_at) = (tail, hi);
-            let (ulo, uhi) = (u_range(first).0, u_range(root).1);
-            let (_, tail) = std::mem::take(&mut u_rest).split_at_mut(ulo - u_at);
-            let (uj, tail) = tail.split_at_mut(uhi - ulo);
-            (u_rest, u_at) = (tail, uhi);
-            let (ylo, yhi) = (cols(first).0, cols(root).1);
-            let (_, tail) = std::mem::take(&mut y_rest).split_at_mut(ylo - y_at);
-            let (yj, tail) = tail.split_at_mut(yhi - ylo);
-            (y_rest, y_at) = (tail, yhi);
             jobs.push(Job {
                 first,
                 root,
                 top: is_top,
-                l: lj,
-                u: uj,
-                y: yj,
+                l: carve(&mut l_rest, &mut l_at, l_ptr[first], l_ptr[root + 1]),
+                u: carve(&mut u_rest, &mut u_at, u_range(first).0, u_range(root).1),
+                y: carve(&mut y_rest, &mut y_at, cols(first).0, cols(root).1),
             });
         }
     }
@@ -1732,28 +1742,22 @@ fn solve_upper_split(sym: &Symbolic, fac: &Factor, x: &mut [[f64; 2]], threads: 
     use rayon::prelude::*;
     let ns = sym.supernodes();
     let (tasks, top, _) = plan(sym, threads, min_work);
+    // Without a split, every supernode is solved here (the top is the whole tree).
     let mut y = Vec::new();
-    if tasks.is_empty() {
-        let mut whole = Whole(x);
-        for s in (0..ns).rev() {
-            backward(sym, fac, s, &mut whole, &mut y);
-        }
-        return;
-    }
     let mut whole = Whole(x);
-    for s in (0..ns).rev().filter(|&s| top[s]) {
+    for s in (0..ns).rev().filter(|&s| tasks.is_empty() || top[s]) {
         backward(sym, fac, s, &mut whole, &mut y);
+    }
+    if tasks.is_empty() {
+        return;
     }
     let frozen = x.to_vec();
     let mut parts = Vec::with_capacity(tasks.len());
-    let mut rest: &mut [[f64; 2]] = x;
-    let mut at = 0usize;
+    let (mut rest, mut at): (&mut [[f64; 2]], usize) = (x, 0);
     for &t in &tasks {
         let first = subtree_start(sym, t);
         let (lo, hi) = (sym.sn[first] as usize, sym.sn[t + 1] as usize);
-        let (_, tail) = std::mem::take(&mut rest).split_at_mut(lo - at);
-        let (own, tail) = tail.split_at_mut(hi - lo);
-        (rest, at) = (tail, hi);
+        let own = carve(&mut rest, &mut at, lo, hi);
         parts.push((
             first,
             t,

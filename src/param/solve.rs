@@ -122,6 +122,43 @@ impl RowSystem {
         (r, norm_a * max_abs(x) + max_abs(&self.rhs))
     }
 
+    /// The column part of every stored entry (see [`multifrontal::transposed_values`]):
+    /// `None` unless the pattern is structurally symmetric.
+    fn transposed(&self) -> Option<Vec<f64>> {
+        multifrontal::transposed_values(&self.ptr, &self.col, &self.val)
+    }
+
+    /// The off-diagonal pattern, row by row in the rows' order.
+    fn graph(&self) -> Graph {
+        let n = self.len();
+        let mut graph = Graph {
+            ptr: Vec::with_capacity(n + 1),
+            idx: Vec::with_capacity(self.col.len().saturating_sub(n)),
+        };
+        graph.ptr.push(0);
+        for i in 0..n {
+            graph.idx.extend(
+                self.col[self.ptr[i]..self.ptr[i + 1]]
+                    .iter()
+                    .filter(|&&c| c as usize != i),
+            );
+            graph.ptr.push(graph.idx.len());
+        }
+        graph
+    }
+
+    /// Whether `g` is the off-diagonal pattern, row by row in the rows' order, with every
+    /// row's diagonal entry first.
+    fn has_pattern(&self, g: &Graph) -> bool {
+        let n = self.len();
+        g.ptr.len() == n + 1
+            && self.ptr.len() == n + 1
+            && (0..n).all(|i| {
+                let row = &self.col[self.ptr[i]..self.ptr[i + 1]];
+                row.first() == Some(&(i as u32)) && row[1..] == g.idx[g.ptr[i]..g.ptr[i + 1]]
+            })
+    }
+
     fn column_system(&self) -> ColumnSystem {
         let n = self.len();
         let mut s = ColumnSystem::with_capacity(n, self.col.len());
@@ -235,72 +272,6 @@ fn solve_rows_with(
         (0..n).map(|i| [rhs[(i, 0)], rhs[(i, 1)]]).collect(),
         Factorization::Lu,
     ))
-}
-
-impl RowSystem {
-    /// The column part of every stored entry: for `a_ij` at `col[t] = j` of row `i`, the
-    /// value `a_ji` (from row `j`). `None` unless the pattern is structurally symmetric (and
-    /// in range), which this checks. Rows in parallel blocks.
-    fn transposed(&self) -> Option<Vec<f64>> {
-        use rayon::prelude::*;
-        let n = self.len();
-        if self.ptr.len() != n + 1 || self.ptr.last() != Some(&self.col.len()) {
-            return None;
-        }
-        let mut out = vec![0.0; self.col.len()];
-        let blocks = multifrontal::row_blocks(&self.ptr, &mut out, 4096);
-        let ok = blocks.into_par_iter().all(|(rows, dst)| {
-            let base = self.ptr[rows.start];
-            rows.into_iter().all(|i| {
-                (self.ptr[i]..self.ptr[i + 1]).all(|t| {
-                    let j = self.col[t] as usize;
-                    if j >= n {
-                        return false;
-                    }
-                    let (lo, hi) = (self.ptr[j], self.ptr[j + 1]);
-                    match self.col[lo..hi].iter().position(|&c| c as usize == i) {
-                        Some(q) => {
-                            dst[t - base] = self.val[lo + q];
-                            true
-                        }
-                        None => false,
-                    }
-                })
-            })
-        });
-        ok.then_some(out)
-    }
-
-    /// The off-diagonal pattern, row by row in the rows' order.
-    fn graph(&self) -> Graph {
-        let n = self.len();
-        let mut graph = Graph {
-            ptr: Vec::with_capacity(n + 1),
-            idx: Vec::with_capacity(self.col.len().saturating_sub(n)),
-        };
-        graph.ptr.push(0);
-        for i in 0..n {
-            graph.idx.extend(
-                self.col[self.ptr[i]..self.ptr[i + 1]]
-                    .iter()
-                    .filter(|&&c| c as usize != i),
-            );
-            graph.ptr.push(graph.idx.len());
-        }
-        graph
-    }
-
-    /// Whether `g` is the off-diagonal pattern, row by row in the rows' order, with every
-    /// row's diagonal entry first.
-    fn has_pattern(&self, g: &Graph) -> bool {
-        let n = self.len();
-        g.ptr.len() == n + 1
-            && self.ptr.len() == n + 1
-            && (0..n).all(|i| {
-                let row = &self.col[self.ptr[i]..self.ptr[i + 1]];
-                row.first() == Some(&(i as u32)) && row[1..] == g.idx[g.ptr[i]..g.ptr[i + 1]]
-            })
-    }
 }
 
 /// The multifrontal path: `None` when it cannot vouch for its result (a failed pivot, a
