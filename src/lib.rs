@@ -22,4 +22,5 @@ pub mod mesh;
 pub mod morph;
 pub mod overlay;
 pub mod param;
+pub mod paths;
 pub mod render;

@@ -16,8 +16,9 @@ use crate::cli::CliError;
 use crate::kernel::{vec, Point3};
 use crate::mesh::io::{read_soup, save, write_gltf, write_obj};
 use crate::mesh::{Mesh, MeshInfo, VertexData, VertexId};
-use crate::morph::{sphere_morph, MorphOptions};
+use crate::morph::{sphere_morph, Correspondence, MorphOptions};
 use crate::param::sphere::SphereMethod;
+use crate::paths::{Linear, VertexPath};
 
 /// Arguments of `shapespace demo`.
 #[derive(Debug, clap::Args)]
@@ -109,8 +110,14 @@ pub fn run(args: &DemoArgs) -> Result<(), CliError> {
         ..MorphOptions::default()
     };
     let morph = step.run("embedding, aligning and overlaying on the sphere", || {
-        let m =
-            sphere_morph(&a, &b, &features, &opts, &mut |_, _, _| {}).map_err(|e| bug("morph failed", &e))?;
+        let m = sphere_morph(
+            &a,
+            &b,
+            &Correspondence::Features(features),
+            &opts,
+            &mut |_, _, _| {},
+        )
+        .map_err(|e| bug("morph failed", &e))?;
         let o = m.overlay;
         let summary = format!(
             "overlay {} vertices, {} edges, {} faces, {} crossings, {} exact fallbacks",
@@ -121,18 +128,20 @@ pub fn run(args: &DemoArgs) -> Result<(), CliError> {
 
     step.run("writing the common mesh and the morph", || {
         let k = morph.topology();
-        let halfway = morph.linear(0.5);
-        write_obj(dir.join("common-blob.obj"), k, &morph.v0).map_err(CliError::input)?;
-        write_obj(dir.join("common-cube.obj"), k, &morph.v1).map_err(CliError::input)?;
+        let halfway = Linear::new(&morph.shapes)
+            .map_err(|e| bug("linear path", &e))?
+            .eval(0.5);
+        write_obj(dir.join("common-blob.obj"), k, morph.v0()).map_err(CliError::input)?;
+        write_obj(dir.join("common-cube.obj"), k, morph.v1()).map_err(CliError::input)?;
         write_obj(dir.join("halfway.obj"), k, &halfway).map_err(CliError::input)?;
         let delta: VertexData<Point3> = morph
-            .v0
+            .v0()
             .values()
             .iter()
-            .zip(morph.v1.values())
+            .zip(morph.v1().values())
             .map(|(&p, &q)| vec::sub(q, p))
             .collect();
-        write_gltf(dir.join("morph.glb"), k, &morph.v0, &[delta], &["blob to cube"])
+        write_gltf(dir.join("morph.glb"), k, morph.v0(), &[delta], &["blob to cube"])
             .map_err(CliError::input)?;
         Ok((
             (),

@@ -9,6 +9,7 @@ pub mod geometry;
 pub mod handles;
 pub mod info;
 pub mod io;
+pub mod operators;
 pub mod query;
 pub mod reorder;
 pub mod shapes;

@@ -235,7 +235,10 @@ mod tests {
 
     #[test]
     fn empty_and_miscounted_sets_are_refused() {
-        assert_eq!(ShapeSet::unnamed(tetrahedron(), vec![]), Err(ShapeSetError::Empty));
+        assert_eq!(
+            ShapeSet::unnamed(tetrahedron(), vec![]),
+            Err(ShapeSetError::Empty)
+        );
         assert_eq!(
             ShapeSet::new(tetrahedron(), vec![], vec![corners(1.0)]),
             Err(ShapeSetError::NameCount {

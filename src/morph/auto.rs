@@ -1,0 +1,161 @@
+//! Automatic correspondence (thesis 2.4.2): the principal axes of both shapes are
+//! matched, each proper rotation that the axes' signs allow is a candidate, and the
+//! candidates' axis-extreme vertices become feature pairs.
+//!
+//! A shape's principal axes are the eigenvectors of its vertices' covariance, ordered by
+//! decreasing variance and made right-handed. Their signs are arbitrary, so B's frame can
+//! meet A's in four proper rotations (flip two axes or none). Each rotation pairs the six
+//! extreme vertices of A (largest and smallest coordinate along each axis) with B's
+//! extremes along the matched axes. Candidates are ranked by how far apart their pairs
+//! are on the sphere after the best rotation of B's embedding onto A's (the RMS angle the
+//! warp or layout must still close); [`super::sphere_morph`] tries them in that order.
+
+use nalgebra::{Matrix3, SymmetricEigen, Vector3};
+
+use crate::align::{rotation, FeaturePair};
+use crate::kernel::Point3;
+use crate::mesh::{VertexData, VertexId};
+
+/// One candidate correspondence.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct Candidate {
+    /// Signs of B's principal axes matched with A's (+1 or −1, product +1).
+    pub signs: [i8; 3],
+    /// The feature pairs (duplicates removed: a vertex extreme along two axes is used once).
+    #[serde(skip)]
+    pub pairs: Vec<FeaturePair>,
+    /// RMS angle (radians) between A's features and B's after the best rotation of B's
+    /// embedding.
+    pub rms_angle: f64,
+}
+
+/// Principal axes of `points` as the columns of a right-handed orthonormal matrix, by
+/// decreasing variance, and the centroid.
+pub fn principal_axes(points: &[Point3]) -> (Matrix3<f64>, Vector3<f64>) {
+    let n = points.len().max(1) as f64;
+    let c = points
+        .iter()
+        .fold(Vector3::zeros(), |acc, p| acc + Vector3::from(*p))
+        / n;
+    let cov = points.iter().fold(Matrix3::zeros(), |acc, p| {
+        let d = Vector3::from(*p) - c;
+        acc + d * d.transpose()
+    });
+    let eig = SymmetricEigen::new(cov);
+    let mut order = [0usize, 1, 2];
+    order.sort_by(|&i, &j| eig.eigenvalues[j].total_cmp(&eig.eigenvalues[i]));
+    let e0 = eig.eigenvectors.column(order[0]).into_owned();
+    let e1 = eig.eigenvectors.column(order[1]).into_owned();
+    (Matrix3::from_columns(&[e0, e1, e0.cross(&e1)]), c)
+}
+
+/// The vertices with the largest and smallest coordinate along each column of `axes`
+/// (scaled by `signs`), as `[max₀, min₀, max₁, min₁, max₂, min₂]`; ties go to the smaller id.
+fn extremes(points: &[Point3], axes: &Matrix3<f64>, c: &Vector3<f64>, signs: [i8; 3]) -> [VertexId; 6] {
+    let mut out = [VertexId(0); 6];
+    for k in 0..3 {
+        let axis = axes.column(k) * f64::from(signs[k]);
+        let (mut hi, mut lo) = ((f64::NEG_INFINITY, 0usize), (f64::INFINITY, 0usize));
+        for (i, p) in points.iter().enumerate() {
+            let s = (Vector3::from(*p) - c).dot(&axis);
+            if s > hi.0 {
+                hi = (s, i);
+            }
+            if s < lo.0 {
+                lo = (s, i);
+            }
+        }
+        out[2 * k] = VertexId(hi.1 as u32);
+        out[2 * k + 1] = VertexId(lo.1 as u32);
+    }
+    out
+}
+
+/// The four candidates for meshes with 3-D positions `a`, `b` and sphere embeddings
+/// `a_dirs`, `b_dirs`, best first.
+pub fn candidates(
+    a: &[Point3],
+    b: &[Point3],
+    a_dirs: &VertexData<Point3>,
+    b_dirs: &VertexData<Point3>,
+) -> Vec<Candidate> {
+    let (axes_a, ca) = principal_axes(a);
+    let (axes_b, cb) = principal_axes(b);
+    let fa = extremes(a, &axes_a, &ca, [1, 1, 1]);
+    let mut out: Vec<Candidate> = [[1, 1, 1], [1, -1, -1], [-1, 1, -1], [-1, -1, 1]]
+        .into_iter()
+        .map(|signs| {
+            let fb = extremes(b, &axes_b, &cb, signs);
+            let mut pairs: Vec<FeaturePair> = Vec::new();
+            for (&va, &vb) in fa.iter().zip(&fb) {
+                if pairs.iter().all(|p| p.a != va && p.b != vb) {
+                    pairs.push(FeaturePair {
+                        line: 0,
+                        a: va,
+                        b: vb,
+                    });
+                }
+            }
+            let da: Vec<Point3> = pairs.iter().map(|p| unit(a_dirs[p.a])).collect();
+            let db: Vec<Point3> = pairs.iter().map(|p| unit(b_dirs[p.b])).collect();
+            let r = rotation::best_rotation(&da, &db);
+            let turned: Vec<Point3> = db.iter().map(|&d| rotation::apply(&r, d)).collect();
+            Candidate {
+                signs,
+                rms_angle: rotation::rms_angle(&da, &turned),
+                pairs,
+            }
+        })
+        .collect();
+    out.sort_by(|x, y| x.rms_angle.total_cmp(&y.rms_angle));
+    out
+}
+
+fn unit(p: Point3) -> Point3 {
+    crate::kernel::vec::normalize(p)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn principal_axes_of_a_box_are_its_edges_by_length() {
+        // Corners of a 4 × 2 × 1 box, rotated by 90° about z: the longest axis is y.
+        let mut pts = Vec::new();
+        for &x in &[-1.0, 1.0] {
+            for &y in &[-2.0, 2.0] {
+                for &z in &[-0.5, 0.5] {
+                    pts.push([x, y, z]);
+                }
+            }
+        }
+        let (axes, c) = principal_axes(&pts);
+        assert!(c.norm() < 1e-15);
+        assert!((axes.column(0).dot(&Vector3::y()).abs() - 1.0).abs() < 1e-12);
+        assert!((axes.column(1).dot(&Vector3::x()).abs() - 1.0).abs() < 1e-12);
+        assert!((axes.determinant() - 1.0).abs() < 1e-12, "right-handed");
+    }
+
+    #[test]
+    fn a_rotated_copy_pairs_every_extreme_with_itself() {
+        // An irregular point set and its copy turned by a rotation: the best candidate pairs
+        // vertex i with vertex i, with sphere directions the centred points themselves.
+        let a: Vec<Point3> = vec![
+            [3.0, 0.1, 0.2],
+            [-2.5, 0.3, -0.1],
+            [0.2, 1.6, 0.1],
+            [0.1, -1.4, 0.3],
+            [0.3, 0.2, 0.8],
+            [-0.1, 0.1, -0.7],
+            [0.5, 0.4, 0.1],
+        ];
+        let r = nalgebra::Rotation3::from_euler_angles(0.4, -1.1, 2.0);
+        let b: Vec<Point3> = a.iter().map(|p| (r * Vector3::from(*p)).into()).collect();
+        let dirs = |v: &[Point3]| VertexData::from_vec(v.to_vec());
+        let best = &candidates(&a, &b, &dirs(&a), &dirs(&b))[0];
+        assert!(best.rms_angle < 1e-9, "{}", best.rms_angle);
+        assert_eq!(best.pairs.len(), 6);
+        assert!(best.pairs.iter().all(|p| p.a == p.b), "{:?}", best.pairs);
+    }
+}

@@ -1,0 +1,95 @@
+//! Measured quality of a morph's frames: how rigid each frame is relative to V0, its area
+//! and (for closed meshes) its volume.
+//!
+//! Rigidity distortion of a triangle is `‖J − R‖_F`, J its map from V0 to the frame (the
+//! 3×3 map of [`triangle_map`], which also carries the normal) and R the rotation of J's
+//! polar decomposition: 0 exactly when the triangle moved rigidly.
+
+use rayon::prelude::*;
+
+use crate::kernel::linalg::polar3;
+use crate::kernel::{vec, Point3};
+use crate::mesh::Topology;
+use crate::paths::triangle_map;
+
+/// Measures of one frame.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct FrameQuality {
+    /// The frame's time.
+    pub t: f64,
+    /// Mean over triangles of `‖J − R‖_F`.
+    pub rigidity_mean: f64,
+    /// Largest `‖J − R‖_F`.
+    pub rigidity_max: f64,
+    /// Total area.
+    pub area: f64,
+    /// Signed volume (meaningful for closed meshes).
+    pub volume: f64,
+}
+
+/// The measures of `frame` (time `t`) against the rest geometry `v0`.
+pub fn frame_quality(topology: &Topology, v0: &[Point3], frame: &[Point3], t: f64) -> FrameQuality {
+    let faces: Vec<[u32; 3]> = topology.triangles();
+    let per_face: Vec<(f64, f64, f64)> = faces
+        .par_iter()
+        .with_min_len(1024)
+        .map(|f| {
+            let p = f.map(|v| v0[v as usize]);
+            let q = f.map(|v| frame[v as usize]);
+            let rigidity = triangle_map(p, q)
+                .and_then(|j| polar3(&j).ok().map(|pd| (j - pd.rotation).norm()))
+                .unwrap_or(f64::NAN);
+            let e1 = vec::sub(q[1], q[0]);
+            let e2 = vec::sub(q[2], q[0]);
+            let area = 0.5 * vec::norm(vec::cross(e1, e2));
+            let volume = vec::dot(q[0], vec::cross(q[1], q[2])) / 6.0;
+            (rigidity, area, volume)
+        })
+        .collect();
+    let n = per_face.len().max(1) as f64;
+    FrameQuality {
+        t,
+        rigidity_mean: per_face.iter().map(|x| x.0).sum::<f64>() / n,
+        rigidity_max: per_face.iter().map(|x| x.0).fold(0.0, f64::max),
+        area: per_face.iter().map(|x| x.1).sum(),
+        volume: per_face.iter().map(|x| x.2).sum(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn tetra() -> (Topology, Vec<Point3>) {
+        let t = Topology::from_triangles(4, &[[0, 2, 1], [0, 1, 3], [1, 2, 3], [2, 0, 3]]).expect("valid");
+        (
+            t,
+            vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+        )
+    }
+
+    #[test]
+    fn a_rigid_motion_has_no_distortion_and_keeps_area_and_volume() {
+        let (t, p) = tetra();
+        let r = nalgebra::Rotation3::from_euler_angles(0.3, 1.2, -0.4);
+        let q: Vec<Point3> = p
+            .iter()
+            .map(|x| vec::add((r * nalgebra::Vector3::from(*x)).into(), [5.0, -2.0, 1.0]))
+            .collect();
+        let fq = frame_quality(&t, &p, &q, 1.0);
+        assert!(fq.rigidity_max < 1e-14, "{fq:?}");
+        // Closed forms: area 3/2 + √3/2, volume 1/6.
+        assert!((fq.area - (1.5 + 3f64.sqrt() / 2.0)).abs() < 1e-14);
+        assert!((fq.volume - 1.0 / 6.0).abs() < 1e-14);
+    }
+
+    #[test]
+    fn a_uniform_scaling_by_two_has_distortion_of_the_closed_form() {
+        // J = 2I on every face (the fourth point scales by √2 · √2 = 2 as well): ‖2I − I‖ = √3.
+        let (t, p) = tetra();
+        let q: Vec<Point3> = p.iter().map(|x| vec::scale(*x, 2.0)).collect();
+        let fq = frame_quality(&t, &p, &q, 0.5);
+        assert!((fq.rigidity_mean - 3f64.sqrt()).abs() < 1e-13, "{fq:?}");
+        assert!((fq.volume - 8.0 / 6.0).abs() < 1e-14);
+    }
+}

@@ -1,0 +1,319 @@
+//! As-rigid-as-possible paths on surfaces (thesis 4.4, in the gradient-domain form).
+//!
+//! Per triangle T the map from its V0 shape to its V1 shape is the 3×3 matrix
+//! `J = [q₂−q₁, q₃−q₁, q₄−q₁] [p₂−p₁, p₃−p₁, p₄−p₁]⁻¹`, with the fourth point
+//! `p₄ = p₁ + n/√|n|` (n the unnormalised normal) so that J also carries the normal. Polar
+//! J = R S; R as a rotation vector ω, made consistent across neighbouring triangles
+//! (breadth-first over the dual graph from the least rotated triangle, each ω moved by
+//! whole turns to lie nearest its parent's), so a twist beyond 180° is followed, not undone
+//! the short way. At time t, `J(t) = exp(t ω) ((1 − t) I + t S)`.
+//!
+//! Positions minimise `Σ_T a_T ‖∇_T V − J_T(t) P_T‖²_F` (∇_T the piecewise-linear gradient
+//! on the rest triangle, P_T its tangent projection): the normal equations are `K V = b(t)`
+//! with K the cotangent Laplacian of V0 (constant; one vertex pinned per component) and
+//! `b(t)ᵥ = Σ_{T ∋ v} a_T J_T(t) ∇φᵥ`. K is factored once; a frame is the per-face maps,
+//! one gather and one back-substitution of three columns. Each component's centroid moves
+//! on the straight line between its centroids in V0 and V1.
+
+use nalgebra::{Matrix3, Vector3};
+use rayon::prelude::*;
+
+use super::solver::SpdFactor;
+use super::{check_output, endpoints, rotation, EndpointCorrection, PathError, VertexPath};
+use crate::kernel::linalg::polar3;
+use crate::kernel::{vec, Point3};
+use crate::mesh::operators::{face_areas, hat_gradients};
+use crate::mesh::{FaceId, ShapeSet, Topology};
+
+/// Per-face data of the path.
+#[derive(Clone, Copy, Debug)]
+struct FaceMap {
+    corners: [u32; 3],
+    /// `a_T ∇φₖ` for the three corners.
+    weighted_gradients: [Vector3<f64>; 3],
+    omega: Vector3<f64>,
+    stretch: Matrix3<f64>,
+}
+
+/// The as-rigid-as-possible path between geometries 0 and 1 of a shape set.
+pub struct Arap {
+    faces: Vec<FaceMap>,
+    /// For every vertex, its (face, corner) incidences, as offsets into `incidence`.
+    incidence_offsets: Vec<u32>,
+    incidence: Vec<(u32, u8)>,
+    factor: SpdFactor,
+    /// Unknown index of each vertex, `u32::MAX` for the pinned ones.
+    unknown: Vec<u32>,
+    components: Components,
+    correction: EndpointCorrection,
+}
+
+/// Vertex components and their centroids in V0 and V1.
+struct Components {
+    label: Vec<u32>,
+    count: usize,
+    c0: Vec<Point3>,
+    c1: Vec<Point3>,
+}
+
+impl Components {
+    fn new(topology: &Topology, v0: &[Point3], v1: &[Point3]) -> Components {
+        let comps = topology.components();
+        let label = comps.vertex.into_vec();
+        let count = comps.count;
+        let centroids = |v: &[Point3]| {
+            let mut sum = vec![[0.0; 3]; count];
+            let mut n = vec![0usize; count];
+            for (p, &l) in v.iter().zip(&label) {
+                sum[l as usize] = vec::add(sum[l as usize], *p);
+                n[l as usize] += 1;
+            }
+            sum.iter()
+                .zip(&n)
+                .map(|(s, &k)| vec::scale(*s, 1.0 / k.max(1) as f64))
+                .collect()
+        };
+        Components {
+            c0: centroids(v0),
+            c1: centroids(v1),
+            label,
+            count,
+        }
+    }
+
+    /// Translates each component of `x` so its centroid is at `(1 − t) c₀ + t c₁`.
+    fn place(&self, t: f64, x: &mut [Point3]) {
+        let mut sum = vec![[0.0; 3]; self.count];
+        let mut n = vec![0usize; self.count];
+        for (p, &l) in x.iter().zip(&self.label) {
+            sum[l as usize] = vec::add(sum[l as usize], *p);
+            n[l as usize] += 1;
+        }
+        let shift: Vec<Point3> = (0..self.count)
+            .map(|c| {
+                let target = vec::lerp(self.c0[c], self.c1[c], t);
+                vec::sub(target, vec::scale(sum[c], 1.0 / n[c].max(1) as f64))
+            })
+            .collect();
+        x.par_iter_mut()
+            .with_min_len(4096)
+            .zip(self.label.par_iter())
+            .for_each(|(p, &l)| *p = vec::add(*p, shift[l as usize]));
+    }
+}
+
+/// The 3×3 map of one triangle from rest corners `p` to target corners `q`, with the
+/// fourth point `p₁ + n/√|n|` (see the module doc); `None` for a degenerate rest triangle.
+pub fn triangle_map(p: [Point3; 3], q: [Point3; 3]) -> Option<Matrix3<f64>> {
+    let frame = |c: [Point3; 3]| {
+        let (e1, e2) = (
+            Vector3::from(vec::sub(c[1], c[0])),
+            Vector3::from(vec::sub(c[2], c[0])),
+        );
+        let n = e1.cross(&e2);
+        let len = n.norm();
+        let e3 = if len > 0.0 { n / len.sqrt() } else { n };
+        Matrix3::from_columns(&[e1, e2, e3])
+    };
+    let rest = frame(p).try_inverse()?;
+    Some(frame(q) * rest)
+}
+
+impl Arap {
+    /// Decomposes every triangle's map and factors the system.
+    ///
+    /// # Errors
+    /// [`PathError::TooFewShapes`]; [`PathError::Operator`] for a degenerate face of V0;
+    /// [`PathError::Polar`] naming a face whose map cannot be decomposed;
+    /// [`PathError::Solver`] if the factorization fails.
+    pub fn new(shapes: &ShapeSet) -> Result<Arap, PathError> {
+        let (v0, v1) = endpoints(shapes)?;
+        let topology = shapes.topology();
+        let areas = face_areas(topology, v0)?;
+        let gradients = hat_gradients(topology, v0)?;
+        let mut faces: Vec<FaceMap> = topology
+            .faces()
+            .collect::<Vec<_>>()
+            .par_iter()
+            .map(|&f| {
+                let corners = topology.triangle(f).map(|v| v.0);
+                let p = corners.map(|v| v0[v as usize]);
+                let q = corners.map(|v| v1[v as usize]);
+                let polar_error = |source| PathError::Polar { face: f.0, source };
+                let j = triangle_map(p, q).ok_or(PathError::Operator(
+                    crate::mesh::operators::OperatorError::DegenerateFace { face: f },
+                ))?;
+                let polar = polar3(&j).map_err(polar_error)?;
+                let g = gradients[f];
+                Ok(FaceMap {
+                    corners,
+                    weighted_gradients: g.map(|gk| Vector3::from(gk) * areas[f]),
+                    omega: rotation::log(&polar.rotation),
+                    stretch: polar.stretch,
+                })
+            })
+            .collect::<Result<_, PathError>>()?;
+        make_turns_consistent(topology, &mut faces);
+
+        // Incidences of each vertex, for a deterministic parallel gather.
+        let n = topology.vertex_count();
+        let mut counts = vec![0u32; n + 1];
+        for f in &faces {
+            for &c in &f.corners {
+                counts[c as usize + 1] += 1;
+            }
+        }
+        for i in 0..n {
+            counts[i + 1] += counts[i];
+        }
+        let mut fill = counts.clone();
+        let mut incidence = vec![(0u32, 0u8); faces.len() * 3];
+        for (fi, f) in faces.iter().enumerate() {
+            for (k, &c) in f.corners.iter().enumerate() {
+                incidence[fill[c as usize] as usize] = (fi as u32, k as u8);
+                fill[c as usize] += 1;
+            }
+        }
+
+        // K = Σ a_T ∇φⱼ·∇φₖ (the cotangent Laplacian of V0), one vertex pinned per component.
+        let components = Components::new(topology, v0, v1);
+        let mut unknown = vec![0u32; n];
+        let mut pinned = vec![false; components.count];
+        let mut next = 0u32;
+        for v in 0..n {
+            let l = components.label[v] as usize;
+            if !pinned[l] {
+                pinned[l] = true;
+                unknown[v] = u32::MAX;
+            } else {
+                unknown[v] = next;
+                next += 1;
+            }
+        }
+        let mut triplets = Vec::with_capacity(faces.len() * 9);
+        for (fi, f) in faces.iter().enumerate() {
+            let g = gradients[FaceId(fi as u32)];
+            let a = areas[FaceId(fi as u32)];
+            for j in 0..3 {
+                for k in 0..3 {
+                    let (uj, uk) = (unknown[f.corners[j] as usize], unknown[f.corners[k] as usize]);
+                    if uj != u32::MAX && uk != u32::MAX {
+                        triplets.push((uj, uk, a * vec::dot(g[j], g[k])));
+                    }
+                }
+            }
+        }
+        let factor = SpdFactor::new(next as usize, &triplets)?;
+        let mut arap = Arap {
+            faces,
+            incidence_offsets: counts,
+            incidence,
+            factor,
+            unknown,
+            components,
+            correction: EndpointCorrection::default(),
+        };
+        arap.correction = EndpointCorrection::new(&arap, v0, v1)?;
+        Ok(arap)
+    }
+
+    /// The solution of the frame-t system before the endpoint correction.
+    fn solve(&self, t: f64, out: &mut [Point3]) {
+        let maps: Vec<Matrix3<f64>> = self
+            .faces
+            .par_iter()
+            .with_min_len(1024)
+            .map(|f| rotation::exp(&(f.omega * t)) * (Matrix3::identity() * (1.0 - t) + f.stretch * t))
+            .collect();
+        let n = out.len();
+        let mut b = vec![[0.0; 3]; self.factor_len()];
+        // Gather b(t)ᵥ = Σ a_T J_T(t) ∇φᵥ into the unknowns' rows.
+        let rows: Vec<(u32, Point3)> = (0..n)
+            .into_par_iter()
+            .with_min_len(2048)
+            .filter(|&v| self.unknown[v] != u32::MAX)
+            .map(|v| {
+                let (s, e) = (
+                    self.incidence_offsets[v] as usize,
+                    self.incidence_offsets[v + 1] as usize,
+                );
+                let sum = self.incidence[s..e]
+                    .iter()
+                    .fold(Vector3::zeros(), |acc, &(f, k)| {
+                        acc + maps[f as usize] * self.faces[f as usize].weighted_gradients[k as usize]
+                    });
+                (self.unknown[v], sum.into())
+            })
+            .collect();
+        for (u, r) in rows {
+            b[u as usize] = r;
+        }
+        self.factor.solve(&mut b);
+        for (v, o) in out.iter_mut().enumerate() {
+            let u = self.unknown[v];
+            *o = if u == u32::MAX { [0.0; 3] } else { b[u as usize] };
+        }
+        self.components.place(t, out);
+    }
+
+    fn factor_len(&self) -> usize {
+        self.unknown.iter().filter(|&&u| u != u32::MAX).count()
+    }
+
+    /// How far the raw solve missed V0 or V1 before the endpoint correction (solver
+    /// rounding; a large value means an ill-conditioned system).
+    pub fn endpoint_miss(&self) -> f64 {
+        self.correction.largest()
+    }
+
+    /// The rotation angle (radians, may exceed π) each face turns through from V0 to V1.
+    pub fn face_angles(&self) -> Vec<f64> {
+        self.faces.iter().map(|f| f.omega.norm()).collect()
+    }
+}
+
+/// Moves each face's rotation vector by whole turns to lie nearest its parent's, in
+/// breadth-first order from the least rotated face of each component.
+fn make_turns_consistent(topology: &Topology, faces: &mut [FaceMap]) {
+    let mut seen = vec![false; faces.len()];
+    let mut order: Vec<usize> = (0..faces.len()).collect();
+    order.sort_by(|&a, &b| faces[a].omega.norm().total_cmp(&faces[b].omega.norm()));
+    let mut queue = std::collections::VecDeque::new();
+    for seed in order {
+        if seen[seed] {
+            continue;
+        }
+        seen[seed] = true;
+        queue.push_back(seed);
+        while let Some(f) = queue.pop_front() {
+            let reference = faces[f].omega;
+            for h in topology.face_halfedges(FaceId(f as u32)) {
+                let g = topology.face(h.twin());
+                if g.is_some() && !seen[g.index()] {
+                    seen[g.index()] = true;
+                    faces[g.index()].omega = rotation::nearest_turn(&faces[g.index()].omega, &reference);
+                    queue.push_back(g.index());
+                }
+            }
+        }
+    }
+}
+
+impl VertexPath for Arap {
+    fn vertex_count(&self) -> usize {
+        self.unknown.len()
+    }
+
+    fn eval_into(&self, t: f64, out: &mut [Point3]) -> Result<(), PathError> {
+        check_output(out, self.unknown.len())?;
+        self.solve(t, out);
+        self.correction.apply(t, out);
+        Ok(())
+    }
+}
+
+impl super::RawSolve for Arap {
+    fn raw(&self, t: f64, out: &mut [Point3]) {
+        self.solve(t, out);
+    }
+}
