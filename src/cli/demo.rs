@@ -1,36 +1,42 @@
 //! `shapespace demo [-o DIR]`: the main job, end to end, on built-in input.
 //!
-//! Two genus-0 shapes are built in code (a bumpy blob and a rounded cube, with different
-//! connectivity), embedded on the sphere, their six axis-extreme vertices aligned as
-//! features, the embeddings overlaid exactly, and the common mesh written with the
-//! geometry of each input, the halfway shape of the linear morph, and a glTF file whose
-//! one morph target takes the blob into the cube. Each stage is one `Step` with a
-//! short progress line.
+//! Two genus-0 shapes are built in code with different connectivity: a bumpy blob
+//! (star-shaped) and a bent capsule (not star-shaped: no point sees all of it). They are
+//! written and read back bit for bit, embedded on the sphere, put in correspondence
+//! automatically (principal axes, axis-extreme vertices aligned exactly), overlaid
+//! exactly, and morphed along the as-rigid-as-possible path. DIR then holds what
+//! `shapespace morph` writes (`morph.glb`, `preview.png`, `stats.json`, `frames/`) plus
+//! the inputs (`blob.off`, `bent.ply`), the common mesh with each input's geometry
+//! (`common-blob.obj`, `common-bent.obj`) and the halfway frame (`halfway.obj`), all
+//! committed together. Each stage prints one line.
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use crate::align::FeaturePair;
 use crate::cli::info::{human, print_stdout};
 use crate::cli::CliError;
 use crate::kernel::{vec, Point3};
-use crate::mesh::io::{read_soup, save, write_gltf, write_obj};
-use crate::mesh::{Mesh, MeshInfo, VertexData, VertexId};
-use crate::morph::{sphere_morph, Correspondence, MorphOptions};
-use crate::param::sphere::SphereMethod;
-use crate::paths::{Linear, VertexPath};
+use crate::mesh::io::{read_soup, save, write_obj};
+use crate::mesh::{Mesh, MeshInfo};
+use crate::morph::output::{write_dir, OutputError, OutputOptions};
+use crate::morph::{morph, Correspondence, MorphOptions};
+use crate::paths::{Arap, PathKind, VertexPath};
 
 /// Arguments of `shapespace demo`.
 #[derive(Debug, clap::Args)]
 pub struct DemoArgs {
-    /// Output directory (created if missing); files in it are replaced atomically.
+    /// Output directory (created if missing; replaced as a whole when the run succeeds).
     #[arg(short = 'o', long = "output", value_name = "DIR", default_value = "demo-out")]
     pub output: PathBuf,
     /// Subdivisions of the blob's icosahedron (1 to 7; level k has 20·4^k faces); the
-    /// cube has one level less.
+    /// bent capsule has one level less.
     #[arg(long, value_name = "K", default_value_t = 4,
           value_parser = clap::value_parser!(u32).range(1..=7))]
     pub subdivisions: u32,
+    /// Number of frames of the morph.
+    #[arg(long, value_name = "N", default_value_t = 24,
+          value_parser = clap::value_parser!(u32).range(2..=1000))]
+    pub frames: u32,
 }
 
 /// Numbered progress lines, one per stage, with the time each took.
@@ -69,122 +75,89 @@ impl Step {
 /// built-in shapes (a bug).
 pub fn run(args: &DemoArgs) -> Result<(), CliError> {
     let dir = args.output.as_path();
-    let mut step = Step::new(7);
+    let mut step = Step::new(5);
     let bug = |what: &str, e: &dyn std::fmt::Display| CliError::input(format!("{what} (a bug): {e}"));
 
     let (a, b) = step.run("building two shapes", || {
         let k = args.subdivisions;
         let a = blob(k).map_err(|e| bug("built-in blob is invalid", &e))?;
-        let b = rounded_cube(k.saturating_sub(1)).map_err(|e| bug("built-in cube is invalid", &e))?;
+        let b = bent_capsule(k.saturating_sub(1)).map_err(|e| bug("built-in capsule is invalid", &e))?;
         let summary = format!(
-            "blob {} triangles, rounded cube {} triangles",
+            "blob {} triangles (star-shaped), bent capsule {} triangles (not star-shaped)",
             a.topology.face_count(),
             b.topology.face_count()
         );
         Ok(((a, b), summary))
     })?;
 
-    let files = step.run(&format!("writing the inputs to {}", dir.display()), || {
-        std::fs::create_dir_all(dir).map_err(|e| CliError::input(format!("{}: {e}", dir.display())))?;
-        let files = [(dir.join("blob.off"), &a), (dir.join("cube.ply"), &b)];
-        for (f, m) in &files {
-            save(f, m).map_err(CliError::input)?;
-        }
-        Ok((files, "blob.off, cube.ply".to_string()))
-    })?;
-
-    step.run("reading them back", || {
-        for (f, m) in &files {
-            check_round_trip(f, m)?;
-        }
-        Ok(((), "both reproduce the meshes bit for bit".to_string()))
-    })?;
-
-    let features = step.run("choosing features", || {
-        let f = axis_features(&a, &b);
-        Ok((f, "the six axis-extreme vertices of each shape".to_string()))
-    })?;
-
-    let opts = MorphOptions {
-        method: SphereMethod::Star,
-        ..MorphOptions::default()
-    };
-    let morph = step.run("embedding, aligning and overlaying on the sphere", || {
-        let m = sphere_morph(
-            &a,
-            &b,
-            &Correspondence::Features(features),
-            &opts,
-            &mut |_, _, _| {},
-        )
-        .map_err(|e| bug("morph failed", &e))?;
+    let m = step.run("embedding, aligning automatically and overlaying on the sphere", || {
+        let m = morph(&a, &b, &Correspondence::Automatic, &MorphOptions::default(), &mut |_, _, _| {})
+            .map_err(|e| bug("morph failed", &e))?;
         let o = m.overlay;
         let summary = format!(
-            "overlay {} vertices, {} edges, {} faces, {} crossings, {} exact fallbacks",
-            o.vertices, o.edges, o.faces, o.crossings, o.exact_fallbacks
+            "{} features aligned, overlay {} vertices, {} crossings, {} exact fallbacks",
+            m.alignment.map_or(0, |r| r.features),
+            o.vertices,
+            o.crossings,
+            o.exact_fallbacks
         );
         Ok((m, summary))
     })?;
 
-    step.run("writing the common mesh and the morph", || {
-        let k = morph.topology();
-        let halfway = Linear::new(&morph.shapes)
-            .map_err(|e| bug("linear path", &e))?
-            .eval(0.5);
-        write_obj(dir.join("common-blob.obj"), k, morph.v0()).map_err(CliError::input)?;
-        write_obj(dir.join("common-cube.obj"), k, morph.v1()).map_err(CliError::input)?;
-        write_obj(dir.join("halfway.obj"), k, &halfway).map_err(CliError::input)?;
-        let delta: VertexData<Point3> = morph
-            .v0()
-            .values()
-            .iter()
-            .zip(morph.v1().values())
-            .map(|(&p, &q)| vec::sub(q, p))
-            .collect();
-        write_gltf(dir.join("morph.glb"), k, morph.v0(), &[delta], &["blob to cube"])
+    let (path, path_seconds) = step.run("factoring the as-rigid-as-possible path", || {
+        let start = Instant::now();
+        let path = Arap::new(&m.shapes).map_err(|e| bug("ARAP path", &e))?;
+        let s = start.elapsed().as_secs_f64();
+        Ok(((path, s), format!("{} common vertices", m.topology().vertex_count())))
+    })?;
+
+    let stats = step.run(&format!("writing the morph to {}", dir.display()), || {
+        let opts = OutputOptions {
+            kind: PathKind::Arap,
+            frames: args.frames as usize,
+            ..OutputOptions::default()
+        };
+        let mut extra = |root: &Path, frames: &[crate::mesh::VertexData<Point3>]| -> Result<(), OutputError> {
+            let inputs = [(root.join("blob.off"), &a), (root.join("bent.ply"), &b)];
+            for (f, mesh) in &inputs {
+                save(f, mesh)?;
+                check_round_trip(f, mesh).map_err(|e| OutputError::Io {
+                    path: f.clone(),
+                    source: std::io::Error::other(e.message),
+                })?;
+            }
+            let k = m.topology();
+            write_obj(root.join("common-blob.obj"), k, m.v0())?;
+            write_obj(root.join("common-bent.obj"), k, m.v1())?;
+            write_obj(root.join("halfway.obj"), k, &path.eval(0.5))?;
+            let _ = frames;
+            Ok(())
+        };
+        let stats = write_dir(dir, &m, &path, path_seconds, &opts, &mut |_| {}, &mut extra)
             .map_err(CliError::input)?;
-        Ok((
-            (),
-            "common-blob.obj, common-cube.obj, halfway.obj, morph.glb".to_string(),
-        ))
+        let summary = format!(
+            "{} frames, {:.2} ms per frame, largest rigidity distortion {:.3}",
+            stats.frames,
+            stats.frame_ms,
+            stats.quality.iter().map(|q| q.rigidity_max).fold(0.0, f64::max)
+        );
+        Ok((stats, summary))
     })?;
 
     let info = step.run("counting the common mesh", || {
-        let info = MeshInfo::of(morph.topology());
+        let info = MeshInfo::of(m.topology());
         let summary = format!(
             "{} vertices, {} triangles, genus {:?}",
             info.vertices, info.faces, info.genus
         );
         Ok((info, summary))
     })?;
-    print_stdout(&human(&info))
-}
-
-/// The vertex of each mesh farthest along each of ±x, ±y, ±z, paired: features that
-/// correspond on two shapes centred at the origin.
-fn axis_features(a: &Mesh, b: &Mesh) -> Vec<FeaturePair> {
-    let extreme = |m: &Mesh, axis: usize, sign: f64| -> VertexId {
-        let mut best = VertexId(0);
-        let mut value = f64::NEG_INFINITY;
-        for (v, p) in m.positions.iter() {
-            if sign * p[axis] > value {
-                value = sign * p[axis];
-                best = v;
-            }
-        }
-        best
-    };
-    let mut pairs = Vec::new();
-    for axis in 0..3 {
-        for sign in [1.0, -1.0] {
-            pairs.push(FeaturePair {
-                line: 0,
-                a: extreme(a, axis, sign),
-                b: extreme(b, axis, sign),
-            });
-        }
-    }
-    pairs
+    print_stdout(&human(&info))?;
+    let d = dir.display();
+    print_stdout(&format!(
+        "open {d}/morph.glb in any glTF viewer to play the morph ({} frames); {d}/preview.png shows them in a row\n",
+        stats.frames
+    ))
 }
 
 /// An icosphere with smooth radial bumps: star-shaped about the origin, not convex.
@@ -209,6 +182,25 @@ pub fn rounded_cube(levels: u32) -> Result<Mesh, crate::mesh::MeshError> {
     let positions = s.positions.map(|&p| {
         let n4 = p.iter().map(|c| c.powi(4)).sum::<f64>().powf(0.25);
         vec::scale(p, 1.0 / n4)
+    });
+    Mesh::new(s.topology, positions)
+}
+
+/// An icosphere stretched into a capsule along x and bent through 240° about the z axis:
+/// a C shape that is not star-shaped (the two ends hide each other's inner side).
+///
+/// # Errors
+/// A [`MeshError`](crate::mesh::MeshError) only if the construction is wrong.
+pub fn bent_capsule(levels: u32) -> Result<Mesh, crate::mesh::MeshError> {
+    let s = icosphere(levels)?;
+    let (half_length, radius) = (3.0, 0.6);
+    let bend = 240f64.to_radians();
+    let r = 2.0 * half_length / bend;
+    let positions = s.positions.map(|&p| {
+        let (x, y, z) = (p[0] * half_length, p[1] * radius, p[2] * radius);
+        let theta = x / r;
+        let (sin, cos) = theta.sin_cos();
+        [(r + y) * sin, r - (r + y) * cos, z]
     });
     Mesh::new(s.topology, positions)
 }
@@ -342,19 +334,29 @@ mod tests {
         run(&DemoArgs {
             output: out.clone(),
             subdivisions: 2,
+            frames: 4,
         })
         .expect("demo runs");
         let blob = read_soup(out.join("blob.off")).expect("readable");
         assert_eq!((blob.positions.len(), blob.triangles.len()), (162, 320));
-        let cube = read_soup(out.join("cube.ply")).expect("readable");
-        assert_eq!((cube.positions.len(), cube.triangles.len()), (42, 80));
+        let bent = read_soup(out.join("bent.ply")).expect("readable");
+        assert_eq!((bent.positions.len(), bent.triangles.len()), (42, 80));
         // The common mesh is a closed genus-0 mesh with both geometries on one topology.
         let c0 = read_soup(out.join("common-blob.obj")).expect("readable");
-        let c1 = read_soup(out.join("common-cube.obj")).expect("readable");
+        let c1 = read_soup(out.join("common-bent.obj")).expect("readable");
         assert_eq!(c0.triangles, c1.triangles);
         let info = MeshInfo::from_triangles(c0.positions.len(), &c0.triangles);
         assert_eq!((info.genus, info.closed, info.manifold), (Some(0), true, true));
         assert!(c0.positions.len() > 162, "the overlay adds crossing vertices");
         assert!(out.join("morph.glb").is_file() && out.join("halfway.obj").is_file());
+        // The frames are the common mesh: the first is the blob's geometry, the last the capsule's.
+        let first = read_soup(out.join("frames").join("0000.obj")).expect("readable");
+        let last = read_soup(out.join("frames").join("0003.obj")).expect("readable");
+        assert_eq!(first.triangles, c0.triangles);
+        let close = |a: &[Point3], b: &[Point3]| {
+            a.iter().zip(b).all(|(p, q)| vec::norm(vec::sub(*p, *q)) < 1e-12)
+        };
+        assert!(close(&first.positions, &c0.positions) && close(&last.positions, &c1.positions));
+        assert!(out.join("stats.json").is_file());
     }
 }

@@ -12,6 +12,7 @@ pub mod check_embedding;
 pub mod demo;
 pub mod gen;
 pub mod info;
+pub mod morph;
 pub mod orient;
 pub mod overlay;
 pub mod param;
@@ -73,6 +74,8 @@ pub enum Command {
     Align(align::AlignArgs),
     /// Make every closed component face outward (exact volume sign), or reverse all faces.
     Orient(orient::OrientArgs),
+    /// Morph two meshes of your own: embed, align, overlay, paths; glTF, frames, stats.
+    Morph(morph::MorphArgs),
 }
 
 /// Runs a parsed command line.
@@ -89,5 +92,6 @@ pub fn run(cli: &Cli) -> Result<(), CliError> {
         Command::Overlay(a) => overlay::run(a),
         Command::Align(a) => align::run(a),
         Command::Orient(a) => orient::run(a),
+        Command::Morph(a) => morph::run(a),
     }
 }

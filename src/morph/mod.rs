@@ -18,6 +18,7 @@
 //! the [`Morph`] says so: its mirrored embedding could not be aligned with an outward one.
 
 pub mod auto;
+pub mod output;
 pub mod quality;
 
 use std::time::Instant;
