@@ -995,6 +995,8 @@ fn gltf_and_glb_documents_are_consistent() {
         normals: Some(&normals),
         targets: &[],
         target_names: &[],
+        target_normals: &[],
+        animation: None,
     };
     io::write_gltf_with(&path, &gm).unwrap();
     let doc: serde_json::Value = serde_json::from_slice(&std::fs::read(&path).unwrap()).unwrap();

@@ -11,6 +11,11 @@
 //! target. Every `POSITION` accessor (base and targets) carries `min`/`max`, as the
 //! specification requires. Target names go to `mesh.extras.targetNames` (the convention
 //! Blender and three.js read), default weights to `mesh.weights` (all zero).
+//!
+//! Optional extras, appended after the above so that files without them are unchanged:
+//! per-target `NORMAL` displacements (after each target's `POSITION` accessor), and one
+//! animation of the node's morph weights (a `SCALAR` time accessor with `min`/`max`, then
+//! a `SCALAR` weight accessor, `times × targets` values, in views without a `target`).
 
 use super::write::{atomically, WriteError};
 use crate::kernel::Point3;
@@ -32,6 +37,43 @@ pub struct GltfMesh<'a> {
     pub targets: &'a [VertexData<Point3>],
     /// One name per target, or empty for unnamed targets.
     pub target_names: &'a [&'a str],
+    /// Per-target NORMAL displacements (one per target), or empty for none. glTF has no
+    /// target attribute without a base one, so these need [`GltfMesh::normals`].
+    pub target_normals: &'a [VertexData<Point3>],
+    /// An animation of the morph weights, or None.
+    pub animation: Option<&'a WeightAnimation>,
+}
+
+/// Key-framed morph weights, written as one glTF animation of the mesh node's `weights`.
+#[derive(Clone, Debug)]
+pub struct WeightAnimation {
+    /// Animation name.
+    pub name: String,
+    /// Key times in seconds, strictly increasing.
+    pub times: Vec<f32>,
+    /// One row of `targets.len()` weights per key time (row-major).
+    pub weights: Vec<f32>,
+    /// How weights move between keys.
+    pub interpolation: Interpolation,
+}
+
+/// How an animated value moves between two key times (glTF sampler interpolation).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Interpolation {
+    /// Linear blend of the two keys.
+    Linear,
+    /// The earlier key's value holds until the next key.
+    Step,
+}
+
+impl Interpolation {
+    /// The glTF name of this interpolation.
+    fn gltf_name(self) -> &'static str {
+        match self {
+            Interpolation::Linear => "LINEAR",
+            Interpolation::Step => "STEP",
+        }
+    }
 }
 
 /// Writes `topology` with `base` positions and the displacement morph `targets` (named by
@@ -57,6 +99,8 @@ pub fn write_gltf<S: AsRef<str>>(
             normals: None,
             targets,
             target_names: &names,
+            target_normals: &[],
+            animation: None,
         },
     )
 }
@@ -138,6 +182,30 @@ fn encode(path: &Path, mesh: &GltfMesh<'_>, binary: bool) -> Result<(Vec<u8>, Ve
             ),
         ));
     }
+    if !mesh.target_normals.is_empty() {
+        if mesh.target_normals.len() != mesh.targets.len() {
+            return Err(WriteError::invalid(
+                path,
+                format!(
+                    "{} target normals for {} targets",
+                    mesh.target_normals.len(),
+                    mesh.targets.len()
+                ),
+            ));
+        }
+        if mesh.normals.is_none() {
+            return Err(WriteError::invalid(
+                path,
+                "morph target normals need base normals",
+            ));
+        }
+        for (k, normal) in mesh.target_normals.iter().enumerate() {
+            check(&format!("morph target normal {k}"), normal)?;
+        }
+    }
+    if let Some(anim) = mesh.animation {
+        check_animation(path, anim, mesh.targets.len())?;
+    }
 
     let mut bin: Vec<u8> = Vec::new();
     let mut views: Vec<Value> = Vec::new();
@@ -201,8 +269,38 @@ fn encode(path: &Path, mesh: &GltfMesh<'_>, binary: bool) -> Result<(Vec<u8>, Ve
     }
     let mut targets = Vec::with_capacity(mesh.targets.len());
     for (k, target) in mesh.targets.iter().enumerate() {
-        targets.push(json!({ "POSITION": vec3(&format!("morph target {k}"), target, true)? }));
+        let mut attributes = json!({ "POSITION": vec3(&format!("morph target {k}"), target, true)? });
+        if let Some(normal) = mesh.target_normals.get(k) {
+            attributes["NORMAL"] = json!(vec3(&format!("morph target normal {k}"), normal, false)?);
+        }
+        targets.push(attributes);
     }
+    let animation = mesh.animation.map(|anim| {
+        // One SCALAR float accessor in a view without a target (animation data).
+        let mut scalars = |values: &[f32], bounds: bool| -> usize {
+            let start = bin.len();
+            for x in values {
+                bin.extend_from_slice(&x.to_le_bytes());
+            }
+            views.push(json!({"buffer": 0, "byteOffset": start, "byteLength": bin.len() - start}));
+            let mut acc = json!({"bufferView": views.len() - 1, "componentType": FLOAT,
+                                 "count": values.len(), "type": "SCALAR"});
+            if bounds {
+                acc["min"] = json!([values[0]]);
+                acc["max"] = json!([values[values.len() - 1]]);
+            }
+            accessors.push(acc);
+            accessors.len() - 1
+        };
+        let input = scalars(&anim.times, true);
+        let output = scalars(&anim.weights, false);
+        json!({
+            "name": anim.name,
+            "channels": [{"sampler": 0, "target": {"node": 0, "path": "weights"}}],
+            "samplers": [{"input": input, "output": output,
+                          "interpolation": anim.interpolation.gltf_name()}],
+        })
+    });
 
     let mut primitive = json!({"attributes": attributes, "indices": 0, "mode": TRIANGLES});
     let mut gmesh = json!({"primitives": []});
@@ -220,7 +318,7 @@ fn encode(path: &Path, mesh: &GltfMesh<'_>, binary: bool) -> Result<(Vec<u8>, Ve
         base64_into(&bin, &mut uri);
         buffer["uri"] = Value::String(uri);
     }
-    let doc = json!({
+    let mut doc = json!({
         "asset": {"version": "2.0", "generator": "shapespace"},
         "scene": 0,
         "scenes": [{"nodes": [0]}],
@@ -230,8 +328,60 @@ fn encode(path: &Path, mesh: &GltfMesh<'_>, binary: bool) -> Result<(Vec<u8>, Ve
         "bufferViews": views,
         "accessors": accessors,
     });
+    if let Some(animation) = animation {
+        doc["animations"] = json!([animation]);
+    }
     let json = serde_json::to_vec(&doc).map_err(|e| WriteError::invalid(path, e.to_string()))?;
     Ok((json, if binary { bin } else { Vec::new() }))
+}
+
+/// Checks `anim` against a mesh with `targets` morph targets: at least one target and one
+/// key, finite non-negative strictly increasing times, one finite weight per key and target.
+fn check_animation(path: &Path, anim: &WeightAnimation, targets: usize) -> Result<(), WriteError> {
+    let invalid = |msg: String| {
+        Err(WriteError::invalid(
+            path,
+            format!("animation {:?}: {msg}", anim.name),
+        ))
+    };
+    if targets == 0 {
+        return invalid("a weight animation needs morph targets".into());
+    }
+    if anim.times.is_empty() {
+        return invalid("no key times".into());
+    }
+    if let Some((i, t)) = anim
+        .times
+        .iter()
+        .enumerate()
+        .find(|(_, t)| !t.is_finite() || **t < 0.0)
+    {
+        return invalid(format!("key time {i} is {t}, not a finite non-negative number"));
+    }
+    if let Some(i) = anim.times.windows(2).position(|w| w[0] >= w[1]) {
+        return invalid(format!(
+            "key times {i} and {} ({} and {}) are not strictly increasing",
+            i + 1,
+            anim.times[i],
+            anim.times[i + 1]
+        ));
+    }
+    if anim.weights.len() != anim.times.len() * targets {
+        return invalid(format!(
+            "{} weights for {} key times × {targets} targets",
+            anim.weights.len(),
+            anim.times.len()
+        ));
+    }
+    if let Some(i) = anim.weights.iter().position(|w| !w.is_finite()) {
+        return invalid(format!(
+            "weight {} of key {} is {}, not finite",
+            i % targets,
+            i / targets,
+            anim.weights[i]
+        ));
+    }
+    Ok(())
 }
 
 /// Standard base64 (RFC 4648, with padding), appended to `out`.
