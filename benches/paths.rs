@@ -35,7 +35,11 @@ fn pair(n: usize) -> ShapeSet {
             (r * Vector3::new(1.5 * q[0], q[1], 0.8 * q[2])).into()
         })
         .collect();
-    ShapeSet::unnamed(m.topology, vec![VertexData::from_vec(v0), VertexData::from_vec(v1)]).expect("valid set")
+    ShapeSet::unnamed(
+        m.topology,
+        vec![VertexData::from_vec(v0), VertexData::from_vec(v1)],
+    )
+    .expect("valid set")
 }
 
 fn main() {
@@ -46,7 +50,10 @@ fn main() {
         .ok()
         .map(|s| s.split(',').filter_map(|x| x.trim().parse().ok()).collect())
         .unwrap_or_else(|| vec![10_000, 100_000]);
-    println!("{:>8} {:>10} {:>12} {:>14} {:>14}", "vertices", "path", "build s", "frame ms best", "frame ms median");
+    println!(
+        "{:>8} {:>10} {:>12} {:>14} {:>14}",
+        "vertices", "path", "build s", "frame ms best", "frame ms median"
+    );
     for n in sizes {
         let shapes = pair(n);
         for kind in PathKind::ALL {

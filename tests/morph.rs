@@ -24,7 +24,11 @@ fn os(s: &str) -> &std::ffi::OsStr {
 
 fn mesh(name: &str) -> PathBuf {
     let p = common::shared_meshes_dir().join(name);
-    assert!(p.is_file(), "{} is missing: the shared meshes are required", p.display());
+    assert!(
+        p.is_file(),
+        "{} is missing: the shared meshes are required",
+        p.display()
+    );
     p
 }
 
@@ -36,7 +40,11 @@ fn stderr(out: &Output) -> String {
 fn assert_one_line_error(out: &Output, needle: &str) {
     let err = stderr(out);
     assert_eq!(out.status.code(), Some(2), "exit code; stderr: {err}");
-    assert!(out.stdout.is_empty(), "stdout: {}", String::from_utf8_lossy(&out.stdout));
+    assert!(
+        out.stdout.is_empty(),
+        "stdout: {}",
+        String::from_utf8_lossy(&out.stdout)
+    );
     assert_eq!(err.lines().count(), 1, "one line: {err}");
     assert!(err.starts_with("shapespace: "), "{err}");
     assert!(err.contains(needle), "{err:?} should mention {needle:?}");
@@ -44,7 +52,13 @@ fn assert_one_line_error(out: &Output, needle: &str) {
 }
 
 fn run_morph(a: &Path, b: &Path, dir: &Path, extra: &[&str]) -> Output {
-    let mut args = vec![os("morph"), a.as_os_str(), b.as_os_str(), os("-o"), dir.as_os_str()];
+    let mut args = vec![
+        os("morph"),
+        a.as_os_str(),
+        b.as_os_str(),
+        os("-o"),
+        dir.as_os_str(),
+    ];
     args.extend(extra.iter().map(|s| os(s)));
     shapespace(&args)
 }
@@ -52,7 +66,8 @@ fn run_morph(a: &Path, b: &Path, dir: &Path, extra: &[&str]) -> Output {
 /// The outputs every successful morph writes, checked against the common mesh in stats.
 fn check_outputs(dir: &Path, frames: usize) -> Value {
     let stats: Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.join("stats.json")).expect("stats.json")).expect("json");
+        serde_json::from_str(&std::fs::read_to_string(dir.join("stats.json")).expect("stats.json"))
+            .expect("json");
     assert_eq!(stats["frames"].as_u64(), Some(frames as u64));
     let faces = stats["common_faces"].as_u64().expect("common_faces") as usize;
     let vertices = stats["common_vertices"].as_u64().expect("common_vertices") as usize;
@@ -94,13 +109,16 @@ fn bunny_to_spot_morphs_with_a_features_file_along_each_path() {
     let ext = |name: &str| {
         let s = read_soup(mesh(name)).expect("reads");
         let n = s.positions.len() as f64;
-        let c = s.positions.iter().fold([0.0; 3], |a, p| [a[0] + p[0] / n, a[1] + p[1] / n, a[2] + p[2] / n]);
+        let c = s.positions.iter().fold([0.0; 3], |a, p| {
+            [a[0] + p[0] / n, a[1] + p[1] / n, a[2] + p[2] / n]
+        });
         let mut out = Vec::new();
         for axis in 0..3 {
             for sign in [1.0, -1.0] {
                 let best = (0..s.positions.len())
                     .max_by(|&i, &j| {
-                        (sign * (s.positions[i][axis] - c[axis])).total_cmp(&(sign * (s.positions[j][axis] - c[axis])))
+                        (sign * (s.positions[i][axis] - c[axis]))
+                            .total_cmp(&(sign * (s.positions[j][axis] - c[axis])))
                     })
                     .expect("non-empty");
                 out.push(best);
@@ -117,7 +135,14 @@ fn bunny_to_spot_morphs_with_a_features_file_along_each_path() {
             &mesh("bunny.off"),
             &mesh("spot.obj"),
             &dir,
-            &["--features", features.to_str().expect("utf-8"), "--paths", path, "--frames", "3"],
+            &[
+                "--features",
+                features.to_str().expect("utf-8"),
+                "--paths",
+                path,
+                "--frames",
+                "3",
+            ],
         );
         if out.status.code() == Some(2) && stderr(&out).contains("different order") {
             // The axis extremes of these two shapes may turn differently; then the

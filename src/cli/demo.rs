@@ -90,25 +90,37 @@ pub fn run(args: &DemoArgs) -> Result<(), CliError> {
         Ok(((a, b), summary))
     })?;
 
-    let m = step.run("embedding, aligning automatically and overlaying on the sphere", || {
-        let m = morph(&a, &b, &Correspondence::Automatic, &MorphOptions::default(), &mut |_, _, _| {})
+    let m = step.run(
+        "embedding, aligning automatically and overlaying on the sphere",
+        || {
+            let m = morph(
+                &a,
+                &b,
+                &Correspondence::Automatic,
+                &MorphOptions::default(),
+                &mut |_, _, _| {},
+            )
             .map_err(|e| bug("morph failed", &e))?;
-        let o = m.overlay;
-        let summary = format!(
-            "{} features aligned, overlay {} vertices, {} crossings, {} exact fallbacks",
-            m.alignment.map_or(0, |r| r.features),
-            o.vertices,
-            o.crossings,
-            o.exact_fallbacks
-        );
-        Ok((m, summary))
-    })?;
+            let o = m.overlay;
+            let summary = format!(
+                "{} features aligned, overlay {} vertices, {} crossings, {} exact fallbacks",
+                m.alignment.map_or(0, |r| r.features),
+                o.vertices,
+                o.crossings,
+                o.exact_fallbacks
+            );
+            Ok((m, summary))
+        },
+    )?;
 
     let (path, path_seconds) = step.run("factoring the as-rigid-as-possible path", || {
         let start = Instant::now();
         let path = Arap::new(&m.shapes).map_err(|e| bug("ARAP path", &e))?;
         let s = start.elapsed().as_secs_f64();
-        Ok(((path, s), format!("{} common vertices", m.topology().vertex_count())))
+        Ok((
+            (path, s),
+            format!("{} common vertices", m.topology().vertex_count()),
+        ))
     })?;
 
     let stats = step.run(&format!("writing the morph to {}", dir.display()), || {
@@ -117,22 +129,23 @@ pub fn run(args: &DemoArgs) -> Result<(), CliError> {
             frames: args.frames as usize,
             ..OutputOptions::default()
         };
-        let mut extra = |root: &Path, frames: &[crate::mesh::VertexData<Point3>]| -> Result<(), OutputError> {
-            let inputs = [(root.join("blob.off"), &a), (root.join("bent.ply"), &b)];
-            for (f, mesh) in &inputs {
-                save(f, mesh)?;
-                check_round_trip(f, mesh).map_err(|e| OutputError::Io {
-                    path: f.clone(),
-                    source: std::io::Error::other(e.message),
-                })?;
-            }
-            let k = m.topology();
-            write_obj(root.join("common-blob.obj"), k, m.v0())?;
-            write_obj(root.join("common-bent.obj"), k, m.v1())?;
-            write_obj(root.join("halfway.obj"), k, &path.eval(0.5))?;
-            let _ = frames;
-            Ok(())
-        };
+        let mut extra =
+            |root: &Path, frames: &[crate::mesh::VertexData<Point3>]| -> Result<(), OutputError> {
+                let inputs = [(root.join("blob.off"), &a), (root.join("bent.ply"), &b)];
+                for (f, mesh) in &inputs {
+                    save(f, mesh)?;
+                    check_round_trip(f, mesh).map_err(|e| OutputError::Io {
+                        path: f.clone(),
+                        source: std::io::Error::other(e.message),
+                    })?;
+                }
+                let k = m.topology();
+                write_obj(root.join("common-blob.obj"), k, m.v0())?;
+                write_obj(root.join("common-bent.obj"), k, m.v1())?;
+                write_obj(root.join("halfway.obj"), k, &path.eval(0.5))?;
+                let _ = frames;
+                Ok(())
+            };
         let stats = write_dir(dir, &m, &path, path_seconds, &opts, &mut |_| {}, &mut extra)
             .map_err(CliError::input)?;
         let summary = format!(
@@ -353,9 +366,8 @@ mod tests {
         let first = read_soup(out.join("frames").join("0000.obj")).expect("readable");
         let last = read_soup(out.join("frames").join("0003.obj")).expect("readable");
         assert_eq!(first.triangles, c0.triangles);
-        let close = |a: &[Point3], b: &[Point3]| {
-            a.iter().zip(b).all(|(p, q)| vec::norm(vec::sub(*p, *q)) < 1e-12)
-        };
+        let close =
+            |a: &[Point3], b: &[Point3]| a.iter().zip(b).all(|(p, q)| vec::norm(vec::sub(*p, *q)) < 1e-12);
         assert!(close(&first.positions, &c0.positions) && close(&last.positions, &c1.positions));
         assert!(out.join("stats.json").is_file());
     }

@@ -88,9 +88,12 @@ fn sweep_of(args: &MorphArgs) -> Result<Sweep, CliError> {
                 if line.is_empty() || line.starts_with('#') {
                     continue;
                 }
-                let v: f64 = line
-                    .parse()
-                    .map_err(|_| CliError::input(format!("{file}: line {}: expected a number, found {line:?}", i + 1)))?;
+                let v: f64 = line.parse().map_err(|_| {
+                    CliError::input(format!(
+                        "{file}: line {}: expected a number, found {line:?}",
+                        i + 1
+                    ))
+                })?;
                 starts.push(v);
             }
             Sweep::Starts(starts)
@@ -173,10 +176,16 @@ pub fn run(args: &MorphArgs) -> Result<(), CliError> {
     let kind = kind_of(&args.paths);
     let sweep = sweep_of(args)?;
     if !(args.blend > 0.0 && args.blend <= 1.0) {
-        return Err(CliError::input(format!("--blend {} is not in (0, 1]", args.blend)));
+        return Err(CliError::input(format!(
+            "--blend {} is not in (0, 1]",
+            args.blend
+        )));
     }
     if args.output.exists() && !args.output.is_dir() {
-        return Err(CliError::input(format!("{}: exists and is not a directory", args.output.display())));
+        return Err(CliError::input(format!(
+            "{}: exists and is not a directory",
+            args.output.display()
+        )));
     }
     let a = load(&args.a).map_err(CliError::input)?;
     let b = load(&args.b).map_err(CliError::input)?;
@@ -186,7 +195,8 @@ pub fn run(args: &MorphArgs) -> Result<(), CliError> {
     probe_output(&args.output)?;
     let correspondence = match &args.features {
         Some(f) => {
-            let text = std::fs::read_to_string(f).map_err(|e| CliError::input(format!("{}: {e}", f.display())))?;
+            let text =
+                std::fs::read_to_string(f).map_err(|e| CliError::input(format!("{}: {e}", f.display())))?;
             let pairs = parse_features(&text, a.topology.vertex_count(), b.topology.vertex_count())
                 .map_err(|e| CliError::input(format!("{}: {e}", f.display())))?;
             Correspondence::Features(pairs)
@@ -202,7 +212,10 @@ pub fn run(args: &MorphArgs) -> Result<(), CliError> {
         bar: None,
         quiet: args.json,
     };
-    let m = morph(&a, &b, &correspondence, &opts, &mut |s, i, n| stages.report(s, i, n)).map_err(morph_error)?;
+    let m = morph(&a, &b, &correspondence, &opts, &mut |s, i, n| {
+        stages.report(s, i, n)
+    })
+    .map_err(morph_error)?;
     for input in &m.reversed {
         let path = if *input == Input::A { &args.a } else { &args.b };
         eprintln!(
@@ -253,7 +266,11 @@ pub fn run(args: &MorphArgs) -> Result<(), CliError> {
          largest rigidity distortion at the end: {:.3}; total {:.2} s\n",
         stats.common_vertices,
         stats.common_faces,
-        if stats.domain == crate::morph::Domain::Sphere { "sphere" } else { "disk" },
+        if stats.domain == crate::morph::Domain::Sphere {
+            "sphere"
+        } else {
+            "disk"
+        },
         if m.splits.is_empty() {
             String::new()
         } else {

@@ -420,19 +420,19 @@ pub fn sphere_morph(
         progress,
         Stage::Align,
         |p| -> Result<_, MorphError> {
-            let mut run = |pairs: &[FeaturePair]| {
+            let mut run = |pairs: &[FeaturePair], options: &AlignOptions| {
                 align::align_refining(
                     &a.topology,
                     &ea.directions,
                     &b.topology,
                     &eb.directions,
                     pairs,
-                    &opts.align,
+                    options,
                     &mut |i, n| p(Stage::Align, i, n),
                 )
             };
             match correspondence {
-                Correspondence::Features(pairs) => run(pairs)
+                Correspondence::Features(pairs) => run(pairs, &opts.align)
                     .map(|(refined, report)| (refined, report, None, 0))
                     .map_err(|source| MorphError::Align { source }),
                 Correspondence::Automatic => {
@@ -442,20 +442,26 @@ pub fn sphere_morph(
                         &ea.directions,
                         &eb.directions,
                     );
+                    // First the layout alone (with refinement) for every candidate, best first;
+                    // then the best candidate once more with the warp as the fallback.
+                    let layout_only = AlignOptions {
+                        warp: crate::align::WarpOptions {
+                            max_iterations: 0,
+                            ..opts.align.warp.clone()
+                        },
+                        ..opts.align.clone()
+                    };
                     let mut first_error = None;
                     for (failed, c) in candidates.iter().enumerate() {
-                        let numbered: Vec<FeaturePair> = c
-                            .pairs
-                            .iter()
-                            .enumerate()
-                            .map(|(i, p)| FeaturePair { line: i + 1, ..*p })
-                            .collect();
-                        match run(&numbered) {
+                        match run(&c.pairs, &layout_only) {
                             Ok((refined, report)) => return Ok((refined, report, Some(c.clone()), failed)),
                             Err(e) => {
                                 first_error.get_or_insert(e);
                             }
                         }
+                    }
+                    if let Ok((refined, report)) = run(&candidates[0].pairs, &opts.align) {
+                        return Ok((refined, report, Some(candidates[0].clone()), candidates.len()));
                     }
                     let best = &candidates[0];
                     let pairs = best

@@ -89,6 +89,8 @@ pub struct MorphStats {
     pub alignment: Option<AlignReport>,
     /// The automatic correspondence used (sphere, without features).
     pub automatic: Option<Candidate>,
+    /// Automatic candidates that failed before the one used.
+    pub automatic_failed: usize,
     /// Edges of B split for the alignment.
     pub splits: usize,
     /// Seconds per stage (the pipeline's, then `paths`, `frames`, `write`).
@@ -263,6 +265,7 @@ pub fn write_dir(
         reversed: morph.reversed.clone(),
         alignment: morph.alignment,
         automatic: morph.candidate.clone(),
+        automatic_failed: morph.candidates_failed,
         splits: morph.splits.len(),
         seconds,
         frame_ms,
@@ -303,7 +306,11 @@ fn write_glb(
         .map(|f| vertex_normals(topology, f.values()))
         .collect();
     let displacement = |a: &VertexData<Point3>, b: &VertexData<Point3>| -> VertexData<Point3> {
-        a.values().iter().zip(b.values()).map(|(p, q)| vec::sub(*p, *q)).collect()
+        a.values()
+            .iter()
+            .zip(b.values())
+            .map(|(p, q)| vec::sub(*p, *q))
+            .collect()
     };
     // The linear path is one target with weight t; others need one target per frame.
     let keys: Vec<usize> = if opts.kind == PathKind::Linear {
@@ -342,7 +349,9 @@ fn write_glb(
 /// consecutive frames. One target (the linear path) is played by its weight going 0 → 1.
 fn weight_animation(targets: usize, single: bool, duration: f32) -> crate::mesh::io::WeightAnimation {
     let keys = if single { 2 } else { targets + 1 };
-    let times: Vec<f32> = (0..keys).map(|k| duration * k as f32 / (keys - 1) as f32).collect();
+    let times: Vec<f32> = (0..keys)
+        .map(|k| duration * k as f32 / (keys - 1) as f32)
+        .collect();
     let mut weights = vec![0.0f32; keys * targets];
     for k in 1..keys {
         let target = if single { 0 } else { k - 1 };

@@ -17,9 +17,14 @@ use crate::paths::triangle_map;
 pub struct FrameQuality {
     /// The frame's time.
     pub t: f64,
-    /// Mean over triangles of `‖J − R‖_F`.
+    /// Mean of `‖J − R‖_F` over the triangles, weighted by their area in V0 (so that the
+    /// overlay's slivers count as little as they cover).
     pub rigidity_mean: f64,
-    /// Largest `‖J − R‖_F`.
+    /// The median triangle's `‖J − R‖_F`.
+    pub rigidity_median: f64,
+    /// The 99th percentile of `‖J − R‖_F` over the triangles.
+    pub rigidity_p99: f64,
+    /// Largest `‖J − R‖_F` (usually a sliver of the overlay).
     pub rigidity_max: f64,
     /// Total area.
     pub area: f64,
@@ -30,11 +35,12 @@ pub struct FrameQuality {
 /// The measures of `frame` (time `t`) against the rest geometry `v0`.
 pub fn frame_quality(topology: &Topology, v0: &[Point3], frame: &[Point3], t: f64) -> FrameQuality {
     let faces: Vec<[u32; 3]> = topology.triangles();
-    let per_face: Vec<(f64, f64, f64)> = faces
+    let per_face: Vec<(f64, f64, f64, f64)> = faces
         .par_iter()
         .with_min_len(1024)
         .map(|f| {
             let p = f.map(|v| v0[v as usize]);
+            let rest_area = 0.5 * vec::norm(vec::cross(vec::sub(p[1], p[0]), vec::sub(p[2], p[0])));
             let q = f.map(|v| frame[v as usize]);
             let rigidity = triangle_map(p, q)
                 .and_then(|j| polar3(&j).ok().map(|pd| (j - pd.rotation).norm()))
@@ -43,14 +49,24 @@ pub fn frame_quality(topology: &Topology, v0: &[Point3], frame: &[Point3], t: f6
             let e2 = vec::sub(q[2], q[0]);
             let area = 0.5 * vec::norm(vec::cross(e1, e2));
             let volume = vec::dot(q[0], vec::cross(q[1], q[2])) / 6.0;
-            (rigidity, area, volume)
+            (rigidity, area, volume, rest_area)
         })
         .collect();
-    let n = per_face.len().max(1) as f64;
+    let rest_total: f64 = per_face.iter().map(|x| x.3).sum();
+    let mut sorted: Vec<f64> = per_face.iter().map(|x| x.0).collect();
+    sorted.sort_by(f64::total_cmp);
+    let rank = |q: f64| {
+        sorted
+            .get(((sorted.len() as f64 - 1.0) * q).round() as usize)
+            .copied()
+            .unwrap_or(0.0)
+    };
     FrameQuality {
         t,
-        rigidity_mean: per_face.iter().map(|x| x.0).sum::<f64>() / n,
-        rigidity_max: per_face.iter().map(|x| x.0).fold(0.0, f64::max),
+        rigidity_mean: per_face.iter().map(|x| x.0 * x.3).sum::<f64>() / rest_total,
+        rigidity_median: rank(0.5),
+        rigidity_p99: rank(0.99),
+        rigidity_max: sorted.last().copied().unwrap_or(0.0),
         area: per_face.iter().map(|x| x.1).sum(),
         volume: per_face.iter().map(|x| x.2).sum(),
     }
