@@ -2,6 +2,8 @@
 //! independent `gltf` crate, checked by the Khronos validator when it is installed, and
 //! refused when inconsistent.
 
+mod common;
+
 use shapespace::gen::octahedron;
 use shapespace::kernel::Point3;
 use shapespace::mesh::io::{write_gltf_with, GltfMesh, Interpolation, WeightAnimation};
@@ -226,33 +228,6 @@ fn inconsistent_extras_are_refused_and_leave_no_file() {
     assert_eq!(std::fs::read_dir(d.path()).expect("list").count(), 0);
 }
 
-/// Runs `tests/gltf/validate.mjs` on `files`: `None` (with the reason) when node or the
-/// validator package is missing, else the script's output and whether every file is clean.
-pub fn khronos_validate(files: &[PathBuf]) -> Option<(String, bool)> {
-    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/gltf/validate.mjs");
-    let out = match Command::new("node").arg(&script).args(files).output() {
-        Ok(out) => out,
-        Err(e) => {
-            skip(&format!("node not runnable: {e}"));
-            return None;
-        }
-    };
-    let text = String::from_utf8_lossy(&out.stdout).into_owned() + &String::from_utf8_lossy(&out.stderr);
-    if out.status.code() == Some(3) {
-        skip(text.trim());
-        return None;
-    }
-    Some((text, out.status.success()))
-}
-
-fn skip(why: &str) {
-    assert!(
-        std::env::var("SHAPESPACE_REQUIRE_VALIDATOR").as_deref() != Ok("1"),
-        "the Khronos glTF validator is required (SHAPESPACE_REQUIRE_VALIDATOR=1) but: {why}"
-    );
-    println!("skipped: {why}");
-}
-
 #[test]
 fn khronos_validator_reports_no_errors_and_no_warnings() {
     let d = tempfile::tempdir().expect("temp dir");
@@ -283,7 +258,7 @@ fn khronos_validator_reports_no_errors_and_no_warnings() {
             ..gltf_mesh(&f, &[], None)
         },
     );
-    if let Some((report, clean)) = khronos_validate(&files) {
+    if let Some((report, clean)) = common::khronos_validate(&files) {
         println!("{report}");
         assert!(clean, "the validator found errors or warnings:\n{report}");
         assert_eq!(

@@ -78,6 +78,29 @@ fn check_outputs(dir: &Path, frames: usize) -> Value {
     assert!(!dir.join("frames").join(format!("{frames:04}.obj")).exists());
     let glb = std::fs::read(dir.join("morph.glb")).expect("morph.glb");
     assert_eq!(&glb[..4], b"glTF", "binary glTF magic");
+    // The glTF reads back with the gltf crate: one morph target per later frame, one
+    // animation of the weights, V(0) as the base positions.
+    let g = gltf::Gltf::from_slice(&glb).expect("gltf crate reads morph.glb");
+    let blob = g.blob.clone().expect("a BIN chunk");
+    let doc = g.document;
+    let mesh = doc.meshes().next().expect("one mesh");
+    let prim = mesh.primitives().next().expect("one primitive");
+    let targets = prim.morph_targets().count();
+    let linear = stats["paths"] == "linear";
+    assert_eq!(targets, if linear { 1 } else { frames - 1 });
+    assert_eq!(doc.animations().count(), 1);
+    let reader = prim.reader(|_| Some(&blob[..]));
+    let base: Vec<[f32; 3]> = reader.read_positions().expect("positions").collect();
+    let first = read_soup(dir.join("frames").join("0000.obj")).expect("frame 0");
+    assert_eq!(base.len(), first.positions.len());
+    for (g, p) in base.iter().zip(&first.positions) {
+        for k in 0..3 {
+            assert_eq!(g[k], p[k] as f32, "glTF stores V(0) rounded to f32");
+        }
+    }
+    if let Some((report, clean)) = common::khronos_validate(&[dir.join("morph.glb")]) {
+        assert!(clean, "Khronos validator: {report}");
+    }
     assert_eq!(stats["quality"].as_array().map(Vec::len), Some(frames));
     stats
 }
@@ -103,8 +126,8 @@ fn spot_to_cow_morphs_with_automatic_correspondence() {
 #[test]
 fn bunny_to_spot_morphs_with_a_features_file_along_each_path() {
     let tmp = tempfile::tempdir().expect("tempdir");
-    // Tips of the same parts found by hand are not needed: the axis extremes of both
-    // meshes about their centroids correspond for these two upright animals.
+    // The axis extremes of both meshes about their centroids, paired axis by axis: for
+    // these two animals their cyclic orders on the spheres agree, so the pairs align.
     let features = tmp.path().join("pairs.txt");
     let ext = |name: &str| {
         let s = read_soup(mesh(name)).expect("reads");
@@ -144,12 +167,6 @@ fn bunny_to_spot_morphs_with_a_features_file_along_each_path() {
                 "3",
             ],
         );
-        if out.status.code() == Some(2) && stderr(&out).contains("different order") {
-            // The axis extremes of these two shapes may turn differently; then the
-            // refusal must name the order mismatch, which is the documented outcome.
-            assert_one_line_error(&out, "different order");
-            return;
-        }
         assert_eq!(out.status.code(), Some(0), "{path}: {}", stderr(&out));
         let stats = check_outputs(&dir, 3);
         assert_eq!(stats["paths"], path);

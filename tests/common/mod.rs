@@ -2,6 +2,7 @@
 #![allow(dead_code)]
 
 use std::path::{Path, PathBuf};
+use std::process::Command;
 
 /// The repository root.
 pub fn repo_root() -> PathBuf {
@@ -106,3 +107,31 @@ pub const AXES: [[f64; 3]; 6] = shapespace::gen::OCTAHEDRON_DIRECTIONS;
 
 #[allow(unused_imports)] // each test binary uses its own part of `common`
 pub use shapespace::gen::{octahedron, OCTAHEDRON_FACES};
+
+/// Runs `tests/gltf/validate.mjs` on `files`: `None` (with the reason) when node or the
+/// validator package is missing, else the script's output and whether every file is clean.
+pub fn khronos_validate(files: &[PathBuf]) -> Option<(String, bool)> {
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/gltf/validate.mjs");
+    let out = match Command::new("node").arg(&script).args(files).output() {
+        Ok(out) => out,
+        Err(e) => {
+            skip_validator(&format!("node not runnable: {e}"));
+            return None;
+        }
+    };
+    let text = String::from_utf8_lossy(&out.stdout).into_owned() + &String::from_utf8_lossy(&out.stderr);
+    if out.status.code() == Some(3) {
+        skip_validator(text.trim());
+        return None;
+    }
+    Some((text, out.status.success()))
+}
+
+fn skip_validator(why: &str) {
+    assert!(
+        std::env::var("SHAPESPACE_REQUIRE_VALIDATOR").as_deref() != Ok("1"),
+        "the Khronos glTF validator is required (SHAPESPACE_REQUIRE_VALIDATOR=1) but: {why}"
+    );
+    println!("skipped: {why}");
+}
+
