@@ -7,7 +7,7 @@
 //! → [`overlay`] (exact map overlay, common mesh) → paths → space / anim / glyph.
 //! Everything combinatorial rests on the exact predicates of [`kernel`].
 // Unsafe code is denied crate-wide; the audited exceptions are a `vzeroupper` after faer's
-// dense kernels (`param::multifrontal::clear_upper_vector_state`) and the huge-page
+// dense kernels (`sparse::numeric::clear_upper_vector_state`) and the huge-page
 // allocator (`alloc`), which forwards to the system allocator.
 #![deny(unsafe_code)]
 #![deny(rustdoc::broken_intra_doc_links)]
@@ -23,3 +23,4 @@ pub mod morph;
 pub mod overlay;
 pub mod param;
 pub mod render;
+pub mod sparse;

@@ -21,12 +21,12 @@
 //! CGAL's centre-(½, ½)-radius-½ circle is accounted for; faces stay counterclockwise.
 
 use super::error::ParamError;
-use super::multifrontal::{self, restrict_ordering, Graph, Symbolic};
 use super::solve::{solve_assembled, Factorization, RowSystem, Structure};
 use super::TopologySummary;
 use crate::kernel::vec::{cross, dot, norm, sub};
 use crate::kernel::{plane::orient2d, Point2, Point3, Sign};
 use crate::mesh::{FaceId, HalfedgeId, Mesh, Topology, VertexData, VertexId};
+use crate::sparse::symbolic::{amd, restrict_ordering, Graph, Symbolic};
 use rayon::prelude::*;
 
 /// Interior weights of the linear system.
@@ -362,7 +362,7 @@ pub fn solve_fixed_ordered(
         };
         let symbolic = given
             .and_then(|perm| Symbolic::new(&g, &perm))
-            .or_else(|| Symbolic::new(&g, &multifrontal::amd(&g)))?;
+            .or_else(|| Symbolic::new(&g, &amd(&g)))?;
         Some((g, symbolic))
     };
     let assemble = || -> Vec<Block> {
@@ -467,7 +467,7 @@ pub fn solve_fixed_ordered(
 /// # Complexity
 /// O(V + F) to build the graph, then AMD (near linear in practice).
 pub fn vertex_ordering(vertex_count: usize, triangles: &[[u32; 3]]) -> Vec<u32> {
-    multifrontal::amd(&Graph::from_triangles(vertex_count, triangles))
+    amd(&Graph::from_triangles(vertex_count, triangles))
 }
 
 /// The boundary loop of a topology with at least one boundary, walked along the boundary

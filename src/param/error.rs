@@ -1,6 +1,7 @@
 //! Errors of parameterization.
 
 use crate::mesh::{FaceId, VertexId};
+use crate::sparse::SparseError;
 
 /// Why a parameterization could not be computed. Each variant names the offending element
 /// or invariant.
@@ -54,12 +55,13 @@ pub enum ParamError {
         vertex: VertexId,
     },
     /// The sparse factorization failed (singular system).
-    #[error("sparse {solver} factorization failed: {message}")]
+    #[error("sparse {solver} factorization failed: {source}")]
     Solver {
         /// "Cholesky" or "LU".
         solver: &'static str,
-        /// faer's message.
-        message: String,
+        /// What the solver found.
+        #[source]
+        source: SparseError,
     },
     /// The result has triangles that are not positively oriented and the flip policy was
     /// [`FlipPolicy::Error`](super::FlipPolicy::Error).

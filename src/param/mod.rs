@@ -11,7 +11,6 @@ pub mod check;
 pub mod disk;
 pub mod distortion;
 pub mod error;
-pub mod multifrontal;
 pub mod solve;
 pub mod sphere;
 

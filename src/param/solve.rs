@@ -8,31 +8,23 @@
 //!
 //! - symmetric (uniform weights; cotangent weights, positive or not — a cotangent
 //!   Laplacian with some obtuse edges is often still positive definite): the multifrontal
-//!   Cholesky of [`super::multifrontal`];
+//!   Cholesky of [`crate::sparse`];
 //! - positive but not symmetric (mean value): an M-matrix, factored by the multifrontal LU
 //!   *without pivoting* on the same symbolic analysis (see that module for why this is
 //!   safe);
 //! - anything else, and as the fallback whenever a pivot of the above fails or the
 //!   residual stays large after one step of iterative refinement: faer's sparse LU with
-//!   partial pivoting ([`ColumnSystem::solve_lu_rows`]), on the transposed storage where
-//!   column `i` holds row `i` of `A`. The result is never worse than that LU alone.
+//!   partial pivoting ([`PivotingLu`]). The result is never worse than that LU alone.
 //!
 //! [`Factorization`] records which one solved the system.
 
 use super::error::ParamError;
-use super::multifrontal::{self, amd, Entries, Graph, Kind, Permuted, Symbolic, Unpermuted};
-use faer::dyn_stack::{MemBuffer, MemStack};
-use faer::sparse::linalg::cholesky::{
-    factorize_symbolic_cholesky, CholeskySymbolicParams, SymmetricOrdering,
-};
-use faer::sparse::linalg::lu::{factorize_symbolic_lu, LuSymbolicParams, NumericLu};
-use faer::sparse::{SparseColMat, SymbolicSparseColMat};
-use faer::{Conj, Mat, Par, Side};
-
-/// Sequential on purpose: on this 2-core machine faer's parallel supernodal triangular
-/// solves were up to 20× slower than the sequential ones when the cores were shared
-/// (measured at 100k unknowns), and the factorization gained nothing measurable.
-const PAR: Par = Par::Seq;
+use crate::sparse::matrix::{transposed_values, Entries, Permuted, Unpermuted};
+use crate::sparse::numeric::{self, Kind};
+use crate::sparse::pivoting::PivotingLu;
+use crate::sparse::symbolic::{amd, Graph, Symbolic};
+use crate::sparse::triangular;
+use faer::Mat;
 
 /// Which factorization solved a system.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
@@ -122,10 +114,10 @@ impl RowSystem {
         (r, norm_a * max_abs(x) + max_abs(&self.rhs))
     }
 
-    /// The column part of every stored entry (see [`multifrontal::transposed_values`]):
-    /// `None` unless the pattern is structurally symmetric.
+    /// The column part of every stored entry (see [`transposed_values`]): `None` unless the
+    /// pattern is structurally symmetric.
     fn transposed(&self) -> Option<Vec<f64>> {
-        multifrontal::transposed_values(&self.ptr, &self.col, &self.val)
+        transposed_values(&self.ptr, &self.col, &self.val)
     }
 
     /// The off-diagonal pattern, row by row in the rows' order.
@@ -159,16 +151,20 @@ impl RowSystem {
             })
     }
 
-    fn column_system(&self) -> ColumnSystem {
-        let n = self.len();
-        let mut s = ColumnSystem::with_capacity(n, self.col.len());
-        let mut buf: Vec<(usize, f64)> = Vec::with_capacity(16);
-        for i in 0..n {
+    /// The rows with their columns in increasing order, as faer's LU reads them (as the
+    /// columns of `Aᵀ`).
+    fn sorted_rows(&self) -> (Vec<usize>, Vec<u32>, Vec<f64>) {
+        let mut col = Vec::with_capacity(self.col.len());
+        let mut val = Vec::with_capacity(self.val.len());
+        let mut buf: Vec<(u32, f64)> = Vec::with_capacity(16);
+        for i in 0..self.len() {
             buf.clear();
-            buf.extend((self.ptr[i]..self.ptr[i + 1]).map(|t| (self.col[t] as usize, self.val[t])));
-            s.push_column(&mut buf);
+            buf.extend((self.ptr[i]..self.ptr[i + 1]).map(|t| (self.col[t], self.val[t])));
+            buf.sort_unstable_by_key(|e| e.0);
+            col.extend(buf.iter().map(|e| e.0));
+            val.extend(buf.iter().map(|e| e.1));
         }
-        s
+        (self.ptr.clone(), col, val)
     }
 }
 
@@ -267,7 +263,10 @@ fn solve_rows_with(
         }
     }
     let mut rhs = Mat::from_fn(n, 2, |i, j| sys.rhs[i][j]);
-    sys.column_system().solve_lu_rows(&mut rhs)?;
+    let (ptr, col, val) = sys.sorted_rows();
+    PivotingLu::new(n, &ptr, &col, &val)
+        .and_then(|lu| lu.solve_in_place(rhs.as_mut()))
+        .map_err(|source| ParamError::Solver { solver: "LU", source })?;
     Ok((
         (0..n).map(|i| [rhs[(i, 0)], rhs[(i, 1)]]).collect(),
         Factorization::Lu,
@@ -326,18 +325,18 @@ fn factor_and_solve(
     let perm = symbolic.perm();
     let iperm = symbolic.iperm();
     let mut y: Vec<[f64; 2]> = perm.iter().map(|&old| sys.rhs[old as usize]).collect();
-    let first = multifrontal::factor_forward(symbolic, a, kind, &mut y).ok()?;
-    multifrontal::solve_upper_in_place(symbolic, &first, &mut y);
+    let first = numeric::factor_forward(symbolic, a, kind, &mut y).ok()?;
+    triangular::solve_upper_in_place(symbolic, &first, &mut y);
     let mut x: Vec<[f64; 2]> = iperm.iter().map(|&new| y[new as usize]).collect();
     drop(y);
     let mut factor = Some(first).filter(|f| f.has_lower());
     let mut solve = |b: &[[f64; 2]]| -> Option<Vec<[f64; 2]>> {
         if factor.is_none() {
-            factor = Some(multifrontal::factor(symbolic, a, kind).ok()?);
+            factor = Some(numeric::factor(symbolic, a, kind).ok()?);
         }
         let factor = factor.as_ref()?;
         let mut y: Vec<[f64; 2]> = perm.iter().map(|&old| b[old as usize]).collect();
-        multifrontal::solve_in_place(symbolic, factor, &mut y).then_some(())?;
+        triangular::solve_in_place(symbolic, factor, &mut y).then_some(())?;
         Some(iperm.iter().map(|&new| y[new as usize]).collect())
     };
     for step in 0..2 {
@@ -361,184 +360,9 @@ fn factor_and_solve(
     None
 }
 
-/// A square sparse matrix stored by compressed columns; column `i` holds the equation of
-/// unknown `i` (see the module doc). Row indices within a column are strictly increasing.
-#[derive(Clone, Debug, Default)]
-pub struct ColumnSystem {
-    n: usize,
-    col_ptr: Vec<usize>,
-    row_idx: Vec<usize>,
-    values: Vec<f64>,
-}
-
-impl ColumnSystem {
-    /// An empty system that will have `n` unknowns and about `nnz` stored entries.
-    pub fn with_capacity(n: usize, nnz: usize) -> ColumnSystem {
-        let mut col_ptr = Vec::with_capacity(n + 1);
-        col_ptr.push(0);
-        ColumnSystem {
-            n,
-            col_ptr,
-            row_idx: Vec::with_capacity(nnz),
-            values: Vec::with_capacity(nnz),
-        }
-    }
-
-    /// Appends the next column; `entries` are `(row, value)` pairs in any order with
-    /// distinct rows (sorted here).
-    pub fn push_column(&mut self, entries: &mut [(usize, f64)]) {
-        entries.sort_unstable_by_key(|e| e.0);
-        for &(r, x) in entries.iter() {
-            debug_assert!(r < self.n);
-            self.row_idx.push(r);
-            self.values.push(x);
-        }
-        self.col_ptr.push(self.row_idx.len());
-    }
-
-    /// Number of unknowns.
-    pub fn len(&self) -> usize {
-        self.n
-    }
-
-    /// True when there are no unknowns.
-    pub fn is_empty(&self) -> bool {
-        self.n == 0
-    }
-
-    fn matrix(self) -> SparseColMat<usize, f64> {
-        debug_assert_eq!(self.col_ptr.len(), self.n + 1);
-        let symbolic = SymbolicSparseColMat::new_checked(self.n, self.n, self.col_ptr, None, self.row_idx);
-        SparseColMat::new(symbolic, self.values)
-    }
-
-    /// Solves `A x = rhs` in place for a symmetric positive definite `A` whose lower
-    /// triangle was pushed (column `i` holds rows `≥ i`). AMD ordering, sequential.
-    ///
-    /// # Errors
-    /// [`ParamError::Solver`] when the matrix is not positive definite.
-    pub fn solve_cholesky_lower(self, rhs: &mut Mat<f64>) -> Result<(), ParamError> {
-        if self.n == 0 {
-            return Ok(());
-        }
-        let fail = |message: String| ParamError::Solver {
-            solver: "Cholesky",
-            message,
-        };
-        let a = self.matrix();
-        let symbolic = factorize_symbolic_cholesky(
-            a.symbolic(),
-            Side::Lower,
-            SymmetricOrdering::Amd,
-            CholeskySymbolicParams::default(),
-        )
-        .map_err(|e| fail(format!("{e:?}")))?;
-        let mut values = vec![0.0f64; symbolic.len_val()];
-        let mut mem =
-            MemBuffer::try_new(symbolic.factorize_numeric_llt_scratch::<f64>(PAR, Default::default()))
-                .map_err(|e| fail(format!("{e:?}")))?;
-        let llt = symbolic
-            .factorize_numeric_llt::<f64>(
-                &mut values,
-                a.as_ref(),
-                Side::Lower,
-                Default::default(),
-                PAR,
-                MemStack::new(&mut mem),
-                Default::default(),
-            )
-            .map_err(|e| fail(format!("{e:?}")))?;
-        let mut mem = MemBuffer::try_new(symbolic.solve_in_place_scratch::<f64>(rhs.ncols(), PAR))
-            .map_err(|e| fail(format!("{e:?}")))?;
-        llt.solve_in_place_with_conj(Conj::No, rhs.as_mut(), PAR, MemStack::new(&mut mem));
-        Ok(())
-    }
-
-    /// Solves `A x = rhs` in place where column `i` pushed holds row `i` of `A` (the stored
-    /// matrix is `Aᵀ`). COLAMD ordering, partial pivoting, sequential.
-    ///
-    /// # Errors
-    /// [`ParamError::Solver`] when the matrix is singular.
-    pub fn solve_lu_rows(self, rhs: &mut Mat<f64>) -> Result<(), ParamError> {
-        if self.n == 0 {
-            return Ok(());
-        }
-        let fail = |message: String| ParamError::Solver {
-            solver: "LU",
-            message,
-        };
-        let a = self.matrix();
-        let symbolic = factorize_symbolic_lu(a.symbolic(), LuSymbolicParams::default())
-            .map_err(|e| fail(format!("{e:?}")))?;
-        let mut numeric = NumericLu::<usize, f64>::new();
-        let mut mem =
-            MemBuffer::try_new(symbolic.factorize_numeric_lu_scratch::<f64>(PAR, Default::default()))
-                .map_err(|e| fail(format!("{e:?}")))?;
-        let lu = symbolic
-            .factorize_numeric_lu::<f64>(
-                &mut numeric,
-                a.as_ref(),
-                PAR,
-                MemStack::new(&mut mem),
-                Default::default(),
-            )
-            .map_err(|e| fail(format!("{e:?}")))?;
-        let mut mem = MemBuffer::try_new(symbolic.solve_transpose_in_place_scratch::<f64>(rhs.ncols(), PAR))
-            .map_err(|e| fail(format!("{e:?}")))?;
-        lu.solve_transpose_in_place_with_conj(Conj::No, rhs.as_mut(), PAR, MemStack::new(&mut mem));
-        if rhs.col_iter().any(|c| c.iter().any(|x| !x.is_finite())) {
-            return Err(fail("singular matrix (non-finite solution)".into()));
-        }
-        Ok(())
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    /// The 1-D Laplacian tridiag(−1, 2, −1) with x = (1, 2, 3): b = (0, 0, 4).
-    #[test]
-    fn cholesky_and_lu_solve_a_small_laplacian() {
-        let build = |lower_only: bool| {
-            let mut s = ColumnSystem::with_capacity(3, 9);
-            for i in 0..3usize {
-                let mut col = vec![(i, 2.0)];
-                if i > 0 && !lower_only {
-                    col.push((i - 1, -1.0));
-                }
-                if i < 2 {
-                    col.push((i + 1, -1.0));
-                }
-                s.push_column(&mut col);
-            }
-            s
-        };
-        let rhs0 = Mat::from_fn(3, 2, |i, j| if i == 2 { 4.0 * (j + 1) as f64 } else { 0.0 });
-        let mut a = rhs0.clone();
-        build(true).solve_cholesky_lower(&mut a).expect("spd");
-        let mut b = rhs0.clone();
-        build(false).solve_lu_rows(&mut b).expect("nonsingular");
-        for i in 0..3 {
-            for j in 0..2 {
-                let want = (i + 1) as f64 * (j + 1) as f64;
-                assert!((a[(i, j)] - want).abs() < 1e-14, "cholesky {i},{j}");
-                assert!((b[(i, j)] - want).abs() < 1e-14, "lu {i},{j}");
-            }
-        }
-    }
-
-    /// A nonsymmetric 2×2 system: rows (2, 1; 0, 1) x = (3, 1) gives x = (1, 1); a wrong
-    /// transpose would give (1, 1/2 ...) instead.
-    #[test]
-    fn lu_solves_rows_not_columns() {
-        let mut s = ColumnSystem::with_capacity(2, 3);
-        s.push_column(&mut [(0, 2.0), (1, 1.0)]); // row 0: 2 x0 + 1 x1
-        s.push_column(&mut [(1, 1.0)]); // row 1: x1
-        let mut rhs = Mat::from_fn(2, 1, |i, _| if i == 0 { 3.0 } else { 1.0 });
-        s.solve_lu_rows(&mut rhs).expect("nonsingular");
-        assert!((rhs[(0, 0)] - 1.0).abs() < 1e-15 && (rhs[(1, 0)] - 1.0).abs() < 1e-15);
-    }
 
     /// Rows of tridiag(−1, d, −1) (diagonal first), right-hand sides (1, i).
     fn tridiagonal(n: usize, d: f64) -> RowSystem {

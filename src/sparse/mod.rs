@@ -1,0 +1,49 @@
+//! Sparse direct solves: analyse a pattern once, factor each matrix of that pattern once,
+//! solve for any number of right-hand sides many times.
+//!
+//! The solver is multifrontal: supernodal Cholesky for symmetric positive definite
+//! matrices, and LU *without pivoting* for matrices with a symmetric pattern whose pivots
+//! stay positive (M-matrices, such as mean value weights give), both on one symbolic
+//! analysis of the matrix graph; faer's sparse LU with partial pivoting takes over when a
+//! pivot of the LU fails. Files by responsibility: [`symbolic`] (ordering, elimination
+//! tree, supernodes), [`matrix`] (the matrix as the factorization reads it), [`numeric`]
+//! (the factorization), [`triangular`] (the solves), [`pivoting`] (the fallback).
+//!
+//! # Why not faer's sparse factorizations
+//! On a 100k-vertex disk the factor has about 50k supernodes, 46k of them tiny (front
+//! order below 16). faer's supernodal Cholesky spends a few µs of set-up per supernode,
+//! more than the arithmetic of all small fronts together, and its sparse LU (partial
+//! pivoting, COLAMD) takes several times the Cholesky time. Here small fronts cost little
+//! more than their arithmetic, large fronts go through faer's dense kernels (`matmul`,
+//! triangular solves: that is where the flops are), and a structurally symmetric matrix is
+//! factored on the Cholesky pattern.
+//!
+//! # Why no pivoting is safe for M-matrices
+//! A row diagonally dominant M-matrix `M` (the mean value matrix: rows `Σ_j w_ij (x_i −
+//! x_j)` with `w_ij > 0`, fixed neighbours moved to the right-hand side, strictly dominant
+//! next to the boundary) stays one under any symmetric permutation `P M Pᵀ`. Gaussian
+//! elimination without pivoting keeps every Schur complement of such a matrix an M-matrix:
+//! pivots stay positive and the entries do not grow. Pivots are checked anyway: one that
+//! is not positive and finite makes [`numeric::factor`] fail, and the caller falls back to
+//! a pivoting LU.
+//!
+//! # Layout
+//! [`symbolic::Symbolic`] holds a fill-reducing permutation (AMD from faer, or one given),
+//! the elimination tree in postorder, relaxed supernodes and their row structures.
+//! [`numeric::factor`] runs the multifrontal method in postorder with the update matrices
+//! on one stack. Per supernode of `k` columns and `r` rows below its diagonal block the
+//! factor keeps the `(k + r) × k` column panel of `L` (column-major; its top `k × k` block
+//! holds `L₁₁` and, for LU, `U₁₁` above the diagonal) and, for LU, the `k × r` row panel
+//! of `U` (column-major).
+
+pub mod error;
+pub mod matrix;
+pub mod numeric;
+pub mod pivoting;
+pub mod symbolic;
+pub mod triangular;
+
+#[cfg(test)]
+mod tests;
+
+pub use error::SparseError;

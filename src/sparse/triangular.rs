@@ -1,0 +1,202 @@
+//! Triangular solves with a [`Numeric`] factor: forward (`L⁻¹`) and backward (`U⁻¹` or
+//! `L⁻ᵀ`) passes supernode by supernode, the backward pass split over independent subtrees.
+
+use super::matrix::carve;
+use super::numeric::{plan, subtree_start, Kind, Numeric, PARALLEL_MIN_WORK};
+use super::symbolic::Symbolic;
+
+/// Access to the unknowns of a solve.
+trait Unknowns {
+    fn get(&self, g: usize) -> [f64; 2];
+    fn set(&mut self, g: usize, v: [f64; 2]);
+}
+
+/// All unknowns.
+struct Whole<'a>(&'a mut [[f64; 2]]);
+
+impl Unknowns for Whole<'_> {
+    #[inline(always)]
+    fn get(&self, g: usize) -> [f64; 2] {
+        self.0[g]
+    }
+
+    #[inline(always)]
+    fn set(&mut self, g: usize, v: [f64; 2]) {
+        self.0[g] = v;
+    }
+}
+
+/// A subtree's unknowns `lo..lo + own.len()` in a backward solve, beside the final values
+/// of all the others it reads (its ancestors').
+struct Subtree<'a> {
+    lo: usize,
+    own: &'a mut [[f64; 2]],
+    frozen: &'a [[f64; 2]],
+}
+
+impl Unknowns for Subtree<'_> {
+    #[inline(always)]
+    fn get(&self, g: usize) -> [f64; 2] {
+        match g.checked_sub(self.lo) {
+            Some(i) if i < self.own.len() => self.own[i],
+            _ => self.frozen[g],
+        }
+    }
+
+    #[inline(always)]
+    fn set(&mut self, g: usize, v: [f64; 2]) {
+        self.own[g - self.lo] = v;
+    }
+}
+
+fn forward(sym: &Symbolic, fac: &Numeric, s: usize, x: &mut impl Unknowns) {
+    let lu = fac.kind == Kind::Lu;
+    let b = sym.sn[s] as usize;
+    let k = (sym.sn[s + 1] - sym.sn[s]) as usize;
+    let rows = &sym.rows[sym.row_ptr[s]..sym.row_ptr[s + 1]];
+    let m = k + rows.len();
+    let (panel, _) = fac.panel(sym, s);
+    for j in 0..k {
+        let col = &panel[j * m..(j + 1) * m];
+        let mut xj = x.get(b + j);
+        if !lu {
+            xj = [xj[0] / col[j], xj[1] / col[j]];
+            x.set(b + j, xj);
+        }
+        for (i, &c) in (j + 1..k).zip(&col[j + 1..k]) {
+            let xi = x.get(b + i);
+            x.set(b + i, [xi[0] - c * xj[0], xi[1] - c * xj[1]]);
+        }
+        for (&g, &c) in rows.iter().zip(&col[k..]) {
+            let xg = x.get(g as usize);
+            x.set(g as usize, [xg[0] - c * xj[0], xg[1] - c * xj[1]]);
+        }
+    }
+}
+
+fn backward(sym: &Symbolic, fac: &Numeric, s: usize, x: &mut impl Unknowns, y: &mut Vec<[f64; 2]>) {
+    let b = sym.sn[s] as usize;
+    let k = (sym.sn[s + 1] - sym.sn[s]) as usize;
+    let rows = &sym.rows[sym.row_ptr[s]..sym.row_ptr[s + 1]];
+    let (panel, m) = fac.panel(sym, s);
+    if fac.kind == Kind::Lu {
+        // Column-oriented: y −= U₁₂ x_rows (U₁₂ column-major), then U₁₁ x = y column by
+        // column, so that every inner loop runs down a contiguous column.
+        y.clear();
+        y.extend((0..k).map(|j| x.get(b + j)));
+        let upanel = &fac.u[sym.u_ptr[s]..sym.u_ptr[s + 1]];
+        for (&g, ucol) in rows.iter().zip(upanel.chunks_exact(k.max(1))) {
+            let xg = x.get(g as usize);
+            for (yj, &c) in y.iter_mut().zip(ucol) {
+                yj[0] -= c * xg[0];
+                yj[1] -= c * xg[1];
+            }
+        }
+        for c in (0..k).rev() {
+            let col = &panel[c * m..c * m + k];
+            let d = col[c];
+            let xc = [y[c][0] / d, y[c][1] / d];
+            y[c] = xc;
+            for (yj, &u) in y[..c].iter_mut().zip(&col[..c]) {
+                yj[0] -= u * xc[0];
+                yj[1] -= u * xc[1];
+            }
+        }
+        for (j, &yj) in y.iter().enumerate() {
+            x.set(b + j, yj);
+        }
+        return;
+    }
+    for j in (0..k).rev() {
+        let mut acc = x.get(b + j);
+        let col = &panel[j * m..(j + 1) * m];
+        for (&g, &c) in rows.iter().zip(&col[k..]) {
+            let xg = x.get(g as usize);
+            acc[0] -= c * xg[0];
+            acc[1] -= c * xg[1];
+        }
+        for (i, &c) in (j + 1..k).zip(&col[j + 1..k]) {
+            let xi = x.get(b + i);
+            acc[0] -= c * xi[0];
+            acc[1] -= c * xi[1];
+        }
+        x.set(b + j, [acc[0] / col[j], acc[1] / col[j]]);
+    }
+}
+
+/// Solves `A x = b` in place for two right-hand sides stored side by side, `x[i]` for
+/// unknown `i` of the solver's order (see [`Symbolic::perm`]). The forward pass is
+/// sequential (subtrees that each sum their contributions to the rows outside them were
+/// measured slower on two cores, 25 ms against 18 ms on the 100k disk); the backward pass
+/// is [`solve_upper_in_place`]'s. Returns `false` (and leaves `x` alone) for a factor
+/// without `L` ([`Numeric::has_lower`]).
+///
+/// # Complexity
+/// O(nnz(L)) (twice for LU).
+pub fn solve_in_place(sym: &Symbolic, fac: &Numeric, x: &mut [[f64; 2]]) -> bool {
+    if !fac.lower {
+        return false;
+    }
+    let mut whole = Whole(x);
+    for s in 0..sym.supernodes() {
+        forward(sym, fac, s, &mut whole);
+    }
+    solve_upper_in_place(sym, fac, x);
+    true
+}
+
+/// The second half of [`solve_in_place`]: `x ← U⁻¹ x` (LU) or `x ← L⁻ᵀ x` (Cholesky), for
+/// the `y = L⁻¹ b` left by [`factor_forward`]. With the factorization's split, the top of
+/// the tree is solved first and then the subtrees in parallel: each writes only its own
+/// unknowns and reads only its ancestors', final by then (bit for bit the sequential
+/// result).
+///
+/// # Complexity
+/// O(nnz(U)).
+pub fn solve_upper_in_place(sym: &Symbolic, fac: &Numeric, x: &mut [[f64; 2]]) {
+    solve_upper_split(sym, fac, x, rayon::current_num_threads(), PARALLEL_MIN_WORK);
+}
+
+pub(super) fn solve_upper_split(
+    sym: &Symbolic,
+    fac: &Numeric,
+    x: &mut [[f64; 2]],
+    threads: usize,
+    min_work: f64,
+) {
+    use rayon::prelude::*;
+    let ns = sym.supernodes();
+    let (tasks, top, _) = plan(sym, threads, min_work);
+    // Without a split, every supernode is solved here (the top is the whole tree).
+    let mut y = Vec::new();
+    let mut whole = Whole(x);
+    for s in (0..ns).rev().filter(|&s| tasks.is_empty() || top[s]) {
+        backward(sym, fac, s, &mut whole, &mut y);
+    }
+    if tasks.is_empty() {
+        return;
+    }
+    let frozen = x.to_vec();
+    let mut parts = Vec::with_capacity(tasks.len());
+    let (mut rest, mut at): (&mut [[f64; 2]], usize) = (x, 0);
+    for &t in &tasks {
+        let first = subtree_start(sym, t);
+        let (lo, hi) = (sym.sn[first] as usize, sym.sn[t + 1] as usize);
+        let own = carve(&mut rest, &mut at, lo, hi);
+        parts.push((
+            first,
+            t,
+            Subtree {
+                lo,
+                own,
+                frozen: &frozen,
+            },
+        ));
+    }
+    parts.into_par_iter().for_each(|(first, t, mut part)| {
+        let mut y = Vec::new();
+        for s in (first..=t).rev() {
+            backward(sym, fac, s, &mut part, &mut y);
+        }
+    });
+}
