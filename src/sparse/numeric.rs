@@ -34,7 +34,7 @@ pub enum Kind {
     Lu,
 }
 
-/// A numeric factorization, for [`solve_in_place`] and [`solve_upper_in_place`].
+/// A numeric factorization, for [`solve_in_place`](super::triangular::solve_in_place) and [`solve_upper_in_place`](super::triangular::solve_upper_in_place).
 #[derive(Clone, Debug)]
 pub struct Numeric {
     pub(super) kind: Kind,
@@ -51,7 +51,7 @@ impl Numeric {
         self.kind
     }
 
-    /// Whether `L` is kept, as [`solve_in_place`] needs (a Cholesky factor always keeps it;
+    /// Whether `L` is kept, as [`solve_in_place`](super::triangular::solve_in_place) needs (a Cholesky factor always keeps it;
     /// an LU factor from [`factor_forward`] does not).
     pub fn has_lower(&self) -> bool {
         self.lower
@@ -70,10 +70,10 @@ impl Numeric {
 }
 
 /// Reusable buffers of the numeric phase.
-struct Work {
+struct Work<const K: usize> {
     front: Vec<f64>,
     /// The front's right-hand sides, when the forward elimination runs with the factor.
-    b: Option<Vec<[f64; 2]>>,
+    b: Option<Vec<[f64; K]>>,
     map: Vec<u32>,
     stack: Vec<f64>,
     starts: Vec<usize>,
@@ -86,7 +86,14 @@ struct Work {
 /// update matrices, which are the top entries of the stack (popped). With a forward
 /// elimination, also the front's right-hand sides into `w.b`: `rhs` (the block's own) and
 /// the children's eliminated ones.
-fn assemble(sym: &Symbolic, s: usize, a: &impl Entries, kind: Kind, w: &mut Work, rhs: &[[f64; 2]]) {
+fn assemble<const K: usize>(
+    sym: &Symbolic,
+    s: usize,
+    a: &impl Entries,
+    kind: Kind,
+    w: &mut Work<K>,
+    rhs: &[[f64; K]],
+) {
     let (b, e) = (sym.sn[s] as usize, sym.sn[s + 1] as usize);
     let k = e - b;
     let rows = &sym.rows[sym.row_ptr[s]..sym.row_ptr[s + 1]];
@@ -120,7 +127,7 @@ fn assemble(sym: &Symbolic, s: usize, a: &impl Entries, kind: Kind, w: &mut Work
         });
     }
     if let Some(bf) = &mut w.b {
-        bf[..m].fill([0.0; 2]);
+        bf[..m].fill([0.0; K]);
         bf[..k].copy_from_slice(rhs);
     }
     let kids = &sym.children[sym.child_ptr[s]..sym.child_ptr[s + 1]];
@@ -138,10 +145,11 @@ fn assemble(sym: &Symbolic, s: usize, a: &impl Entries, kind: Kind, w: &mut Work
         w.loc.extend(crow.iter().map(|&g| map[g as usize] as usize));
         // The child's eliminated right-hand sides follow its update matrix.
         if let Some(bf) = &mut w.b {
-            let vec = &w.stack[st + rc * rc..st + rc * rc + 2 * rc];
+            let vec = &w.stack[st + rc * rc..st + rc * rc + K * rc];
             for (q, &lq) in w.loc.iter().enumerate() {
-                bf[lq][0] += vec[2 * q];
-                bf[lq][1] += vec[2 * q + 1];
+                for (x, &v) in bf[lq].iter_mut().zip(&vec[K * q..K * (q + 1)]) {
+                    *x += v;
+                }
             }
         }
         // Runs of consecutive local rows: each is added as one slice.
@@ -345,11 +353,11 @@ pub(super) fn clear_upper_vector_state() {
     }
 }
 
-impl Work {
-    fn new(n: usize, max_front: usize, forward: bool) -> Work {
+impl<const K: usize> Work<K> {
+    fn new(n: usize, max_front: usize, forward: bool) -> Work<K> {
         Work {
             front: vec![0.0; max_front * max_front],
-            b: forward.then(|| vec![[0.0; 2]; max_front]),
+            b: forward.then(|| vec![[0.0; K]; max_front]),
             map: vec![0u32; n],
             stack: Vec::new(),
             starts: Vec::new(),
@@ -365,15 +373,15 @@ impl Work {
 /// (the block's right-hand sides) becomes the block's part of `L⁻¹ b`, and the rows'
 /// part follows the update matrix onto the stack.
 #[allow(clippy::too_many_arguments)]
-fn front(
+fn front<const K: usize>(
     sym: &Symbolic,
     a: &impl Entries,
     kind: Kind,
     s: usize,
-    w: &mut Work,
+    w: &mut Work<K>,
     l: &mut [f64],
     u: &mut [f64],
-    rhs: &mut [[f64; 2]],
+    rhs: &mut [[f64; K]],
 ) -> Result<(), PivotFailure> {
     let b = sym.sn[s] as usize;
     let k = (sym.sn[s + 1] - sym.sn[s]) as usize;
@@ -403,12 +411,13 @@ fn front(
             let col = &f[j * m..(j + 1) * m];
             let mut bj = bf[j];
             if !lu {
-                bj = [bj[0] / col[j], bj[1] / col[j]];
+                bj = bj.map(|x| x / col[j]);
                 bf[j] = bj;
             }
             for (bi, &c) in bf[j + 1..m].iter_mut().zip(&col[j + 1..]) {
-                bi[0] -= c * bj[0];
-                bi[1] -= c * bj[1];
+                for (x, &y) in bi.iter_mut().zip(&bj) {
+                    *x -= c * y;
+                }
             }
         }
         rhs.copy_from_slice(&bf[..k]);
@@ -494,7 +503,7 @@ pub(super) fn subtree_start(sym: &Symbolic, mut s: usize) -> usize {
 /// The flops of the factor (`Σ` over fronts of `k r² + k² r + k³/3`, twice that for LU),
 /// plus O(nnz(L)) assembly.
 pub fn factor(sym: &Symbolic, a: &impl Entries, kind: Kind) -> Result<Numeric, PivotFailure> {
-    factor_split(
+    factor_split::<0>(
         sym,
         a,
         kind,
@@ -505,8 +514,8 @@ pub fn factor(sym: &Symbolic, a: &impl Entries, kind: Kind) -> Result<Numeric, P
 }
 
 /// [`factor`] with the forward elimination of the right-hand sides `y` (`b` in the
-/// solver's order, as for [`solve_in_place`]) done front by front while the fronts are
-/// factored: afterwards `y = L⁻¹ b`, and [`solve_upper_in_place`] finishes the solve. An LU
+/// solver's order, as for [`solve_in_place`](super::triangular::solve_in_place)) done front by front while the fronts are
+/// factored: afterwards `y = L⁻¹ b`, and [`solve_upper_in_place`](super::triangular::solve_upper_in_place) finishes the solve. An LU
 /// factor made so keeps only `U` (a Cholesky factor needs `L` for the backward solve and
 /// keeps it): on the 100k disk of `benches/param.rs` that is about a quarter of the
 /// factor's memory and its forward pass not written or read again.
@@ -516,13 +525,13 @@ pub fn factor(sym: &Symbolic, a: &impl Entries, kind: Kind) -> Result<Numeric, P
 ///
 /// # Panics
 /// If `y.len()` is not the number of unknowns.
-pub fn factor_forward(
+pub fn factor_forward<const K: usize>(
     sym: &Symbolic,
     a: &impl Entries,
     kind: Kind,
-    y: &mut [[f64; 2]],
+    y: &mut [[f64; K]],
 ) -> Result<Numeric, PivotFailure> {
-    assert_eq!(y.len(), sym.n, "one right-hand side pair per unknown");
+    assert_eq!(y.len(), sym.n, "one row of right-hand sides per unknown");
     factor_split(
         sym,
         a,
@@ -536,26 +545,26 @@ pub fn factor_forward(
 /// One unit of the parallel factorization: a whole subtree (supernodes `first..=root`) or
 /// one supernode of the top (`first == root`), with its slices of the factor and of the
 /// right-hand sides.
-struct Job<'a> {
+struct Job<'a, const K: usize> {
     first: usize,
     root: usize,
     top: bool,
     l: &'a mut [f64],
     u: &'a mut [f64],
-    y: &'a mut [[f64; 2]],
+    y: &'a mut [[f64; K]],
 }
 
 /// The shared state of the parallel factorization's workers.
-struct Board<'a> {
+struct Board<'a, const K: usize> {
     /// Jobs whose inputs are all there, and how many jobs are not finished.
-    ready: Vec<Job<'a>>,
+    ready: Vec<Job<'a, K>>,
     unfinished: usize,
     /// Per top supernode: children whose update matrices are still missing.
     pending: Vec<u32>,
     /// The update matrix (and eliminated right-hand sides) of each finished job's root.
     updates: Vec<Option<Vec<f64>>>,
     /// Top jobs by root, until ready.
-    waiting: Vec<Option<Job<'a>>>,
+    waiting: Vec<Option<Job<'a, K>>>,
     failed: Option<PivotFailure>,
 }
 
@@ -564,11 +573,11 @@ struct Board<'a> {
 /// `threads` workers go through, each taking the ready job that matters most (a top
 /// supernode, on the critical path, before any subtree; larger subtrees first), so that
 /// the top of the tree overlaps the last subtrees instead of waiting for all of them.
-pub(super) fn factor_split(
+pub(super) fn factor_split<const K: usize>(
     sym: &Symbolic,
     a: &impl Entries,
     kind: Kind,
-    y: Option<&mut [[f64; 2]]>,
+    y: Option<&mut [[f64; K]]>,
     threads: usize,
     min_work: f64,
 ) -> Result<Numeric, PivotFailure> {
@@ -583,8 +592,8 @@ pub(super) fn factor_split(
         Kind::Cholesky => Vec::new(),
     };
     // Without right-hand sides, every front gets an empty slice of this.
-    let mut no_rhs: Vec<[f64; 2]> = Vec::new();
-    let rhs_all: &mut [[f64; 2]] = match y {
+    let mut no_rhs: Vec<[f64; K]> = Vec::new();
+    let rhs_all: &mut [[f64; K]] = match y {
         Some(y) => y,
         None => &mut no_rhs,
     };
@@ -604,7 +613,7 @@ pub(super) fn factor_split(
     };
     // Runs supernodes `first..=root` (a subtree in postorder, or one top supernode whose
     // children's updates are on the stack) into the job's slices.
-    let run = |job: &mut Job<'_>, w: &mut Work| -> Result<(), PivotFailure> {
+    let run = |job: &mut Job<'_, K>, w: &mut Work<K>| -> Result<(), PivotFailure> {
         let (l0, u0, y0) = (l_ptr[job.first], u_range(job.first).0, cols(job.first).0);
         for s in job.first..=job.root {
             let (ul, uh) = u_range(s);
@@ -649,7 +658,7 @@ pub(super) fn factor_split(
     roots.sort_unstable();
     let mut jobs = Vec::with_capacity(roots.len());
     {
-        let (mut l_rest, mut u_rest, mut y_rest): (&mut [f64], &mut [f64], &mut [[f64; 2]]) =
+        let (mut l_rest, mut u_rest, mut y_rest): (&mut [f64], &mut [f64], &mut [[f64; K]]) =
             (&mut l, &mut u, rhs_all);
         let (mut l_at, mut u_at, mut y_at) = (0usize, 0usize, 0usize);
         for &(root, is_top) in &roots {
@@ -685,9 +694,9 @@ pub(super) fn factor_split(
     let board = std::sync::Mutex::new(board);
     let wake = std::sync::Condvar::new();
     // The most urgent ready job: a top supernode first, then the largest subtree.
-    let urgency = |j: &Job<'_>| (j.top, work[j.root]);
+    let urgency = |j: &Job<'_, K>| (j.top, work[j.root]);
     let worker = || {
-        let mut w = Work::new(sym.n, sym.max_front, forward);
+        let mut w = Work::<K>::new(sym.n, sym.max_front, forward);
         loop {
             let mut job = {
                 let Ok(mut b) = board.lock() else { return };

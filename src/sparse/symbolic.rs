@@ -179,7 +179,7 @@ pub struct Symbolic {
     /// Offsets of the `U` row panels (`k·r` values each; LU only).
     pub(super) u_ptr: Vec<usize>,
     /// Offsets of the diagonal blocks alone (`k·k` values each), the storage of an LU
-    /// factor that keeps only `U` (see [`factor_forward`]).
+    /// factor that keeps only `U` (see [`factor_forward`](super::numeric::factor_forward)).
     pub(super) d_ptr: Vec<usize>,
     /// Largest front order `k + r`.
     pub(super) max_front: usize,

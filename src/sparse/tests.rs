@@ -170,8 +170,8 @@ fn the_parallel_split_gives_the_sequential_factor_bit_for_bit() {
             "a real split: {} tasks",
             tasks.len()
         );
-        let seq = factor_split(&sym, &a, kind, None, 1, 0.0).expect("pivots");
-        let par = factor_split(&sym, &a, kind, None, 4, 0.0).expect("pivots");
+        let seq = factor_split::<0>(&sym, &a, kind, None, 1, 0.0).expect("pivots");
+        let par = factor_split::<0>(&sym, &a, kind, None, 4, 0.0).expect("pivots");
         let bits = |f: &Numeric| f.l.iter().chain(&f.u).map(|x| x.to_bits()).collect::<Vec<_>>();
         assert_eq!(bits(&seq), bits(&par), "sym {symmetric}");
         // With the forward elimination: the same factor and the same eliminated sides.

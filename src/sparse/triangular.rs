@@ -6,37 +6,43 @@ use super::numeric::{plan, subtree_start, Kind, Numeric, PARALLEL_MIN_WORK};
 use super::symbolic::Symbolic;
 
 /// Access to the unknowns of a solve.
-trait Unknowns {
-    fn get(&self, g: usize) -> [f64; 2];
-    fn set(&mut self, g: usize, v: [f64; 2]);
+trait Unknowns<const K: usize> {
+    fn get(&self, g: usize) -> [f64; K];
+    fn set(&mut self, g: usize, v: [f64; K]);
+}
+
+/// `x − c y`, column by column.
+#[inline(always)]
+fn sub_scaled<const K: usize>(x: [f64; K], c: f64, y: [f64; K]) -> [f64; K] {
+    std::array::from_fn(|t| x[t] - c * y[t])
 }
 
 /// All unknowns.
-struct Whole<'a>(&'a mut [[f64; 2]]);
+struct Whole<'a, const K: usize>(&'a mut [[f64; K]]);
 
-impl Unknowns for Whole<'_> {
+impl<const K: usize> Unknowns<K> for Whole<'_, K> {
     #[inline(always)]
-    fn get(&self, g: usize) -> [f64; 2] {
+    fn get(&self, g: usize) -> [f64; K] {
         self.0[g]
     }
 
     #[inline(always)]
-    fn set(&mut self, g: usize, v: [f64; 2]) {
+    fn set(&mut self, g: usize, v: [f64; K]) {
         self.0[g] = v;
     }
 }
 
 /// A subtree's unknowns `lo..lo + own.len()` in a backward solve, beside the final values
 /// of all the others it reads (its ancestors').
-struct Subtree<'a> {
+struct Subtree<'a, const K: usize> {
     lo: usize,
-    own: &'a mut [[f64; 2]],
-    frozen: &'a [[f64; 2]],
+    own: &'a mut [[f64; K]],
+    frozen: &'a [[f64; K]],
 }
 
-impl Unknowns for Subtree<'_> {
+impl<const K: usize> Unknowns<K> for Subtree<'_, K> {
     #[inline(always)]
-    fn get(&self, g: usize) -> [f64; 2] {
+    fn get(&self, g: usize) -> [f64; K] {
         match g.checked_sub(self.lo) {
             Some(i) if i < self.own.len() => self.own[i],
             _ => self.frozen[g],
@@ -44,12 +50,12 @@ impl Unknowns for Subtree<'_> {
     }
 
     #[inline(always)]
-    fn set(&mut self, g: usize, v: [f64; 2]) {
+    fn set(&mut self, g: usize, v: [f64; K]) {
         self.own[g - self.lo] = v;
     }
 }
 
-fn forward(sym: &Symbolic, fac: &Numeric, s: usize, x: &mut impl Unknowns) {
+fn forward<const K: usize>(sym: &Symbolic, fac: &Numeric, s: usize, x: &mut impl Unknowns<K>) {
     let lu = fac.kind == Kind::Lu;
     let b = sym.sn[s] as usize;
     let k = (sym.sn[s + 1] - sym.sn[s]) as usize;
@@ -60,21 +66,27 @@ fn forward(sym: &Symbolic, fac: &Numeric, s: usize, x: &mut impl Unknowns) {
         let col = &panel[j * m..(j + 1) * m];
         let mut xj = x.get(b + j);
         if !lu {
-            xj = [xj[0] / col[j], xj[1] / col[j]];
+            xj = xj.map(|v| v / col[j]);
             x.set(b + j, xj);
         }
         for (i, &c) in (j + 1..k).zip(&col[j + 1..k]) {
             let xi = x.get(b + i);
-            x.set(b + i, [xi[0] - c * xj[0], xi[1] - c * xj[1]]);
+            x.set(b + i, sub_scaled(xi, c, xj));
         }
         for (&g, &c) in rows.iter().zip(&col[k..]) {
             let xg = x.get(g as usize);
-            x.set(g as usize, [xg[0] - c * xj[0], xg[1] - c * xj[1]]);
+            x.set(g as usize, sub_scaled(xg, c, xj));
         }
     }
 }
 
-fn backward(sym: &Symbolic, fac: &Numeric, s: usize, x: &mut impl Unknowns, y: &mut Vec<[f64; 2]>) {
+fn backward<const K: usize>(
+    sym: &Symbolic,
+    fac: &Numeric,
+    s: usize,
+    x: &mut impl Unknowns<K>,
+    y: &mut Vec<[f64; K]>,
+) {
     let b = sym.sn[s] as usize;
     let k = (sym.sn[s + 1] - sym.sn[s]) as usize;
     let rows = &sym.rows[sym.row_ptr[s]..sym.row_ptr[s + 1]];
@@ -88,18 +100,16 @@ fn backward(sym: &Symbolic, fac: &Numeric, s: usize, x: &mut impl Unknowns, y: &
         for (&g, ucol) in rows.iter().zip(upanel.chunks_exact(k.max(1))) {
             let xg = x.get(g as usize);
             for (yj, &c) in y.iter_mut().zip(ucol) {
-                yj[0] -= c * xg[0];
-                yj[1] -= c * xg[1];
+                *yj = sub_scaled(*yj, c, xg);
             }
         }
         for c in (0..k).rev() {
             let col = &panel[c * m..c * m + k];
             let d = col[c];
-            let xc = [y[c][0] / d, y[c][1] / d];
+            let xc = y[c].map(|v| v / d);
             y[c] = xc;
             for (yj, &u) in y[..c].iter_mut().zip(&col[..c]) {
-                yj[0] -= u * xc[0];
-                yj[1] -= u * xc[1];
+                *yj = sub_scaled(*yj, u, xc);
             }
         }
         for (j, &yj) in y.iter().enumerate() {
@@ -112,28 +122,26 @@ fn backward(sym: &Symbolic, fac: &Numeric, s: usize, x: &mut impl Unknowns, y: &
         let col = &panel[j * m..(j + 1) * m];
         for (&g, &c) in rows.iter().zip(&col[k..]) {
             let xg = x.get(g as usize);
-            acc[0] -= c * xg[0];
-            acc[1] -= c * xg[1];
+            acc = sub_scaled(acc, c, xg);
         }
         for (i, &c) in (j + 1..k).zip(&col[j + 1..k]) {
             let xi = x.get(b + i);
-            acc[0] -= c * xi[0];
-            acc[1] -= c * xi[1];
+            acc = sub_scaled(acc, c, xi);
         }
-        x.set(b + j, [acc[0] / col[j], acc[1] / col[j]]);
+        x.set(b + j, acc.map(|v| v / col[j]));
     }
 }
 
-/// Solves `A x = b` in place for two right-hand sides stored side by side, `x[i]` for
+/// Solves `A x = b` in place for `K` right-hand sides stored side by side, `x[i]` for
 /// unknown `i` of the solver's order (see [`Symbolic::perm`]). The forward pass is
 /// sequential (subtrees that each sum their contributions to the rows outside them were
 /// measured slower on two cores, 25 ms against 18 ms on the 100k disk); the backward pass
 /// is [`solve_upper_in_place`]'s. Returns `false` (and leaves `x` alone) for a factor
-/// without `L` ([`Numeric::has_lower`]).
+/// without `L` ([`Numeric::has_lower`](super::numeric::Numeric::has_lower)).
 ///
 /// # Complexity
 /// O(nnz(L)) (twice for LU).
-pub fn solve_in_place(sym: &Symbolic, fac: &Numeric, x: &mut [[f64; 2]]) -> bool {
+pub fn solve_in_place<const K: usize>(sym: &Symbolic, fac: &Numeric, x: &mut [[f64; K]]) -> bool {
     if !fac.lower {
         return false;
     }
@@ -146,21 +154,21 @@ pub fn solve_in_place(sym: &Symbolic, fac: &Numeric, x: &mut [[f64; 2]]) -> bool
 }
 
 /// The second half of [`solve_in_place`]: `x ← U⁻¹ x` (LU) or `x ← L⁻ᵀ x` (Cholesky), for
-/// the `y = L⁻¹ b` left by [`factor_forward`]. With the factorization's split, the top of
+/// the `y = L⁻¹ b` left by [`factor_forward`](super::numeric::factor_forward). With the factorization's split, the top of
 /// the tree is solved first and then the subtrees in parallel: each writes only its own
 /// unknowns and reads only its ancestors', final by then (bit for bit the sequential
 /// result).
 ///
 /// # Complexity
 /// O(nnz(U)).
-pub fn solve_upper_in_place(sym: &Symbolic, fac: &Numeric, x: &mut [[f64; 2]]) {
+pub fn solve_upper_in_place<const K: usize>(sym: &Symbolic, fac: &Numeric, x: &mut [[f64; K]]) {
     solve_upper_split(sym, fac, x, rayon::current_num_threads(), PARALLEL_MIN_WORK);
 }
 
-pub(super) fn solve_upper_split(
+pub(super) fn solve_upper_split<const K: usize>(
     sym: &Symbolic,
     fac: &Numeric,
-    x: &mut [[f64; 2]],
+    x: &mut [[f64; K]],
     threads: usize,
     min_work: f64,
 ) {
@@ -178,7 +186,7 @@ pub(super) fn solve_upper_split(
     }
     let frozen = x.to_vec();
     let mut parts = Vec::with_capacity(tasks.len());
-    let (mut rest, mut at): (&mut [[f64; 2]], usize) = (x, 0);
+    let (mut rest, mut at): (&mut [[f64; K]], usize) = (x, 0);
     for &t in &tasks {
         let first = subtree_start(sym, t);
         let (lo, hi) = (sym.sn[first] as usize, sym.sn[t + 1] as usize);
