@@ -65,10 +65,10 @@ pub enum SparseError {
         /// Unknowns × columns.
         expected: usize,
     },
-    /// faer could not allocate its workspace.
-    #[error("out of memory for the {what}")]
-    OutOfMemory {
-        /// Which workspace.
-        what: &'static str,
+    /// The matrix order does not fit the solver's 32-bit indices.
+    #[error("a {n}×{n} matrix is too large (the order must be below 2³² − 1)")]
+    TooLarge {
+        /// The order asked for.
+        n: usize,
     },
 }

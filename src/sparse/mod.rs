@@ -1,13 +1,28 @@
 //! Sparse direct solves: analyse a pattern once, factor each matrix of that pattern once,
 //! solve for any number of right-hand sides many times.
 //!
+//! ```
+//! use shapespace::sparse::{Analysis, CsrMatrix, Factor};
+//! // tridiag(−1, 2, −1) of order 3; x = (1, 2, 3) in one column, (2, 4, 6) in another.
+//! let a = CsrMatrix::from_triplets(3, &[
+//!     (0, 0, 2.0), (0, 1, -1.0), (1, 0, -1.0), (1, 1, 2.0),
+//!     (1, 2, -1.0), (2, 1, -1.0), (2, 2, 2.0),
+//! ])?;
+//! let factor = Factor::cholesky(&Analysis::new(&a)?, &a)?;
+//! let mut b = [[0.0, 0.0], [0.0, 0.0], [4.0, 8.0]];
+//! factor.solve(&mut b)?;
+//! assert!((b[2][0] - 3.0).abs() < 1e-14 && (b[2][1] - 6.0).abs() < 1e-14);
+//! # Ok::<(), shapespace::sparse::SparseError>(())
+//! ```
+//!
 //! The solver is multifrontal: supernodal Cholesky for symmetric positive definite
 //! matrices, and LU *without pivoting* for matrices with a symmetric pattern whose pivots
 //! stay positive (M-matrices, such as mean value weights give), both on one symbolic
 //! analysis of the matrix graph; faer's sparse LU with partial pivoting takes over when a
 //! pivot of the LU fails. Files by responsibility: [`symbolic`] (ordering, elimination
 //! tree, supernodes), [`matrix`] (the matrix as the factorization reads it), [`numeric`]
-//! (the factorization), [`triangular`] (the solves), [`pivoting`] (the fallback).
+//! (the factorization), [`triangular`] (the solves), [`pivoting`] (the fallback);
+//! [`csr`] and [`factor`] are the public face: [`CsrMatrix`], [`Analysis`], [`Factor`].
 //!
 //! # Why not faer's sparse factorizations
 //! On a 100k-vertex disk the factor has about 50k supernodes, 46k of them tiny (front
@@ -36,7 +51,9 @@
 //! holds `L₁₁` and, for LU, `U₁₁` above the diagonal) and, for LU, the `k × r` row panel
 //! of `U` (column-major).
 
+pub mod csr;
 pub mod error;
+pub mod factor;
 pub mod matrix;
 pub mod numeric;
 pub mod pivoting;
@@ -46,4 +63,6 @@ pub mod triangular;
 #[cfg(test)]
 mod tests;
 
+pub use csr::CsrMatrix;
 pub use error::SparseError;
+pub use factor::{Analysis, Factor, Method};

@@ -26,8 +26,7 @@ impl PivotingLu {
     /// increasing) with the values `val` alike.
     ///
     /// # Errors
-    /// [`SparseError::Singular`] when faer's factorization fails,
-    /// [`SparseError::OutOfMemory`] when its workspace cannot be allocated.
+    /// [`SparseError::Singular`] when faer's factorization fails.
     pub fn new(n: usize, ptr: &[usize], col: &[u32], val: &[f64]) -> Result<PivotingLu, SparseError> {
         let singular = |e: &dyn std::fmt::Debug| SparseError::Singular {
             reason: format!("LU with partial pivoting: {e:?}"),
@@ -38,11 +37,7 @@ impl PivotingLu {
         let symbolic =
             factorize_symbolic_lu(a.symbolic(), LuSymbolicParams::default()).map_err(|e| singular(&e))?;
         let mut numeric = NumericLu::<usize, f64>::new();
-        let mut mem =
-            MemBuffer::try_new(symbolic.factorize_numeric_lu_scratch::<f64>(PAR, Default::default()))
-                .map_err(|_| SparseError::OutOfMemory {
-                    what: "LU factorization",
-                })?;
+        let mut mem = MemBuffer::new(symbolic.factorize_numeric_lu_scratch::<f64>(PAR, Default::default()));
         symbolic
             .factorize_numeric_lu::<f64>(
                 &mut numeric,
@@ -58,17 +53,15 @@ impl PivotingLu {
     /// Solves `A X = B` in place (`B` with one row per unknown, any number of columns).
     ///
     /// # Errors
-    /// [`SparseError::Singular`] when the solution is not finite,
-    /// [`SparseError::OutOfMemory`] when the workspace cannot be allocated.
+    /// [`SparseError::Singular`] when the solution is not finite.
     pub fn solve_in_place(&self, mut rhs: MatMut<'_, f64>) -> Result<(), SparseError> {
         if self.symbolic.nrows() == 0 {
             return Ok(());
         }
-        let mut mem = MemBuffer::try_new(
+        let mut mem = MemBuffer::new(
             self.symbolic
                 .solve_transpose_in_place_scratch::<f64>(rhs.ncols(), PAR),
-        )
-        .map_err(|_| SparseError::OutOfMemory { what: "LU solve" })?;
+        );
         let lu = LuRef::new_unchecked(&self.symbolic, &self.numeric);
         lu.solve_transpose_in_place_with_conj(Conj::No, rhs.rb_mut(), PAR, MemStack::new(&mut mem));
         if rhs.rb().col_iter().any(|c| c.iter().any(|x| !x.is_finite())) {
