@@ -7,7 +7,7 @@
 //! → [`overlay`] (exact map overlay, common mesh) → paths → space / anim / glyph.
 //! Everything combinatorial rests on the exact predicates of [`kernel`].
 // Unsafe code is denied crate-wide; the audited exceptions are a `vzeroupper` after faer's
-// dense kernels (`param::multifrontal::clear_upper_vector_state`) and the huge-page
+// dense kernels (`sparse::numeric::clear_upper_vector_state`) and the huge-page
 // allocator (`alloc`), which forwards to the system allocator.
 #![deny(unsafe_code)]
 #![deny(rustdoc::broken_intra_doc_links)]
@@ -24,3 +24,4 @@ pub mod overlay;
 pub mod param;
 pub mod paths;
 pub mod render;
+pub mod sparse;
