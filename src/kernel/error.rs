@@ -25,4 +25,12 @@ pub enum KernelError {
     /// The SVD behind the polar decomposition did not converge.
     #[error("singular value decomposition did not converge")]
     NoConvergence,
+    /// The polar decomposition could not produce a rotation orthonormal to rounding that
+    /// reproduces the matrix to rounding.
+    #[error("polar decomposition found no rotation accurate to rounding")]
+    InaccurateRotation,
+    /// The stretch factor of the polar decomposition has an entry beyond the finite
+    /// range (the matrix's entries are within a factor 3 of `f64::MAX`).
+    #[error("polar decomposition's stretch factor overflows")]
+    StretchOverflow,
 }

@@ -15,9 +15,10 @@
 //! R = I and S = 0).
 //!
 //! Entries are pre-scaled by a power of two (exact) so that huge or tiny matrices do not
-//! overflow inside the SVD.
+//! overflow inside the SVD, and every result is checked before it is returned: R
+//! orthonormal to a few ulps with det +1, and ‖R S − M‖ a few ulps of ‖M‖ (max-norms).
 
-use nalgebra::{DMatrix, Rotation3, SMatrix, Unit, Vector3, SVD};
+use nalgebra::{DMatrix, Rotation3, SMatrix, Unit, Vector3};
 
 /// The matrix types of this module's API, re-exported so callers need no direct
 /// `nalgebra` dependency.
@@ -44,7 +45,11 @@ pub type Polar2 = Polar<2>;
 ///
 /// # Errors
 /// [`KernelError::NonFiniteMatrix`] for a NaN or infinite entry,
-/// [`KernelError::NoConvergence`] if the SVD fails (not observed in practice).
+/// [`KernelError::NoConvergence`] if the SVD fails (not observed in practice),
+/// [`KernelError::InaccurateRotation`] if the computed factor is not orthonormal to
+/// rounding or does not reproduce `m` to rounding (it is never returned then),
+/// [`KernelError::StretchOverflow`] if S has an entry beyond the finite range (entries
+/// of `m` near `f64::MAX`).
 pub fn polar3(m: &Matrix3<f64>) -> Result<Polar3, KernelError> {
     polar(m)
 }
@@ -68,6 +73,16 @@ fn scale_of(max_abs: f64) -> f64 {
     }
 }
 
+/// Largest `‖RᵀR − I‖` (max-norm) accepted for the returned rotation, in ulps of 1.
+const ORTH_ULPS: f64 = 8.0;
+/// Largest `‖R S − M‖ / ‖M‖` (max-norms) accepted, in ulps of 1.
+const RESIDUAL_ULPS: f64 = 32.0;
+
+/// The determinant of a fixed-size matrix (nalgebra offers it only for known sizes).
+fn determinant<const N: usize>(m: &SMatrix<f64, N, N>) -> f64 {
+    DMatrix::from_iterator(N, N, m.iter().copied()).determinant()
+}
+
 fn polar<const N: usize>(m: &SMatrix<f64, N, N>) -> Result<Polar<N>, KernelError> {
     if m.iter().any(|x| !x.is_finite()) {
         return Err(KernelError::NonFiniteMatrix);
@@ -79,40 +94,49 @@ fn polar<const N: usize>(m: &SMatrix<f64, N, N>) -> Result<Polar<N>, KernelError
             stretch: SMatrix::zeros(),
         });
     }
+    // Dividing by a power of two is exact (entries far below 2^-1022 · max may round,
+    // an error far below the residual bound), and brings the largest entry to [1, 2).
     let scale = scale_of(max_abs);
-    // A dynamic matrix takes nalgebra's Golub–Kahan SVD; its fixed-size 3×3 path goes
-    // through the eigenvectors of MᵀM, which squares the condition number.
-    let dm = DMatrix::from_iterator(N, N, m.iter().map(|x| x / scale));
-    let svd = SVD::try_new_unordered(dm, true, true, f64::EPSILON * 4.0, 100_000)
-        .ok_or(KernelError::NoConvergence)?;
-    let (Some(mut u), Some(v_t)) = (svd.u, svd.v_t) else {
-        return Err(KernelError::NoConvergence);
-    };
-    let sigma = svd.singular_values;
+    let a = m.map(|x| x / scale);
+    // faer's SVD computes its norms with scaling; nalgebra's loses orthogonality when
+    // squares of entries underflow (U, V orthogonal only to 0.2 on entries 2^-600).
+    let svd = faer::Mat::<f64>::from_fn(N, N, |i, j| a[(i, j)])
+        .svd()
+        .map_err(|_| KernelError::NoConvergence)?;
+    let mut u = SMatrix::<f64, N, N>::from_fn(|i, j| svd.U()[(i, j)]);
+    let v = SMatrix::<f64, N, N>::from_fn(|i, j| svd.V()[(i, j)]);
+    let sigma = svd.S().column_vector();
     // det(U Vᵀ) is ±1 up to rounding, so its float sign is reliable.
-    if (&u * &v_t).determinant() < 0.0 {
-        let smallest = sigma
-            .iter()
-            .enumerate()
-            .fold(0, |best, (i, s)| if *s < sigma[best] { i } else { best });
+    if determinant(&(u * v.transpose())) < 0.0 {
+        let smallest = (0..N).fold(0, |best, i| if sigma[i] < sigma[best] { i } else { best });
         u.column_mut(smallest).neg_mut();
     }
-    let r = &u * &v_t;
-    let mut rotation = SMatrix::<f64, N, N>::from_iterator(r.iter().copied());
-    // On badly scaled input (entries 2^±500 apart) the SVD's U and V are orthogonal only
-    // to ~1e-9. Newton–Schulz steps R ← R (3I − RᵀR) / 2 restore orthogonality to working
-    // precision (quadratic convergence from there; the determinant's sign is kept).
-    for _ in 0..3 {
-        let rtr = rotation.transpose() * rotation;
-        rotation = rotation * (SMatrix::<f64, N, N>::identity() * 3.0 - rtr) * 0.5;
+    let mut rotation = u * v.transpose();
+    // Newton–Schulz steps R ← R (3I − RᵀR) / 2 polish orthogonality to working precision
+    // (quadratic convergence near the group; the determinant's sign is kept).
+    let identity = SMatrix::<f64, N, N>::identity();
+    let orth_error = |r: &SMatrix<f64, N, N>| (r.transpose() * r - identity).abs().max();
+    for _ in 0..4 {
+        if orth_error(&rotation) <= ORTH_ULPS * f64::EPSILON / 2.0 {
+            break;
+        }
+        rotation = rotation * (identity * 3.0 - rotation.transpose() * rotation) * 0.5;
     }
     // S is the symmetric part of Rᵀ M (exactly symmetric for the exact R), so that R S
-    // reproduces M as closely as the cleaned rotation allows.
-    let ms = m.map(|x| x / scale);
-    let s = rotation.transpose() * ms;
-    let stretch = (s + s.transpose()) * (0.5 * scale);
-    if rotation.iter().chain(stretch.iter()).any(|x| !x.is_finite()) {
-        return Err(KernelError::NoConvergence);
+    // reproduces M as closely as the rotation allows.
+    let s = rotation.transpose() * a;
+    let s = (s + s.transpose()) * 0.5;
+    // Never hand out a matrix that is not a rotation, nor one that does not reproduce M.
+    let residual = (rotation * s - a).abs().max() / a.abs().max();
+    if !(orth_error(&rotation) <= ORTH_ULPS * f64::EPSILON
+        && determinant(&rotation) > 0.0
+        && residual <= RESIDUAL_ULPS * f64::EPSILON)
+    {
+        return Err(KernelError::InaccurateRotation);
+    }
+    let stretch = s * scale;
+    if stretch.iter().any(|x| !x.is_finite()) {
+        return Err(KernelError::StretchOverflow);
     }
     Ok(Polar { rotation, stretch })
 }
@@ -154,6 +178,118 @@ pub fn rotation2(theta: f64) -> Matrix2<f64> {
 mod tests {
     use super::*;
     use rand::{Rng, SeedableRng};
+    use rug::Rational;
+
+    fn exact(x: f64) -> Rational {
+        Rational::from_f64(x).expect("finite")
+    }
+
+    /// `max |(A B − C)_ij|` in exact arithmetic, `Aᵀ` in place of `A` if `transpose_a`.
+    fn exact_residual<const N: usize>(
+        a: &SMatrix<f64, N, N>,
+        transpose_a: bool,
+        b: &SMatrix<f64, N, N>,
+        c: &SMatrix<f64, N, N>,
+    ) -> f64 {
+        let mut worst = Rational::new();
+        for i in 0..N {
+            for j in 0..N {
+                let mut sum = -exact(c[(i, j)]);
+                for k in 0..N {
+                    let aik = if transpose_a { a[(k, i)] } else { a[(i, k)] };
+                    sum += exact(aik) * exact(b[(k, j)]);
+                }
+                sum.abs_mut();
+                if sum > worst {
+                    worst = sum;
+                }
+            }
+        }
+        worst.to_f64()
+    }
+
+    /// Checks against exact arithmetic: ‖RᵀR − I‖ and |det R − 1| within a few ulps,
+    /// ‖R S − M‖ within a few ulps of ‖M‖ (max-norms), S symmetric.
+    fn check_exactly<const N: usize>(m: &SMatrix<f64, N, N>, p: &Polar<N>) {
+        let i = SMatrix::<f64, N, N>::identity();
+        let orth = exact_residual(&p.rotation, true, &p.rotation, &i);
+        assert!(orth <= 16.0 * f64::EPSILON, "RᵀR − I = {orth:e} for {m:e}");
+        let r = |i: usize, j: usize| exact(p.rotation[(i, j)]);
+        let det = if N == 2 {
+            r(0, 0) * r(1, 1) - r(0, 1) * r(1, 0)
+        } else {
+            r(0, 0) * (r(1, 1) * r(2, 2) - r(1, 2) * r(2, 1))
+                - r(0, 1) * (r(1, 0) * r(2, 2) - r(1, 2) * r(2, 0))
+                + r(0, 2) * (r(1, 0) * r(2, 1) - r(1, 1) * r(2, 0))
+        };
+        let det_error = (det - 1u32).abs().to_f64();
+        assert!(
+            det_error <= 16.0 * f64::EPSILON,
+            "det R − 1 = {det_error:e} for {m:e}"
+        );
+        // Scaled by an exact power of two so that ‖M‖ near 2^±1000 neither over- nor
+        // underflows in the comparison.
+        let k = scale_of(m.abs().max());
+        let residual = exact_residual(&p.rotation, false, &(p.stretch / k), &(m / k));
+        let norm = (m / k).abs().max();
+        let rel = if norm == 0.0 { residual } else { residual / norm };
+        assert!(rel <= 64.0 * f64::EPSILON, "R S − M = {rel:e} ‖M‖ for {m:e}");
+        assert_eq!(p.stretch, p.stretch.transpose(), "S symmetric");
+    }
+
+    #[test]
+    fn issue_matrix_gets_an_exact_rotation() {
+        // Found by the predicates fuzz target: the earlier SVD gave R orthogonal to 4.9e-7.
+        let m = Matrix3::new(
+            0.0,
+            5.152867469964976e-56,
+            1.796984110492338e-52,
+            1.398043286095289e-76,
+            1.398043723637684e-76,
+            -1.8347992208833163e106,
+            1.398043286095289e-76,
+            4.000173253e-315,
+            0.0,
+        );
+        check_exactly(&m, &polar3(&m).unwrap_or_else(|e| panic!("{e}")));
+    }
+
+    /// A random entry `±[1, 2) · 2^k`, `k` uniform in `exponents`, or zero (one in six).
+    fn wild(rng: &mut impl Rng, exponents: std::ops::RangeInclusive<i32>) -> f64 {
+        if rng.random_range(0..6) == 0 {
+            return 0.0;
+        }
+        let mantissa: f64 = rng.random_range(1.0..2.0);
+        let sign = if rng.random() { 1.0 } else { -1.0 };
+        sign * mantissa * 2f64.powi(rng.random_range(exponents))
+    }
+
+    #[test]
+    fn entries_over_the_whole_finite_range() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(22);
+        for round in 0..3000 {
+            // Every third matrix spans only 2^±60 around a random scale: near-singular
+            // and graded cases that are not mostly underflow after scaling.
+            let exponents = if round % 3 == 0 {
+                let base = rng.random_range(-900..=900);
+                base - 60..=base + 60
+            } else {
+                -1000..=1000
+            };
+            let m3 = Matrix3::from_fn(|_, _| wild(&mut rng, exponents.clone()));
+            check_exactly(&m3, &polar3(&m3).unwrap_or_else(|e| panic!("{e}: {m3:e}")));
+            let m2 = Matrix2::from_fn(|_, _| wild(&mut rng, exponents.clone()));
+            check_exactly(&m2, &polar2(&m2).unwrap_or_else(|e| panic!("{e}: {m2:e}")));
+        }
+    }
+
+    #[test]
+    fn stretch_beyond_the_finite_range_is_an_error() {
+        // √2·MAX times a 45° rotation: S = √2·MAX·I is not representable.
+        let big = f64::MAX;
+        let m = Matrix2::new(big, -big, big, big);
+        assert_eq!(polar2(&m), Err(KernelError::StretchOverflow));
+    }
 
     fn dyn_of<const N: usize>(m: &SMatrix<f64, N, N>) -> DMatrix<f64> {
         DMatrix::from_iterator(N, N, m.iter().copied())
