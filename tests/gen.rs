@@ -468,3 +468,34 @@ fn off_round_trip_and_cli_are_bit_exact() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("not exactly representable"));
     assert!(!refused.exists());
 }
+
+#[test]
+fn absurd_point_counts_are_refused_up_front() {
+    // `gen plane 18446744073709551615 1` panicked with a capacity overflow (exit 101).
+    for domain in ["plane", "sphere"] {
+        for n in [u64::MAX.to_string(), (gen::MAX_POINTS as u64 + 1).to_string()] {
+            let dir = tempfile::tempdir().expect("tempdir");
+            let out = dir.path().join("x.off");
+            let o = Command::new(env!("CARGO_BIN_EXE_shapespace"))
+                .args(["gen", domain, &n, "1", "-o"])
+                .arg(&out)
+                .output()
+                .expect("run");
+            let err = String::from_utf8_lossy(&o.stderr);
+            assert_eq!(o.status.code(), Some(2), "{domain} {n}: {err}");
+            assert_eq!(err.lines().count(), 1, "{domain} {n}: {err}");
+            assert!(err.starts_with("shapespace: ") && err.contains(&n), "{err}");
+            assert!(!out.exists(), "{domain} {n}: output written");
+        }
+        let too_many = gen::MAX_POINTS + 1;
+        let refused = Err(GenError::TooManyPoints {
+            n: too_many,
+            max: gen::MAX_POINTS,
+        });
+        let opts = GenOptions::default();
+        match domain {
+            "plane" => assert_eq!(gen::plane(too_many, 0, &opts).map(|_| ()), refused),
+            _ => assert_eq!(gen::sphere(too_many, 0, &opts).map(|_| ()), refused),
+        }
+    }
+}

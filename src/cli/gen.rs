@@ -62,6 +62,10 @@ fn read(path: &PathBuf) -> Result<Mesh, CliError> {
 /// [`CliError::input`] for unreadable or invalid other meshes, bad options, or a failed
 /// write.
 pub fn run(args: &GenArgs) -> Result<(), CliError> {
+    if args.refine.is_none() {
+        // Before reading any other mesh, so that the message names the count.
+        gen::check_point_count(args.n).map_err(CliError::input)?;
+    }
     let other = match (&args.share_vertices, &args.share_edges, &args.refine) {
         (Some(p), _, _) | (_, Some(p), _) | (_, _, Some(p)) => Some(read(p)?),
         _ => None,

@@ -33,6 +33,21 @@ use crate::mesh::{FaceId, Mesh, MeshError, Renumbering, VertexId};
 /// How many seed-derived streams a generator tries before giving up.
 pub const MAX_ATTEMPTS: u64 = 16;
 
+/// The most new points a generator accepts (2^24): a triangulation of that many takes
+/// gigabytes, and larger counts would only exhaust memory (or overflow a capacity).
+pub const MAX_POINTS: usize = 1 << 24;
+
+/// Refuses a point count above [`MAX_POINTS`] before anything is allocated.
+///
+/// # Errors
+/// [`GenError::TooManyPoints`].
+pub fn check_point_count(n: usize) -> Result<(), GenError> {
+    if n > MAX_POINTS {
+        return Err(GenError::TooManyPoints { n, max: MAX_POINTS });
+    }
+    Ok(())
+}
+
 /// Why a mesh could not be generated, or why a mesh is not a valid embedding.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum GenError {
@@ -45,6 +60,14 @@ pub enum GenError {
         n: usize,
         /// The minimum.
         min: usize,
+    },
+    /// More new points than [`MAX_POINTS`].
+    #[error("{n} points requested; at most {max} can be generated")]
+    TooManyPoints {
+        /// Requested point count.
+        n: usize,
+        /// The maximum, [`MAX_POINTS`].
+        max: usize,
     },
     /// `--snap 0`.
     #[error("the snapping grid must have at least 1 cell per unit (got 0)")]

@@ -45,8 +45,10 @@ pub fn random_plane(n: usize, seed: u64) -> Result<Mesh, GenError> {
 ///   kept whole unless a new point lies exactly on it (then it is split there).
 ///
 /// # Errors
-/// Bad options, too few distinct points, a non-planar other mesh, or crossing constraints.
+/// More than [`super::MAX_POINTS`] points, bad options, too few distinct points, a
+/// non-planar other mesh, or crossing constraints.
 pub fn plane(n: usize, seed: u64, opts: &GenOptions<'_>) -> Result<Mesh, GenError> {
+    super::check_point_count(n)?;
     opts.validate()?;
     let mut r = rng(seed, 0);
     let mut points: Vec<[f64; 2]> = (0..n).map(|_| random_point(&mut r, opts.snap)).collect();

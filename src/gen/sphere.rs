@@ -77,8 +77,10 @@ pub fn random_sphere(n: usize, seed: u64) -> Result<Mesh, GenError> {
 ///   edges stay bit-identical.
 ///
 /// # Errors
-/// Bad options, too few points, an invalid other mesh, or [`GenError::GaveUp`].
+/// More than [`super::MAX_POINTS`] points, bad options, too few points, an invalid other
+/// mesh, or [`GenError::GaveUp`].
 pub fn sphere(n: usize, seed: u64, opts: &GenOptions<'_>) -> Result<Mesh, GenError> {
+    super::check_point_count(n)?;
     opts.validate()?;
     if let Relation::ShareEdges { other, fraction } = opts.relation {
         return share_edges(other, fraction, n, seed, opts.snap);
