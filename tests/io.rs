@@ -1114,3 +1114,78 @@ fn corrupted_files_never_panic() {
         "errors/oks: {outcomes:?}"
     );
 }
+
+// ---------------------------------------------------------------- issue 22 readers
+
+#[test]
+fn a_face_listing_a_vertex_twice_is_refused_with_its_line() {
+    // A quad and a triangle with a repeated corner; `info` used to report such a
+    // tetrahedron as closed, and the polygon check skipped it.
+    let tet = "0 0 0\n1 0 0\n0 1 0\n0 0 1\n";
+    let cases: [(Format, String, usize, u32); 5] = [
+        (
+            Format::Off,
+            format!("OFF\n4 4 0\n{tet}3 0 2 1\n3 0 1 3\n3 1 2 3\n4 0 3 3 2\n"),
+            10,
+            3,
+        ),
+        (
+            Format::Off,
+            format!("OFF\n4 4 0\n{tet}3 0 2 1\n3 0 1 3\n3 1 1 3\n3 0 3 2\n"),
+            9,
+            1,
+        ),
+        (
+            Format::Obj,
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nf 3 2 -1\n".to_string(),
+            5,
+            2,
+        ),
+        (
+            Format::Obj,
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 4 3 1\n".to_string(),
+            5,
+            0,
+        ),
+        (
+            Format::Ply,
+            "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n\
+             property float z\nelement face 1\nproperty list uchar int vertex_indices\n\
+             end_header\n0 0 0\n1 0 0\n0 1 0\n3 0 2 2\n"
+                .to_string(),
+            13,
+            2,
+        ),
+    ];
+    for (format, text, want_line, want_vertex) in cases {
+        match parse_err(format, &text) {
+            IoError::RepeatedCorner { at, vertex, .. } => {
+                assert_eq!(at, Location::Line(want_line), "{text:?}");
+                assert_eq!(vertex, want_vertex, "{text:?}");
+            }
+            other => panic!("expected a repeated corner for {text:?}, got {other}"),
+        }
+    }
+}
+
+#[test]
+fn an_obj_without_faces_is_refused() {
+    assert_parse(Format::Obj, "v 0 0 0\nv 1 0 0\nv 0 1 0\n", 3, "no faces");
+    assert_parse(Format::Obj, "", 0, "no faces");
+}
+
+#[test]
+fn off_face_lines_beyond_the_header_count_are_refused() {
+    let tet = "OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 1 2 3\n3 0 3 2\n";
+    assert_parse(Format::Off, &format!("{tet}3 0 3 2\n"), 11, "more face lines");
+    assert_parse(
+        Format::Off,
+        &format!("{tet}\n# done\n3 0 1 2\n"),
+        13,
+        "header declares",
+    );
+    // Blank lines and comments after the faces are still fine.
+    let soup = io::from_bytes(Format::Off, format!("{tet}\n  \n# end\n").as_bytes())
+        .expect("trailing blank lines and comments");
+    assert_eq!(soup.triangles.len(), 4);
+}

@@ -123,6 +123,16 @@ pub enum IoError {
         /// What is wrong with it.
         defect: PolygonDefect,
     },
+    /// A face lists the same vertex more than once.
+    #[error("{at}: face {face} lists vertex {vertex} more than once")]
+    RepeatedCorner {
+        /// 0-based face index in the file.
+        face: usize,
+        /// Where the face is.
+        at: Location,
+        /// The repeated 0-based vertex index.
+        vertex: u32,
+    },
     /// The file name has no extension that names a supported format.
     #[error("unknown mesh format {extension:?}: expected .off, .obj or .ply")]
     UnknownFormat {

@@ -122,12 +122,15 @@ pub fn read<R: BufRead>(reader: R, size: Option<u64>) -> Result<Soup, IoError> {
                         corners.len()
                     )));
                 }
-                faces.push(&corners, Location::Line(lines.line));
+                faces.push(&corners, Location::Line(lines.line))?;
             }
             _ if IGNORED.contains(&kw) => {}
             _ if is_blank(kw) => {}
             _ => return Err(lines.error(format!("unknown OBJ statement {:?}", show(kw)))),
         }
+    }
+    if faces.face_count() == 0 {
+        return Err(lines.error("no faces: a mesh needs at least one `f` statement".to_string()));
     }
     let triangles = faces.finish(&positions)?;
     Ok(Soup { positions, triangles })

@@ -66,7 +66,9 @@ fn read_parallel(bytes: &[u8]) -> Option<Soup> {
         .map(|c| memchr::memchr_iter(b'\n', c).count() as u64 + u64::from(c.last() != Some(&b'\n')))
         .collect();
     let total = nv.checked_add(nf)?;
-    if counts.iter().sum::<u64>() < total {
+    // Lines beyond the header's counts (even blank ones) are for the streaming reader to
+    // judge: extra face lines are an error there.
+    if counts.iter().sum::<u64>() != total {
         return None;
     }
     let mut first = Vec::with_capacity(chunks.len());
@@ -140,6 +142,9 @@ fn parse_chunk(
             let t = pt.next()?;
             for slot in t.iter_mut() {
                 *slot = u32::try_from(c.u64()?).ok()?;
+            }
+            if t[0] == t[1] || t[1] == t[2] || t[0] == t[2] {
+                return None;
             }
         }
     }
@@ -275,7 +280,14 @@ pub fn read<R: BufRead>(reader: R, size: Option<u64>) -> Result<Soup, IoError> {
                 .ok_or_else(|| lines.error(format!("face {face}: bad vertex index {:?}", show(tok))))?;
             corners.push(index);
         }
-        faces.push(&corners, Location::Line(lines.line));
+        faces.push(&corners, Location::Line(lines.line))?;
+    }
+    // Anything but blank lines and comments after the declared faces is refused, rather
+    // than silently ignored.
+    while let Some(line) = lines.next_line(&mut buf)? {
+        if !is_blank(strip_comment(line)) {
+            return Err(lines.error(format!("more face lines than the {nf} the header declares")));
+        }
     }
     let triangles = faces.finish(&positions)?;
     Ok(Soup { positions, triangles })

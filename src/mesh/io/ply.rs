@@ -427,7 +427,7 @@ fn read_ascii_element<R: BufRead>(
                         corners.len()
                     )));
                 }
-                faces.push(&corners, Location::Line(lines.line));
+                faces.push(&corners, Location::Line(lines.line))?;
             }
             Kind::Other => {}
         }
@@ -603,7 +603,7 @@ fn read_binary_element<R: Read>(
                         format!("face has {} corners; a face needs at least 3", corners.len()),
                     ));
                 }
-                faces.push(&corners, Location::Byte(record_start));
+                faces.push(&corners, Location::Byte(record_start))?;
             }
             Kind::Other => {}
         }

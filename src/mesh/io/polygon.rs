@@ -47,6 +47,7 @@ pub(crate) struct FaceSink {
     pub triangles: Vec<[u32; 3]>,
     pending: Vec<Pending>,
     corners: Vec<u32>,
+    sorted: Vec<u32>,
     faces: usize,
 }
 
@@ -65,9 +66,19 @@ impl FaceSink {
 
     /// Adds one face of at least three corners (callers reject shorter ones with their own
     /// located error).
+    ///
+    /// # Errors
+    /// [`IoError::RepeatedCorner`] for a face that lists a vertex twice.
     #[inline]
-    pub fn push(&mut self, corners: &[u32], at: Location) {
+    pub fn push(&mut self, corners: &[u32], at: Location) -> Result<(), IoError> {
         debug_assert!(corners.len() >= 3);
+        if let Some(vertex) = self.repeated(corners) {
+            return Err(IoError::RepeatedCorner {
+                face: self.faces,
+                at,
+                vertex,
+            });
+        }
         if let [a, b, c] = *corners {
             self.triangles.push([a, b, c]);
         } else if let Some((&first, rest)) = corners.split_first() {
@@ -83,28 +94,37 @@ impl FaceSink {
             self.corners.extend_from_slice(corners);
         }
         self.faces += 1;
+        Ok(())
+    }
+
+    /// A vertex `corners` lists more than once, if any (sorting keeps huge polygons
+    /// O(n log n)).
+    #[inline]
+    fn repeated(&mut self, corners: &[u32]) -> Option<u32> {
+        if let [a, b, c] = *corners {
+            return if a == b || a == c {
+                Some(a)
+            } else {
+                (b == c).then_some(b)
+            };
+        }
+        self.sorted.clear();
+        self.sorted.extend_from_slice(corners);
+        self.sorted.sort_unstable();
+        self.sorted.windows(2).find(|w| w[0] == w[1]).map(|w| w[0])
     }
 
     /// Checks every fanned polygon against the final positions and returns the triangles.
     ///
-    /// A polygon with an index out of range, a repeated index or a non-finite corner is
-    /// not judged here: the mesh builder reports those with its own typed error.
+    /// A polygon with an index out of range or a non-finite corner is not judged here: the mesh builder reports those with its own typed error.
     ///
     /// # Errors
     /// [`IoError::Polygon`] for the first polygon (in file order) that is not convex and
     /// planar.
     pub fn finish(self, positions: &[Point3]) -> Result<Vec<[u32; 3]>, IoError> {
         let mut pts: Vec<Point3> = Vec::new();
-        let mut sorted: Vec<u32> = Vec::new();
         for p in &self.pending {
             let corners = &self.corners[p.start..p.start + p.len];
-            // Repeated corners: sorting keeps this O(n log n) for huge polygons.
-            sorted.clear();
-            sorted.extend_from_slice(corners);
-            sorted.sort_unstable();
-            if sorted.windows(2).any(|w| w[0] == w[1]) {
-                continue;
-            }
             pts.clear();
             for &c in corners {
                 match positions.get(c as usize) {
