@@ -15,6 +15,7 @@
 
 pub mod align;
 pub mod alloc;
+pub mod anim;
 pub mod cli;
 pub mod gen;
 pub mod kernel;

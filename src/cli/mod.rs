@@ -8,6 +8,7 @@ use clap::{Parser, Subcommand};
 
 // One module per subcommand (keep one line each, sorted).
 pub mod align;
+pub mod anim;
 pub mod check_embedding;
 pub mod demo;
 pub mod gen;
@@ -73,6 +74,8 @@ pub enum Command {
     Align(align::AlignArgs),
     /// Make every closed component face outward (exact volume sign), or reverse all faces.
     Orient(orient::OrientArgs),
+    /// Animations in shape space: compress, decompress, glTF, curves, report.
+    Anim(anim::AnimArgs),
 }
 
 /// Runs a parsed command line.
@@ -89,5 +92,6 @@ pub fn run(cli: &Cli) -> Result<(), CliError> {
         Command::Overlay(a) => overlay::run(a),
         Command::Align(a) => align::run(a),
         Command::Orient(a) => orient::run(a),
+        Command::Anim(a) => anim::run(a),
     }
 }
