@@ -479,3 +479,67 @@ fn garbage_and_short_coded_input_never_panics() {
         let _ = decode_ints(&bytes, 100);
     }
 }
+
+/// Recomputes every chunk's CRC-32 (as the fuzz target does), so that mutations reach
+/// the payload parsers.
+fn refix_checksums(bytes: &mut [u8]) {
+    let mut at = 12;
+    while at + 8 <= bytes.len() {
+        let len = u32::from_le_bytes(bytes[at + 4..at + 8].try_into().expect("4 bytes")) as usize;
+        let end = at + 8 + len;
+        if end + 4 > bytes.len() {
+            break;
+        }
+        let mut h = crc32fast::Hasher::new();
+        h.update(&bytes[at..at + 4]);
+        h.update(&bytes[at + 8..end]);
+        bytes[end..end + 4].copy_from_slice(&h.finalize().to_le_bytes());
+        at = end + 4;
+    }
+}
+
+#[test]
+fn mutated_payloads_with_valid_checksums_decode_or_fail_without_panicking() {
+    let (set, _, _) = rank2(12);
+    for layout in [Layout::Shapes, Layout::Trajectories] {
+        let c = compress(
+            &set,
+            &Options {
+                layout,
+                normalized: layout == Layout::Shapes,
+                ..Options::default()
+            },
+        )
+        .expect("compress");
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        let (mut ok, mut refused) = (0, 0);
+        for _ in 0..3000 {
+            let mut bytes = c.bytes.clone();
+            for _ in 0..1 + next() % 4 {
+                let i = 12 + (next() as usize) % (bytes.len() - 12);
+                bytes[i] ^= 1 << (next() % 8);
+            }
+            refix_checksums(&mut bytes);
+            match decompress(&bytes, None) {
+                Ok(s) => {
+                    assert!(!s.is_empty());
+                    ok += 1;
+                }
+                Err(e) => {
+                    assert!(e.to_string().starts_with("chunk "), "{e}");
+                    refused += 1;
+                }
+            }
+        }
+        assert!(
+            refused > 0 && ok + refused == 3000,
+            "{layout:?}: {ok} decoded, {refused} refused"
+        );
+    }
+}

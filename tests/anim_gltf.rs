@@ -293,3 +293,171 @@ fn khronos_validator_reports_no_errors_and_no_warnings() {
         );
     }
 }
+
+// ------------------------------------------------------------ animations as glTF
+
+use shapespace::anim::curve::{blend, write_curve_gltf, Keys};
+use shapespace::anim::gltf::{export_gltf, read_gltf};
+use shapespace::mesh::{ShapeSet, Topology};
+use std::sync::Arc;
+
+/// A wavy 9 × 7 grid animated over `frames` frames by three independent motions.
+fn waving(frames: usize) -> ShapeSet {
+    let (w, h) = (9usize, 7usize);
+    let mut tris = Vec::new();
+    for j in 0..h - 1 {
+        for i in 0..w - 1 {
+            let a = (j * w + i) as u32;
+            tris.push([a, a + 1, a + w as u32 + 1]);
+            tris.push([a, a + w as u32 + 1, a + w as u32]);
+        }
+    }
+    let topo = Topology::from_triangles(w * h, &tris).expect("grid");
+    let geoms = (0..frames)
+        .map(|t| {
+            let s = t as f64 * 0.3;
+            VertexData::from_vec(
+                (0..w * h)
+                    .map(|k| {
+                        let (x, y) = ((k % w) as f64, (k / w) as f64);
+                        [
+                            x + 0.2 * (s + y).sin(),
+                            y,
+                            0.5 * (x * 0.6 + s).sin() + 0.1 * (y * s).cos(),
+                        ]
+                    })
+                    .collect(),
+            )
+        })
+        .collect();
+    ShapeSet::unnamed(Arc::new(topo), geoms).expect("set")
+}
+
+/// Largest coordinate difference between two sequences of the same shape.
+fn max_diff(a: &[VertexData<Point3>], b: &[VertexData<Point3>]) -> f64 {
+    assert_eq!(a.len(), b.len());
+    a.iter()
+        .zip(b)
+        .flat_map(|(f, g)| f.values().iter().zip(g.values()))
+        .flat_map(|(p, q)| (0..3).map(move |c| (p[c] - q[c]).abs()))
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn exported_animation_reads_back_as_its_frames_and_validates() {
+    let d = tempfile::tempdir().expect("temp dir");
+    let set = waving(25);
+    let path = d.path().join("wave.glb");
+    let k = export_gltf(&path, &set, 25, 24.0, "wave").expect("export");
+    assert!((3..=25).contains(&k), "{k} targets");
+    let back = read_gltf(&path).expect("read back");
+    assert_eq!(back.len(), set.len());
+    assert_eq!(back.topology().triangles(), set.topology().triangles());
+    // All bases: the keys reproduce the frames up to f32 rounding (coordinates below 10).
+    let err = max_diff(set.geometries(), back.geometries());
+    assert!(err < 1e-4, "all bases: max difference {err}");
+    // Fewer bases: a coarser animation, not the same one.
+    let path2 = d.path().join("wave2.gltf");
+    export_gltf(&path2, &set, 2, 24.0, "wave").expect("export 2");
+    let coarse = read_gltf(&path2).expect("read back 2");
+    assert!(max_diff(set.geometries(), coarse.geometries()) > 10.0 * err);
+    if let Some((report, clean)) = khronos_validate(&[path, path2]) {
+        assert!(clean, "{report}");
+    }
+}
+
+#[test]
+fn catmull_rom_keys_interpolate_stay_affine_and_reproduce_lines() {
+    let keys = Keys::new(
+        vec![0.0, 1.0, 1.5, 3.0],
+        vec![
+            vec![1.0, 0.0, 0.0],
+            vec![0.0, 1.0, 0.0],
+            vec![0.0, 0.0, 1.0],
+            vec![0.5, 0.5, 0.0],
+        ],
+        3,
+    )
+    .expect("keys");
+    for (t, w) in keys.times.iter().zip(&keys.weights) {
+        assert_eq!(&keys.at(*t), w);
+    }
+    for i in 0..=300 {
+        let w = keys.at(i as f64 / 100.0);
+        assert!((w.iter().sum::<f64>() - 1.0).abs() < 1e-12, "t={i}: {w:?}");
+    }
+    // Keys on a line (evenly spaced in time): the curve is that line.
+    let line = Keys::new(
+        vec![0.0, 1.0, 2.0, 3.0],
+        (0..4)
+            .map(|i| vec![1.0 - 0.25 * i as f64, 0.25 * i as f64])
+            .collect(),
+        2,
+    )
+    .expect("line");
+    for i in 0..=30 {
+        let t = i as f64 / 10.0;
+        let w = line.at(t);
+        assert!((w[1] - 0.25 * t).abs() < 1e-12, "t={t}: {w:?}");
+    }
+    assert!(Keys::new(vec![0.0, 0.0], vec![vec![1.0], vec![1.0]], 1).is_err());
+    assert!(Keys::new(vec![0.0], vec![vec![0.5, 0.4]], 2).is_err());
+}
+
+#[test]
+fn a_curve_through_the_face_poses_plays_as_glb_and_validates() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/anim/face-poses");
+    let dir = if dir.exists() {
+        dir
+    } else {
+        PathBuf::from("/work/shared/data/anim/face-poses")
+    };
+    let mut paths: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .expect("face-poses")
+        .map(|e| e.expect("entry").path())
+        .filter(|p| p.extension().is_some_and(|e| e == "obj"))
+        .collect();
+    paths.sort();
+    assert_eq!(paths.len(), 9);
+    let poses = shapespace::anim::read_frames(&paths).expect("one connectivity");
+    let d = tempfile::tempdir().expect("temp dir");
+    // Neutral → each expression in turn → back, one second apart, plus a blend of two.
+    let mut csv = String::from("time,w1,w2,w3,w4,w5,w6,w7,w8,w9\n");
+    let mut rows: Vec<Vec<f64>> = vec![];
+    for e in 0..9 {
+        let mut w = vec![0.0; 9];
+        w[e] = 1.0;
+        rows.push(w);
+    }
+    let mut mix = vec![0.0; 9];
+    mix[2] = 0.5;
+    mix[5] = 0.5;
+    rows.push(mix);
+    rows.push(rows[0].clone());
+    for (i, w) in rows.iter().enumerate() {
+        csv += &format!(
+            "{},{}\n",
+            i,
+            w.iter().map(|x| x.to_string()).collect::<Vec<_>>().join(",")
+        );
+    }
+    let keys_path = d.path().join("keys.csv");
+    std::fs::write(&keys_path, csv).expect("write keys");
+    let keys = Keys::read_csv(&keys_path, 9).expect("keys");
+    let out = d.path().join("faces.glb");
+    let samples = write_curve_gltf(&out, &poses, &keys, 10.0, "faces").expect("curve");
+    assert_eq!(samples, 101);
+    let back = read_gltf(&out).expect("read back");
+    assert_eq!(back.len(), samples);
+    for (i, t) in [0usize, 10, 35, 90, 100]
+        .into_iter()
+        .map(|i| (i, i as f64 / 10.0))
+    {
+        let expected = blend(&poses, &keys.at(t));
+        let err = max_diff(std::slice::from_ref(&expected), &back.geometries()[i..=i]);
+        assert!(err < 1e-5, "sample {i}: {err}");
+    }
+    if let Some((report, clean)) = khronos_validate(&[out]) {
+        assert!(clean, "{report}");
+    }
+}
