@@ -8,6 +8,7 @@ use clap::{Parser, Subcommand};
 
 // One module per subcommand (keep one line each, sorted).
 pub mod align;
+pub mod anim;
 pub mod check_embedding;
 pub mod demo;
 pub mod gen;
@@ -76,6 +77,8 @@ pub enum Command {
     Orient(orient::OrientArgs),
     /// Morph two meshes of your own: embed, align, overlay, paths; glTF, frames, stats.
     Morph(morph::MorphArgs),
+    /// Animations in shape space: compress, decompress, glTF, curves, report.
+    Anim(anim::AnimArgs),
 }
 
 /// Runs a parsed command line.
@@ -93,5 +96,6 @@ pub fn run(cli: &Cli) -> Result<(), CliError> {
         Command::Align(a) => align::run(a),
         Command::Orient(a) => orient::run(a),
         Command::Morph(a) => morph::run(a),
+        Command::Anim(a) => anim::run(a),
     }
 }
