@@ -218,7 +218,7 @@ impl Arap {
     }
 
     /// The solution of the frame-t system before the endpoint correction.
-    fn solve(&self, t: f64, out: &mut [Point3]) {
+    fn solve(&self, t: f64, out: &mut [Point3]) -> Result<(), PathError> {
         let maps: Vec<Matrix3<f64>> = self
             .faces
             .par_iter()
@@ -248,12 +248,13 @@ impl Arap {
         for (u, r) in rows {
             b[u as usize] = r;
         }
-        self.factor.solve(&mut b);
+        self.factor.solve(&mut b)?;
         for (v, o) in out.iter_mut().enumerate() {
             let u = self.unknown[v];
             *o = if u == u32::MAX { [0.0; 3] } else { b[u as usize] };
         }
         self.components.place(t, out);
+        Ok(())
     }
 
     fn factor_len(&self) -> usize {
@@ -306,14 +307,14 @@ impl VertexPath for Arap {
 
     fn eval_into(&self, t: f64, out: &mut [Point3]) -> Result<(), PathError> {
         check_output(out, self.unknown.len())?;
-        self.solve(t, out);
+        self.solve(t, out)?;
         self.correction.apply(t, out);
         Ok(())
     }
 }
 
 impl super::RawSolve for Arap {
-    fn raw(&self, t: f64, out: &mut [Point3]) {
-        self.solve(t, out);
+    fn raw(&self, t: f64, out: &mut [Point3]) -> Result<(), PathError> {
+        self.solve(t, out)
     }
 }

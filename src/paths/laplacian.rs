@@ -184,7 +184,7 @@ fn farthest_points(topology: &crate::mesh::Topology, v0: &[Point3], k: usize) ->
 }
 
 impl RawSolve for Laplacian {
-    fn raw(&self, t: f64, out: &mut [Point3]) {
+    fn raw(&self, t: f64, out: &mut [Point3]) -> Result<(), PathError> {
         let tr = &self.transitions;
         // b = Lᵀ δ(t) + λ² P a(t), gathered by rows of Lᵀ.
         let mut b: Vec<Point3> = (0..out.len())
@@ -204,8 +204,9 @@ impl RawSolve for Laplacian {
             let target = vec::lerp(self.v0[a], self.v1[a], tr.progress(a, t));
             b[a] = vec::add(b[a], vec::scale(target, self.anchor_weight));
         }
-        self.factor.solve(&mut b);
+        self.factor.solve(&mut b)?;
         out.copy_from_slice(&b);
+        Ok(())
     }
 }
 
@@ -216,7 +217,7 @@ impl VertexPath for Laplacian {
 
     fn eval_into(&self, t: f64, out: &mut [Point3]) -> Result<(), PathError> {
         check_output(out, self.v0.len())?;
-        self.raw(t, out);
+        self.raw(t, out)?;
         self.correction.apply(t, out);
         Ok(())
     }

@@ -53,9 +53,12 @@ pub enum PathError {
     /// The fitted affine map could not be decomposed into a rotation and a stretch.
     #[error("the affine map from V0 to V1 has no polar decomposition: {0}")]
     MapPolar(#[source] crate::kernel::KernelError),
-    /// The sparse factorization failed.
-    #[error("factoring the path's system: {0}")]
-    Solver(String),
+    /// The sparse factorization or a solve failed.
+    #[error("the path's system: {0}")]
+    Solver(#[from] crate::sparse::SparseError),
+    /// A frame of the solve was not finite.
+    #[error("the solve is not finite at vertex {0}")]
+    NotFinite(usize),
     /// A per-vertex transition table does not fit the mesh.
     #[error("transition times: {0}")]
     Transitions(String),
@@ -177,7 +180,7 @@ fn centroid(points: &[Point3]) -> Point3 {
 /// A path whose frames come from a linear solve, before [`EndpointCorrection`].
 trait RawSolve {
     /// The solution at t, one point per vertex.
-    fn raw(&self, t: f64, out: &mut [Point3]);
+    fn raw(&self, t: f64, out: &mut [Point3]) -> Result<(), PathError>;
 }
 
 /// What the solved path misses of V0 at t = 0 and of V1 at t = 1 (solver rounding),
@@ -192,25 +195,22 @@ struct EndpointCorrection {
 impl EndpointCorrection {
     fn new(path: &impl RawSolve, v0: &[Point3], v1: &[Point3]) -> Result<EndpointCorrection, PathError> {
         let mut x = vec![[0.0; 3]; v0.len()];
-        let mut miss = |t: f64, target: &[Point3]| {
-            path.raw(t, &mut x);
-            target
+        let mut miss = |t: f64, target: &[Point3]| -> Result<Vec<Point3>, PathError> {
+            path.raw(t, &mut x)?;
+            Ok(target
                 .iter()
                 .zip(&x)
                 .map(|(&v, &s)| crate::kernel::vec::sub(v, s))
-                .collect::<Vec<_>>()
+                .collect())
         };
-        let e0 = miss(0.0, v0);
-        let e1 = miss(1.0, v1);
+        let e0 = miss(0.0, v0)?;
+        let e1 = miss(1.0, v1)?;
         if let Some(i) = e0
             .iter()
             .chain(&e1)
             .position(|e| e.iter().any(|c| !c.is_finite()))
         {
-            return Err(PathError::Solver(format!(
-                "the solve is not finite at vertex {}",
-                i % v0.len().max(1)
-            )));
+            return Err(PathError::NotFinite(i % v0.len().max(1)));
         }
         Ok(EndpointCorrection { e0, e1 })
     }
