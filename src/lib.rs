@@ -15,6 +15,7 @@
 
 pub mod align;
 pub mod alloc;
+pub mod bvh;
 pub mod cli;
 pub mod gen;
 pub mod kernel;
