@@ -1,0 +1,84 @@
+//! An 8-bit RGB image and its atomic PNG writer.
+
+use std::io;
+use std::path::Path;
+
+use super::error::RenderError;
+use crate::mesh::io::write::atomically;
+
+/// An 8-bit RGB image, rows top to bottom.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Image {
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+    /// `width · height` pixels, row-major.
+    pub pixels: Vec<[u8; 3]>,
+}
+
+impl Image {
+    /// An image filled with `color`.
+    pub fn filled(width: u32, height: u32, color: [u8; 3]) -> Image {
+        Image {
+            width,
+            height,
+            pixels: vec![color; width as usize * height as usize],
+        }
+    }
+
+    /// The pixel at column `x`, row `y` (`None` outside).
+    pub fn get(&self, x: u32, y: u32) -> Option<[u8; 3]> {
+        (x < self.width && y < self.height)
+            .then(|| self.pixels[y as usize * self.width as usize + x as usize])
+    }
+
+    /// Sets the pixel at column `x`, row `y`; outside the image it does nothing.
+    pub fn set(&mut self, x: u32, y: u32, color: [u8; 3]) {
+        if x < self.width && y < self.height {
+            self.pixels[y as usize * self.width as usize + x as usize] = color;
+        }
+    }
+
+    /// The images side by side, top-aligned, separated by `gap` columns of `fill`.
+    pub fn hstack(images: &[Image], gap: u32, fill: [u8; 3]) -> Image {
+        let height = images.iter().map(|i| i.height).max().unwrap_or(0);
+        let width = images.iter().map(|i| i.width).sum::<u32>() + gap * (images.len().max(1) as u32 - 1);
+        let mut out = Image::filled(width, height, fill);
+        let mut x0 = 0;
+        for image in images {
+            for y in 0..image.height {
+                for x in 0..image.width {
+                    let i = y as usize * image.width as usize + x as usize;
+                    out.set(x0 + x, y, image.pixels[i]);
+                }
+            }
+            x0 += image.width + gap;
+        }
+        out
+    }
+
+    /// Writes the image as an 8-bit RGB PNG, atomically (a temporary file beside `path`,
+    /// renamed over it), so a reader never sees a partial file.
+    ///
+    /// # Errors
+    /// [`RenderError::BadSize`] for an empty image; [`RenderError::Write`] when the file
+    /// cannot be written (the target is then unchanged).
+    pub fn write_png(&self, path: impl AsRef<Path>) -> Result<(), RenderError> {
+        if self.width == 0 || self.height == 0 {
+            return Err(RenderError::BadSize {
+                message: format!("{} × {} pixels", self.width, self.height),
+            });
+        }
+        let bytes: Vec<u8> = self.pixels.iter().flatten().copied().collect();
+        atomically(path.as_ref(), |w| {
+            let mut encoder = png::Encoder::new(w, self.width, self.height);
+            encoder.set_color(png::ColorType::Rgb);
+            encoder.set_depth(png::BitDepth::Eight);
+            let mut writer = encoder.write_header().map_err(io::Error::other)?;
+            writer.write_image_data(&bytes).map_err(io::Error::other)?;
+            writer.finish().map_err(io::Error::other)
+        })?;
+        Ok(())
+    }
+}
