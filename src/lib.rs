@@ -16,6 +16,7 @@
 pub mod align;
 pub mod alloc;
 pub mod anim;
+pub mod bvh;
 pub mod cli;
 pub mod gen;
 pub mod kernel;
