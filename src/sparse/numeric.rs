@@ -5,6 +5,8 @@
 
 use super::matrix::{carve, Entries};
 use super::symbolic::{Symbolic, NONE};
+#[cfg(doc)]
+use super::triangular;
 use faer::linalg::matmul::triangular::BlockStructure;
 use faer::reborrow::{Reborrow, ReborrowMut};
 use faer::{Accum, MatMut, Par};
@@ -34,7 +36,8 @@ pub enum Kind {
     Lu,
 }
 
-/// A numeric factorization, for [`solve_in_place`](super::triangular::solve_in_place) and [`solve_upper_in_place`](super::triangular::solve_upper_in_place).
+/// A numeric factorization, for [`triangular::solve_in_place`] and
+/// [`triangular::solve_upper_in_place`].
 #[derive(Clone, Debug)]
 pub struct Numeric {
     pub(super) kind: Kind,
@@ -51,8 +54,8 @@ impl Numeric {
         self.kind
     }
 
-    /// Whether `L` is kept, as [`solve_in_place`](super::triangular::solve_in_place) needs (a Cholesky factor always keeps it;
-    /// an LU factor from [`factor_forward`] does not).
+    /// Whether `L` is kept, as [`triangular::solve_in_place`] needs (a Cholesky factor
+    /// always keeps it; an LU factor from [`factor_forward`] does not).
     pub fn has_lower(&self) -> bool {
         self.lower
     }
@@ -514,10 +517,11 @@ pub fn factor(sym: &Symbolic, a: &impl Entries, kind: Kind) -> Result<Numeric, P
 }
 
 /// [`factor`] with the forward elimination of the right-hand sides `y` (`b` in the
-/// solver's order, as for [`solve_in_place`](super::triangular::solve_in_place)) done front by front while the fronts are
-/// factored: afterwards `y = L⁻¹ b`, and [`solve_upper_in_place`](super::triangular::solve_upper_in_place) finishes the solve. An LU
-/// factor made so keeps only `U` (a Cholesky factor needs `L` for the backward solve and
-/// keeps it): on the 100k disk of `benches/param.rs` that is about a quarter of the
+/// solver's order, `K` columns, as for [`triangular::solve_in_place`]) done front by front
+/// while the fronts are factored: afterwards `y = L⁻¹ b`, and
+/// [`triangular::solve_upper_in_place`] finishes the solve. An LU factor made so keeps
+/// only `U` (a Cholesky factor needs `L` for the backward solve and keeps it): on the
+/// 100k disk of `benches/param.rs` that is about a quarter of the
 /// factor's memory and its forward pass not written or read again.
 ///
 /// # Errors

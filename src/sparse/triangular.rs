@@ -154,10 +154,10 @@ pub fn solve_in_place<const K: usize>(sym: &Symbolic, fac: &Numeric, x: &mut [[f
 }
 
 /// The second half of [`solve_in_place`]: `x ← U⁻¹ x` (LU) or `x ← L⁻ᵀ x` (Cholesky), for
-/// the `y = L⁻¹ b` left by [`factor_forward`](super::numeric::factor_forward). With the factorization's split, the top of
-/// the tree is solved first and then the subtrees in parallel: each writes only its own
-/// unknowns and reads only its ancestors', final by then (bit for bit the sequential
-/// result).
+/// the `y = L⁻¹ b` left by [`factor_forward`](super::numeric::factor_forward). With the
+/// factorization's split, the top of the tree is solved first and then the subtrees in
+/// parallel: each writes only its own unknowns and reads only its ancestors', final by
+/// then (bit for bit the sequential result).
 ///
 /// # Complexity
 /// O(nnz(U)).
