@@ -185,15 +185,13 @@ impl Model {
     /// Frame `t` (`t < frames()`), normalization undone.
     pub fn frame(&self, t: usize) -> VertexData<Point3> {
         let (f, v, k) = (self.frames, self.vertices, self.k);
-        let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
         let map = self.maps.get(t);
         let mut out = vec![[0.0; 3]; v];
-        let layout = self.layout;
         out.par_chunks_mut(4096).enumerate().for_each(|(chunk, slice)| {
             for (o, p) in slice.iter_mut().enumerate() {
                 let i = chunk * 4096 + o;
                 let q: Point3 = std::array::from_fn(|c| {
-                    let (sample, dim) = match layout {
+                    let (sample, dim) = match self.layout {
                         Layout::Shapes => (t, 3 * i + c),
                         Layout::Trajectories => (i, c * f + t),
                     };
@@ -213,4 +211,22 @@ impl Model {
     pub fn play(&self) -> Vec<VertexData<Point3>> {
         (0..self.frames).map(|t| self.frame(t)).collect()
     }
+}
+
+/// `a · b` with four independent accumulators, so that the compiler can vectorize it.
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let mut acc = [0.0f64; 4];
+    let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
+    let tail: f64 = ca
+        .remainder()
+        .iter()
+        .zip(cb.remainder())
+        .map(|(x, y)| x * y)
+        .sum();
+    for (x, y) in ca.zip(cb) {
+        for l in 0..4 {
+            acc[l] += x[l] * y[l];
+        }
+    }
+    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
 }
