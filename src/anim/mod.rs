@@ -6,7 +6,7 @@
 //! - [`pca`]: PCA by thin SVD, of shapes or of vertex trajectories, reconstruction from k;
 //! - [`quantize`], [`predict`], [`coder`], [`faces`], [`stream`]: the progressive `.ssa`
 //!   stream (quantization by importance, prediction where it pays, adaptive arithmetic
-//!   coding, per-chunk checksums); [`compress`] makes the choices;
+//!   coding, per-chunk checksums); [`mod@compress`] makes the choices;
 //! - [`metrics`], [`report`]: KG and maximum error, bpvf, curves and their PNG plot;
 //! - [`gltf`]: export as morph targets with a weight animation, and import;
 //! - [`curve`]: animations as Catmull–Rom curves through a space of base shapes.
