@@ -1,6 +1,6 @@
 //! `bvh` on the horse (`../shared/data/meshes/horse.obj`, 97k faces, or the file named by
 //! `SHAPESPACE_SHARED_MESHES`): building the hierarchy, closest-point queries (1000
-//! seeded points in the box, per iteration), and the exact self-intersection count. Run
+//! seeded points in the box, and 1000 near the surface, per iteration), and the exact self-intersection count. Run
 //! with `cargo bench --bench bvh -- --warm-up-time 1 --measurement-time 3`.
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
@@ -43,6 +43,25 @@ fn bench(c: &mut Criterion) {
         b.iter(|| {
             queries
                 .iter()
+                .map(|&p| tree.closest_point(p).expect("query").distance)
+                .fold(0.0f64, f64::max)
+        })
+    });
+    // Near the surface, as Hausdorff sampling asks: vertices moved by up to 0.1 % of the
+    // box diagonal.
+    let diagonal = (0..3).map(|i| (hi[i] - lo[i]).powi(2)).sum::<f64>().sqrt();
+    let near: Vec<[f64; 3]> = horse
+        .positions
+        .values()
+        .iter()
+        .step_by(48)
+        .take(1000)
+        .map(|p| p.map(|x| x + rng.random_range(-1e-3..=1e-3) * diagonal))
+        .collect();
+    group.throughput(Throughput::Elements(near.len() as u64));
+    group.bench_function("closest_point_near_surface", |b| {
+        b.iter(|| {
+            near.iter()
                 .map(|&p| tree.closest_point(p).expect("query").distance)
                 .fold(0.0f64, f64::max)
         })
