@@ -9,7 +9,7 @@ use crate::kernel::vec::sub;
 use crate::kernel::Point3;
 
 /// The two one-sided distances between surfaces A and B and their maximum.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
 pub struct Hausdorff {
     /// max over the vertices of A of the distance to the surface B.
     pub a_to_b: f64,

@@ -56,6 +56,9 @@ pub struct MorphArgs {
     /// Output directory.
     #[arg(short, long, value_name = "DIR", default_value = "morph-out")]
     pub output: PathBuf,
+    /// Count the self-intersecting triangle pairs of every frame (exact) into stats.json.
+    #[arg(long)]
+    pub check_intersections: bool,
     /// Print the statistics as one JSON line instead of the summary.
     #[arg(long)]
     pub json: bool,
@@ -240,6 +243,7 @@ pub fn run(args: &MorphArgs) -> Result<(), CliError> {
     let out_opts = OutputOptions {
         kind,
         frames: args.frames as usize,
+        check_intersections: args.check_intersections,
         ..OutputOptions::default()
     };
     let stats = write_dir(
@@ -261,9 +265,11 @@ pub fn run(args: &MorphArgs) -> Result<(), CliError> {
     let last = stats.quality.last();
     print_stdout(&format!(
         "common mesh: {} vertices, {} triangles ({} domain{})\n\
-         wrote {dir}/morph.glb (open it in any glTF viewer: it plays the morph), \
-         {dir}/stats.json and {dir}/frames/0000.obj … {:04}.obj ({} frames, {} path)\n\
-         largest rigidity distortion at the end: {:.3}; total {:.2} s\n",
+         V(0) and V(1) lie within {:.1e} and {:.1e} (relative) of A and B\n\
+         wrote {dir}/morph.glb (open it in any glTF viewer: it plays the morph), {dir}/preview.png \
+         (the frames in a row), {dir}/stats.json and {dir}/frames/0000.obj … {:04}.obj \
+         ({} frames, {} path)\n\
+         median rigidity distortion at the end: {:.3}; total {:.2} s\n",
         stats.common_vertices,
         stats.common_faces,
         if stats.domain == crate::morph::Domain::Sphere {
@@ -276,10 +282,12 @@ pub fn run(args: &MorphArgs) -> Result<(), CliError> {
         } else {
             format!(", B refined by {} splits", m.splits.len())
         },
+        stats.fidelity.a.relative,
+        stats.fidelity.b.relative,
         stats.frames - 1,
         stats.frames,
         kind.name(),
-        last.map_or(0.0, |q| q.rigidity_max),
+        last.map_or(0.0, |q| q.rigidity_median),
         t0.elapsed().as_secs_f64()
     ))
 }

@@ -147,6 +147,9 @@ pub enum MorphError {
     /// The common geometries do not form a shape set (a location outside an input).
     #[error("carrying the geometries to the common mesh: {0}")]
     Geometry(#[from] ShapeSetError),
+    /// Measuring the common mesh against the inputs failed.
+    #[error("measuring the common mesh against the inputs: {0}")]
+    Measure(#[from] crate::bvh::BvhError),
 }
 
 fn align_hint(e: &AlignError) -> &'static str {
@@ -217,6 +220,8 @@ pub enum Stage {
     Overlay,
     /// The common mesh and both geometries on it.
     Common,
+    /// The common geometries measured against the inputs.
+    Measure,
 }
 
 impl Stage {
@@ -229,6 +234,7 @@ impl Stage {
             Stage::Align => "aligning B to A",
             Stage::Overlay => "overlaying the embeddings",
             Stage::Common => "building the common mesh",
+            Stage::Measure => "measuring it against the inputs",
         }
     }
 }
@@ -255,6 +261,8 @@ pub struct Morph {
     pub candidates_failed: usize,
     /// Edges of B split where the alignment needed more room at a feature.
     pub splits: Vec<Split>,
+    /// Hausdorff distances of V0 to A and of V1 to B.
+    pub fidelity: quality::Fidelity,
     /// Seconds per stage, in order.
     pub seconds: Vec<(Stage, f64)>,
 }
@@ -497,6 +505,9 @@ pub fn sphere_morph(
     let (common, shapes) = timed(&mut seconds, progress, Stage::Common, |_| {
         common_shapes(&o, &a.topology, &a.positions, &refined.topology, &b_positions)
     })?;
+    let fidelity = timed(&mut seconds, progress, Stage::Measure, |_| {
+        measure(&shapes, &a, &b)
+    })?;
     Ok(Morph {
         domain: Domain::Sphere,
         shapes,
@@ -507,8 +518,15 @@ pub fn sphere_morph(
         candidate,
         candidates_failed,
         splits: refined.splits,
+        fidelity,
         seconds,
     })
+}
+
+/// [`quality::fidelity`] of a common shape set.
+fn measure(shapes: &ShapeSet, a: &Mesh, b: &Mesh) -> Result<quality::Fidelity, MorphError> {
+    let g = shapes.geometries();
+    Ok(quality::fidelity(shapes.topology(), &g[0], &g[1], a, b)?)
 }
 
 /// The common mesh of an overlay and both inputs' geometries on it.
@@ -611,6 +629,7 @@ pub fn disk_morph(
     let (common, shapes) = timed(&mut seconds, progress, Stage::Common, |_| {
         common_shapes(&o, &a.topology, &a.positions, &b.topology, &b.positions)
     })?;
+    let fidelity = timed(&mut seconds, progress, Stage::Measure, |_| measure(&shapes, a, b))?;
     Ok(Morph {
         domain: Domain::Disk,
         shapes,
@@ -621,6 +640,7 @@ pub fn disk_morph(
         candidate: None,
         candidates_failed: 0,
         splits: Vec::new(),
+        fidelity,
         seconds,
     })
 }

@@ -2,8 +2,8 @@
 //!
 //! The directory holds `frames/0000.obj` … (one OBJ per sampled frame, the first V(0),
 //! the last V(1)), `morph.glb` (the common mesh with V(0) as base, one morph target per
-//! later frame and an animation of the weights that plays them), and `stats.json` (what
-//! [`MorphStats`] holds). Everything is written into a temporary directory beside the
+//! later frame and an animation of the weights that plays them), `preview.png` (frames
+//! side by side from one camera) and `stats.json` (what [`MorphStats`] holds). Everything is written into a temporary directory beside the
 //! destination, which is renamed onto it only when every file is complete; a run that
 //! fails leaves the destination as it was.
 
@@ -42,6 +42,12 @@ pub enum OutputError {
     /// Evaluating the path failed.
     #[error("evaluating the path: {0}")]
     Path(#[from] PathError),
+    /// Drawing the preview failed.
+    #[error("drawing preview.png: {0}")]
+    Render(#[from] crate::render::RenderError),
+    /// Counting self-intersections failed.
+    #[error("counting self-intersections: {0}")]
+    Bvh(#[from] crate::bvh::BvhError),
     /// Encoding the statistics failed.
     #[error("encoding stats.json: {0}")]
     Json(#[from] serde_json::Error),
@@ -56,6 +62,10 @@ pub struct OutputOptions {
     pub frames: usize,
     /// Seconds the glTF animation takes from V(0) to V(1).
     pub duration: f32,
+    /// Frames drawn side by side in `preview.png` (evenly spaced in t).
+    pub preview_frames: usize,
+    /// Count the self-intersecting triangle pairs of every frame (exact).
+    pub check_intersections: bool,
 }
 
 impl Default for OutputOptions {
@@ -64,6 +74,8 @@ impl Default for OutputOptions {
             kind: PathKind::Arap,
             frames: 30,
             duration: 3.0,
+            preview_frames: 8,
+            check_intersections: false,
         }
     }
 }
@@ -97,7 +109,9 @@ pub struct MorphStats {
     pub seconds: Vec<(String, f64)>,
     /// Milliseconds per frame evaluation (mean over the frames).
     pub frame_ms: f64,
-    /// Per frame: rigidity distortion, area, volume.
+    /// Hausdorff distances of V(0) to A and V(1) to B.
+    pub fidelity: super::quality::Fidelity,
+    /// Per frame: rigidity distortion, area, volume (and self-intersections if counted).
     pub quality: Vec<FrameQuality>,
 }
 
@@ -230,7 +244,13 @@ pub fn write_dir(
 
     progress("sampling the frames");
     let start = Instant::now();
-    let (frames, quality, frame_ms) = sample(morph, path, opts.frames)?;
+    let (frames, mut quality, frame_ms) = sample(morph, path, opts.frames)?;
+    if opts.check_intersections {
+        progress("counting self-intersections");
+        for (q, f) in quality.iter_mut().zip(&frames) {
+            q.self_intersections = Some(crate::bvh::self_intersection_count(topology, f)?);
+        }
+    }
     let frames_seconds = start.elapsed().as_secs_f64();
 
     progress("writing the frames and morph.glb");
@@ -245,6 +265,21 @@ pub fn write_dir(
         .enumerate()
         .try_for_each(|(k, f)| write_obj(frame_dir.join(format!("{k:04}.obj")), topology, f))?;
     write_glb(&root.join("morph.glb"), topology, &frames, opts)?;
+    progress("drawing preview.png");
+    let shown = opts.preview_frames.clamp(2, 64);
+    let preview: Vec<VertexData<Point3>> = (0..shown)
+        .map(|i| {
+            let mut buf = vec![[0.0; 3]; topology.vertex_count()];
+            path.eval_into(i as f64 / (shown - 1) as f64, &mut buf)
+                .map(|()| VertexData::from_vec(buf))
+        })
+        .collect::<Result<_, _>>()?;
+    let render = crate::render::RenderOptions {
+        width: 240,
+        height: 240,
+        ..crate::render::RenderOptions::default()
+    };
+    crate::render::strip_png(root.join("preview.png"), topology, &preview, &render)?;
     extra(&root, &frames)?;
 
     let mut seconds: Vec<(String, f64)> = morph
@@ -269,6 +304,7 @@ pub fn write_dir(
         splits: morph.splits.len(),
         seconds,
         frame_ms,
+        fidelity: morph.fidelity,
         quality,
     };
     let json = serde_json::to_string_pretty(&stats)? + "\n";
@@ -289,6 +325,7 @@ fn stage_name(s: Stage) -> &'static str {
         Stage::Align => "align",
         Stage::Overlay => "overlay",
         Stage::Common => "common",
+        Stage::Measure => "measure",
     }
 }
 

@@ -7,9 +7,10 @@
 
 use rayon::prelude::*;
 
+use crate::bvh::{hausdorff, BvhError, Hausdorff, TriangleBvh};
 use crate::kernel::linalg::polar3;
 use crate::kernel::{vec, Point3};
-use crate::mesh::Topology;
+use crate::mesh::{Mesh, Topology, VertexData};
 use crate::paths::triangle_map;
 
 /// Measures of one frame.
@@ -30,6 +31,41 @@ pub struct FrameQuality {
     pub area: f64,
     /// Signed volume (meaningful for closed meshes).
     pub volume: f64,
+    /// Pairs of triangles that intersect (exact), when counted.
+    pub self_intersections: Option<usize>,
+}
+
+/// How faithfully the common mesh carries both inputs: the Hausdorff distance between
+/// V0 and A and between V1 and B (from vertices, closest points on the other surface).
+/// Both should be at rounding level, since every common vertex lies on the input's
+/// surface by construction.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct Fidelity {
+    /// V0 against A.
+    pub a: Hausdorff,
+    /// V1 against B.
+    pub b: Hausdorff,
+}
+
+/// The [`Fidelity`] of common geometries `v0`, `v1` on `topology` to the inputs.
+///
+/// # Errors
+/// [`BvhError`] if a hierarchy cannot be built (a non-finite coordinate).
+pub fn fidelity(
+    topology: &Topology,
+    v0: &VertexData<Point3>,
+    v1: &VertexData<Point3>,
+    a: &Mesh,
+    b: &Mesh,
+) -> Result<Fidelity, BvhError> {
+    let common0 = TriangleBvh::new(topology, v0)?;
+    let common1 = TriangleBvh::new(topology, v1)?;
+    let ta = TriangleBvh::new(&a.topology, &a.positions)?;
+    let tb = TriangleBvh::new(&b.topology, &b.positions)?;
+    Ok(Fidelity {
+        a: hausdorff(&common0, &ta)?,
+        b: hausdorff(&common1, &tb)?,
+    })
 }
 
 /// The measures of `frame` (time `t`) against the rest geometry `v0`.
@@ -69,6 +105,7 @@ pub fn frame_quality(topology: &Topology, v0: &[Point3], frame: &[Point3], t: f6
         rigidity_max: sorted.last().copied().unwrap_or(0.0),
         area: per_face.iter().map(|x| x.1).sum(),
         volume: per_face.iter().map(|x| x.2).sum(),
+        self_intersections: None,
     }
 }
 

@@ -134,4 +134,3 @@ fn skip_validator(why: &str) {
     );
     println!("skipped: {why}");
 }
-
