@@ -6,8 +6,8 @@
 //! topology (disks, holes, tubes, spheres, tori, several components), written here as OFF,
 //! OBJ (with polygons, texture references and comments) and PLY.
 //!
-//! Skipped (with a note) when the oracle is not built; `SHAPESPACE_REQUIRE_ORACLES=1`
-//! makes that a failure (CI sets it).
+//! A missing oracle or missing shared meshes fail the test; `SHAPESPACE_REQUIRE_ORACLES=0`
+//! turns that into a skip (with a note).
 
 mod common;
 

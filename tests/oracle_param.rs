@@ -118,7 +118,7 @@ fn disk_parameterization_agrees_with_cgal() {
     let dir = tempfile::tempdir().expect("tempdir");
     let mut compared = 0;
     for path in common::shared_meshes() {
-        let Ok(mesh) = io::load(&path) else { continue };
+        let mesh = common::load_shared(&path);
         if !TopologySummary::of(&mesh.topology).is_disk() {
             continue;
         }

@@ -8,13 +8,24 @@ pub fn repo_root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
 
-/// `../shared/data/meshes` beside the checkout (read from there, never copied).
+/// `../shared/data/meshes` beside the checkout (read from there, never copied), or
+/// `$SHAPESPACE_MESH_DIR` if set (for a checkout that lives elsewhere).
 pub fn shared_meshes_dir() -> PathBuf {
-    repo_root().join("..").join("shared").join("data").join("meshes")
+    std::env::var_os("SHAPESPACE_MESH_DIR").map_or_else(
+        || repo_root().join("..").join("shared").join("data").join("meshes"),
+        PathBuf::from,
+    )
 }
 
-/// All mesh files in the shared data folder, sorted by name. Empty (with a note) if the
-/// folder is absent; with `SHAPESPACE_REQUIRE_ORACLES` set its absence is a failure.
+/// Whether the oracles and the shared meshes are required: yes, unless the environment
+/// sets `SHAPESPACE_REQUIRE_ORACLES=0`. A test that depends on them then cannot pass by
+/// comparing nothing.
+pub fn oracles_required() -> bool {
+    std::env::var_os("SHAPESPACE_REQUIRE_ORACLES").is_none_or(|v| v != "0")
+}
+
+/// All mesh files in the shared data folder, sorted by name. A missing or empty folder
+/// fails the test unless [`oracles_required`] is off (then: empty, with a note).
 pub fn shared_meshes() -> Vec<PathBuf> {
     let dir = shared_meshes_dir();
     let mut files: Vec<PathBuf> = match std::fs::read_dir(&dir) {
@@ -22,16 +33,24 @@ pub fn shared_meshes() -> Vec<PathBuf> {
             .filter_map(|e| e.ok().map(|e| e.path()))
             .filter(|p| is_mesh_file(p))
             .collect(),
-        Err(_) => {
-            if std::env::var_os("SHAPESPACE_REQUIRE_ORACLES").is_some() {
-                panic!("shared meshes required but {} is missing", dir.display());
-            }
-            eprintln!("skipped: shared meshes not found at {}", dir.display());
-            Vec::new()
-        }
+        Err(_) => Vec::new(),
     };
+    if files.is_empty() {
+        assert!(
+            !oracles_required(),
+            "no shared meshes at {} (set SHAPESPACE_REQUIRE_ORACLES=0 to run without them)",
+            dir.display()
+        );
+        eprintln!("skipped: shared meshes not found at {}", dir.display());
+    }
     files.sort();
     files
+}
+
+/// The shared mesh at `path`, loaded; a file that fails to load fails the test (the
+/// shared meshes are all valid, see `tests/io.rs`).
+pub fn load_shared(path: &Path) -> shapespace::mesh::Mesh {
+    shapespace::mesh::io::load(path).unwrap_or_else(|e| panic!("shared mesh failed to load: {e}"))
 }
 
 fn is_mesh_file(p: &Path) -> bool {
@@ -46,9 +65,8 @@ fn is_mesh_file(p: &Path) -> bool {
 
 /// The oracle binary `tests/oracles/bin/NAME` built by `tests/oracles/build.sh`.
 ///
-/// Returns `None` (and prints that the test was skipped) when it is absent, unless the
-/// environment variable `SHAPESPACE_REQUIRE_ORACLES` is set (as CI does): then a missing
-/// oracle fails the test.
+/// A missing oracle fails the test unless [`oracles_required`] is off
+/// (`SHAPESPACE_REQUIRE_ORACLES=0`); then `None`, with a note that the test was skipped.
 pub fn oracle(name: &str) -> Option<PathBuf> {
     let dir = std::env::var_os("SHAPESPACE_ORACLE_DIR")
         .map(PathBuf::from)
@@ -57,12 +75,12 @@ pub fn oracle(name: &str) -> Option<PathBuf> {
     if path.is_file() {
         return Some(path);
     }
-    if std::env::var_os("SHAPESPACE_REQUIRE_ORACLES").is_some() {
-        panic!(
-            "oracle {name} is required (SHAPESPACE_REQUIRE_ORACLES) but {} is missing",
-            path.display()
-        );
-    }
+    assert!(
+        !oracles_required(),
+        "oracle {name} is missing at {} (run tests/oracles/build.sh, or set \
+         SHAPESPACE_REQUIRE_ORACLES=0 to skip)",
+        path.display()
+    );
     eprintln!("skipped: oracle {name} not built (run tests/oracles/build.sh)");
     None
 }
