@@ -379,6 +379,25 @@ fn verify(topology: &Topology, dirs: &VertexData<Point3>, map: &'static str) -> 
 
 // ---- star ----------------------------------------------------------------------------
 
+/// Factors `(down, up)`, each a pair of powers of two applied in turn (one factor cannot
+/// reach 2^±1074), with `p · down` having its largest |coordinate| in [1, 2) over all `p`
+/// and `up` the inverse (`[1, 1]` pairs for all-zero or non-finite input).
+fn power_of_two_scale(points: &[Point3]) -> ([f64; 2], [f64; 2]) {
+    let max = points
+        .iter()
+        .flatten()
+        .fold(0.0f64, |m, x| if x.is_finite() { m.max(x.abs()) } else { m });
+    if max == 0.0 {
+        return ([1.0, 1.0], [1.0, 1.0]);
+    }
+    let e = max.log2().floor() as i32;
+    let half = -e / 2;
+    (
+        [2f64.powi(half), 2f64.powi(-e - half)],
+        [2f64.powi(-half), 2f64.powi(e + half)],
+    )
+}
+
 /// Central projection from a kernel point: see the module doc.
 ///
 /// # Errors
@@ -388,16 +407,24 @@ pub fn star(mesh: &Mesh) -> Result<(VertexData<Point3>, SphereMap), SphereError>
     require_sphere(topo)?;
     let pos = &mesh.positions;
     let n = pos.len() as f64;
+    // The centroid's sum and the volume's triple products are formed in coordinates
+    // scaled by a power of two (exact up to subnormals) that brings the largest |coordinate|
+    // to [1, 2), so they neither overflow nor underflow at any input scale.
+    let (down, up) = power_of_two_scale(pos.values());
+    let scaled = |p: Point3| vec::scale(vec::scale(p, down[0]), down[1]);
     let mut centroid = [0.0; 3];
     for p in pos.values() {
-        centroid = vec::add(centroid, *p);
+        centroid = vec::add(centroid, scaled(*p));
     }
-    let centroid = vec::scale(centroid, 1.0 / n);
+    let centroid_scaled = vec::scale(centroid, 1.0 / n);
+    let centroid = vec::scale(vec::scale(centroid_scaled, up[0]), up[1]);
     // Orientation of the surface: signed volume relative to the centroid. This float only
     // picks which half-spaces to ask for; every face is then tested exactly.
     let mut volume = 0.0;
     for f in topo.faces() {
-        let [a, b, c] = topo.triangle(f).map(|v| vec::sub(pos[v], centroid));
+        let [a, b, c] = topo
+            .triangle(f)
+            .map(|v| vec::sub(scaled(pos[v]), centroid_scaled));
         volume += vec::dot(a, vec::cross(b, c));
     }
     let inward = volume < 0.0;
