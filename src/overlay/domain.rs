@@ -109,9 +109,11 @@ impl Domain for Plane {
     }
 
     fn crossing(a0: Point2, a1: Point2, b0: Point2, b1: Point2) -> (Point2, f64, f64) {
-        let da = [a1[0] - a0[0], a1[1] - a0[1]];
-        let db = [b1[0] - b0[0], b1[1] - b0[1]];
-        let w = [b0[0] - a0[0], b0[1] - a0[1]];
+        let [da, db, w] = scaled_together([
+            [a1[0] - a0[0], a1[1] - a0[1]],
+            [b1[0] - b0[0], b1[1] - b0[1]],
+            [b0[0] - a0[0], b0[1] - a0[1]],
+        ]);
         let den = da[0] * db[1] - da[1] * db[0];
         let ta = ((w[0] * db[1] - w[1] * db[0]) / den).clamp(0.0, 1.0);
         let tb = ((w[0] * da[1] - w[1] * da[0]) / den).clamp(0.0, 1.0);
@@ -125,17 +127,21 @@ impl Domain for Plane {
     }
 
     fn parameter(a0: Point2, a1: Point2, x: Point2) -> f64 {
-        let d = [a1[0] - a0[0], a1[1] - a0[1]];
+        let [d, e] = scaled_together([[a1[0] - a0[0], a1[1] - a0[1]], [x[0] - a0[0], x[1] - a0[1]]]);
         let len2 = d[0] * d[0] + d[1] * d[1];
-        (((x[0] - a0[0]) * d[0] + (x[1] - a0[1]) * d[1]) / len2).clamp(0.0, 1.0)
+        ((e[0] * d[0] + e[1] * d[1]) / len2).clamp(0.0, 1.0)
     }
 
     fn barycentric(a: Point2, b: Point2, c: Point2, x: Point2) -> [f64; 3] {
+        // Relative to x, scaled together: the areas' ratios are unchanged, and their
+        // products can neither overflow nor underflow.
+        let [a, b, c] = scaled_together([a, b, c].map(|p| [p[0] - x[0], p[1] - x[1]]));
         let area =
             |p: Point2, q: Point2, r: Point2| (q[0] - p[0]) * (r[1] - p[1]) - (q[1] - p[1]) * (r[0] - p[0]);
         let total = area(a, b, c);
-        let la = area(x, b, c) / total;
-        let lb = area(a, x, c) / total;
+        let origin = [0.0, 0.0];
+        let la = area(origin, b, c) / total;
+        let lb = area(a, origin, c) / total;
         [la, lb, 1.0 - la - lb]
     }
 
@@ -225,6 +231,28 @@ impl Domain for Sphere {
     fn to_xyz(p: Point3) -> Point3 {
         vec::normalize(p)
     }
+}
+
+/// The vectors times one power of two that brings their largest |component| into
+/// [1, 2) (unchanged if all are zero or any is non-finite), so that products of them
+/// neither overflow nor underflow; ratios of such products are unchanged.
+fn scaled_together<const K: usize>(v: [Point2; K]) -> [Point2; K] {
+    let max = |v: &[Point2; K]| v.iter().flatten().fold(0.0f64, |m, x| m.max(x.abs()));
+    let m = max(&v);
+    if m == 0.0 || !m.is_finite() {
+        return v;
+    }
+    let times = |v: [Point2; K], s: f64| v.map(|p| [p[0] * s, p[1] * s]);
+    // One pre-step keeps the final factor's exponent in the normal range.
+    let v = if m >= 2f64.powi(600) {
+        times(v, 2f64.powi(-600))
+    } else if m < 2f64.powi(-600) {
+        times(v, 2f64.powi(600))
+    } else {
+        v
+    };
+    let exp = ((max(&v).to_bits() >> 52) & 0x7ff) as i64 - 1023;
+    times(v, f64::from_bits(((1023 - exp) as u64) << 52))
 }
 
 /// [`Sphere::parameter`] of the unit vector `ux` along the arc between unit vectors `u0`

@@ -167,9 +167,14 @@ fn check_sphere(topo: &Topology, pos: &[Point3], name: char) -> Result<(), Overl
     Ok(())
 }
 
-/// The frame both planar inputs are closed against: corners that are powers of two,
-/// far outside the bounding square of both inputs.
-pub(crate) fn plane_frame(a: &Mesh, b: &Mesh) -> [Point2; 3] {
+/// `2^k` as the product of two powers of two (one alone cannot reach 2^±1074).
+fn two_to(k: i32) -> [f64; 2] {
+    [2f64.powi(k / 2), 2f64.powi(k - k / 2)]
+}
+
+/// The exponent `k` of the frame's scale `r = 2^k`: the smallest power of two at least
+/// the largest |coordinate| of both inputs (2^0 when all are zero), times 2.
+fn frame_exponent(a: &Mesh, b: &Mesh) -> i32 {
     let m = a
         .positions
         .values()
@@ -177,11 +182,22 @@ pub(crate) fn plane_frame(a: &Mesh, b: &Mesh) -> [Point2; 3] {
         .chain(b.positions.values())
         .flat_map(|p| [p[0].abs(), p[1].abs()])
         .filter(|x| x.is_finite())
-        .fold(1.0f64, f64::max);
+        .fold(0.0f64, f64::max);
+    if m == 0.0 {
+        return 1;
+    }
+    m.log2().ceil() as i32 + 1
+}
+
+/// The frame both planar inputs are closed against: corners that are powers of two,
+/// far outside the bounding square of both inputs (and as close as that allows, so that
+/// tiny inputs get a tiny frame).
+pub(crate) fn plane_frame(a: &Mesh, b: &Mesh) -> [Point2; 3] {
     // r = 2^k ≥ m; the triangle (−2r, −2r), (6r, −2r), (−2r, 6r) contains [−r, r]² in
     // its interior (its hypotenuse x + y = 4r stays clear of the corner (r, r)).
-    let r = 2f64.powi(m.log2().ceil() as i32 + 1);
-    [[-2.0 * r, -2.0 * r], [6.0 * r, -2.0 * r], [-2.0 * r, 6.0 * r]]
+    let [h0, h1] = two_to(frame_exponent(a, b));
+    let (lo, hi) = (-2.0 * h0 * h1, 6.0 * h0 * h1);
+    [[lo, lo], [hi, lo], [lo, hi]]
 }
 
 /// Validates a planar embedding and closes it against `frame`.
@@ -218,16 +234,27 @@ fn close_plane(
     let mut cdt: ConstrainedDelaunayTriangulation<SpadePoint<f64>> = ConstrainedDelaunayTriangulation::new();
     let mut handle_of = vec![None; n];
     let mut vertex_of = Vec::new(); // spade handle index → our vertex id (n.. for frame)
-    let insert = |cdt: &mut ConstrainedDelaunayTriangulation<SpadePoint<f64>>, p: Point2| {
-        cdt.insert(SpadePoint::new(p[0], p[1]))
-            .map_err(|_| OverlayError::BadCoordinate {
-                mesh: name,
-                vertex: VertexId::NONE,
-                reason: "coordinate out of the range exact predicates support",
-            })
+                                    // spade accepts magnitudes in about [2^-142, 2^201] only: it triangulates the points
+                                    // scaled by a power of two (exact unless far below the frame) that brings the frame to
+                                    // [-2, 6]. Its positions are never read back, and the fill it proposes is checked
+                                    // exactly on the input coordinates below.
+    let unit = {
+        let k = (frame[1][0] / 6.0).log2().round() as i32;
+        two_to(-k)
     };
+    let insert =
+        |cdt: &mut ConstrainedDelaunayTriangulation<SpadePoint<f64>>, p: Point2, vertex: VertexId| {
+            let q = p.map(|x| x * unit[0] * unit[1]);
+            cdt.insert(SpadePoint::new(q[0], q[1]))
+                .map_err(|_| OverlayError::BadCoordinate {
+                    mesh: name,
+                    vertex,
+                    reason: "coordinate more than 2^142 below the largest of both inputs, which the \
+                         boundary fill cannot place",
+                })
+        };
     for (i, &c) in frame.iter().enumerate() {
-        let h = insert(&mut cdt, c)?;
+        let h = insert(&mut cdt, c, VertexId::NONE)?;
         debug_assert_eq!(h.index(), i);
         vertex_of.push(VertexId((n + i) as u32));
     }
@@ -237,7 +264,7 @@ fn close_plane(
         .collect();
     for &h in &boundary {
         let v = topo.origin(h);
-        let sh = insert(&mut cdt, pos[v.index()])?;
+        let sh = insert(&mut cdt, pos[v.index()], v)?;
         if sh.index() != vertex_of.len() {
             // spade merged it with an earlier point: two boundary vertices coincide.
             let other = vertex_of[sh.index()];
