@@ -324,7 +324,6 @@ mod tests {
             b"OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n",
             b"OFF 3 1\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2",
             b"COFF\r\n3 1 3\r\n0 0 0 1 1 1\r\n1e0 0 0\r\n0 1 nan\r\n3 0 1 2 255 0 0\r\n",
-            b"OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n2 0 1\n# edges follow\n\n",
             b"# a comment before the keyword\n\nOFF\n# and before the counts\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n",
         ];
         for text in plain {
@@ -342,6 +341,8 @@ mod tests {
             b"OFF\n3 1 0\n0 0 0\n1 0 0\n0 1\n3 0 1 2\n",
             b"OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 -2\n",
             b"OFF\n3 2 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n",
+            // Lines after the declared faces: refused by the streaming reader.
+            b"OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n2 0 1\n# edges follow\n\n",
             b"OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 4294967296\n",
             b"OFF\n3 18446744073709551615 0\n0 0 0\n",
             b"OFF\n",
