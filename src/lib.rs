@@ -16,6 +16,7 @@
 pub mod align;
 pub mod alloc;
 pub mod cli;
+pub mod dissect;
 pub mod gen;
 pub mod kernel;
 pub mod mesh;

@@ -10,8 +10,10 @@ use clap::{Parser, Subcommand};
 pub mod align;
 pub mod check_embedding;
 pub mod demo;
+pub mod dissect;
 pub mod gen;
 pub mod info;
+pub mod morph2d;
 pub mod orient;
 pub mod overlay;
 pub mod param;
@@ -73,6 +75,10 @@ pub enum Command {
     Align(align::AlignArgs),
     /// Make every closed component face outward (exact volume sign), or reverse all faces.
     Orient(orient::OrientArgs),
+    /// Compatible triangulations of two simple polygons (isomorphic dissection).
+    Dissect(dissect::DissectArgs),
+    /// Morph two simple polygons through their compatible triangulation (SVG, PNG, stats).
+    Morph2d(morph2d::Morph2dArgs),
 }
 
 /// Runs a parsed command line.
@@ -89,5 +95,7 @@ pub fn run(cli: &Cli) -> Result<(), CliError> {
         Command::Overlay(a) => overlay::run(a),
         Command::Align(a) => align::run(a),
         Command::Orient(a) => orient::run(a),
+        Command::Dissect(a) => dissect::run(a),
+        Command::Morph2d(a) => morph2d::run(a),
     }
 }
