@@ -19,6 +19,7 @@ use crate::kernel::{Point2, Point3, Sign};
 use crate::mesh::{Mesh, Topology, VertexData};
 use crate::overlay::{overlay_plane, Location};
 use crate::param::check::{check_disk, simple_polygon};
+use rayon::prelude::*;
 use std::time::Instant;
 
 /// Which boundary vertices correspond.
@@ -114,6 +115,55 @@ impl Dissection {
         })
     }
 
+    /// The construction's check, exact and complete but cheaper than [`Self::new`]: the
+    /// boundary points are those of two [`Polygon`]s, already known to be simple, so it
+    /// remains to check the topology (a disk whose boundary is `0..n` in order, at exactly
+    /// the polygons' points) and every triangle's orientation in both geometries (the
+    /// degree argument of [`check_disk`] then makes both embeddings).
+    fn of_polygons(
+        topology: Topology,
+        a: VertexData<Point2>,
+        b: VertexData<Point2>,
+        pa: &Polygon,
+        pb: &Polygon,
+        stats: DissectStats,
+    ) -> Result<Dissection, DissectError> {
+        let n = pa.len();
+        let ring = crate::param::disk::boundary_loop(&topology).unwrap_or_default();
+        let k = ring.len();
+        let ordered = topology.is_disk()
+            && k == n
+            && ring.first().map(|v| v.index()) == Some(0)
+            && (0..k).all(|i| ring[(k - i) % k].index() == i);
+        if !ordered
+            || a.values()[..n.min(a.len())] != *pa.points()
+            || b.values()[..n.min(b.len())] != *pb.points()
+        {
+            return Err(invalid(
+                'A',
+                "boundary is not the polygons' vertices 0..n in order",
+            ));
+        }
+        let tris = topology.triangles();
+        for (g, name) in [(&a, 'A'), (&b, 'B')] {
+            let g = g.values();
+            let bad = tris
+                .par_iter()
+                .filter(|t| orient2d(g[t[0] as usize], g[t[1] as usize], g[t[2] as usize]) != Sign::Positive)
+                .count();
+            if bad > 0 {
+                return Err(invalid(name, format!("{bad} triangle(s) not counterclockwise")));
+            }
+        }
+        Ok(Dissection {
+            topology,
+            a,
+            b,
+            boundary: n,
+            stats,
+        })
+    }
+
     /// Number of Steiner (interior) vertices.
     pub fn steiner(&self) -> usize {
         self.topology.vertex_count() - self.boundary
@@ -142,9 +192,7 @@ pub fn corresponding_boundaries(
             if na != nb {
                 return Err(DissectError::CountMismatch { a: na, b: nb });
             }
-            let mut pb = b.points().to_vec();
-            pb.rotate_left(k % nb);
-            Ok((a.clone(), Polygon::new(pb, 'B')?))
+            Ok((a.clone(), b.rotated(k % nb)))
         }
         Correspondence::Pairs(pairs) => {
             let pairs = normalised_pairs(a, b, pairs)?;
@@ -379,11 +427,12 @@ pub(crate) fn dissect_triangulated(
         seconds_overlay: (t2 - t1).as_secs_f64(),
         seconds_check: 0.0,
     };
-    let mut d = Dissection::new(
+    let mut d = Dissection::of_polygons(
         topology,
         VertexData::from_vec(xa),
         VertexData::from_vec(xb),
-        n,
+        pa,
+        pb,
         stats,
     )?;
     d.stats.seconds_check = t2.elapsed().as_secs_f64();

@@ -42,6 +42,9 @@ pub struct ImproveStats {
     pub seconds: f64,
 }
 
+/// Passes of the Steiner reduction at most.
+const REDUCE_PASSES: usize = 6;
+
 /// Which stages [`improve`] runs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct ImproveOptions {
@@ -286,7 +289,9 @@ pub fn improve(d: &Dissection, opts: &ImproveOptions) -> Result<(Dissection, Imp
     let (min_before, mean_before) = w.angles();
     let nv = w.star.len() as u32;
     if opts.reduce {
-        loop {
+        // A failed attempt leaves its flips in place, so later passes find new chances;
+        // the first passes remove nearly all that can be, and a few bound the cost.
+        for _ in 0..REDUCE_PASSES {
             let mut removed = 0;
             for v in w.boundary as u32..nv {
                 if !w.star[v as usize].is_empty() && w.try_remove(v) {

@@ -7,8 +7,8 @@
 //!   multipliers); the interior is the mean value embedding of that boundary.
 //! - `arap` (Alexa, Cohen-Or, Levin 2000): each triangle's affine map A = R(α)·S (polar),
 //!   interpolated as R(tα)·((1 − t)I + tS) with the angles made continuous over the dual
-//!   graph; vertices are the least-squares fit of all triangles, one matrix for every t,
-//!   factored once. The translation is fixed by moving the vertex centroid linearly.
+//!   graph; vertices are the least-squares fit of all triangles (weighted by area), one
+//!   matrix for every t, factored once. The translation is fixed by moving the vertex centroid linearly.
 //! - `arap-symmetric` (§4.4.6): the interpolated triangle R(tα)((1 − t)I + tS)·P is the
 //!   same whether one starts from A or from B (a short computation with the polar
 //!   decomposition of A⁻¹), but the fit measures errors relative to A's triangles; the
@@ -217,14 +217,19 @@ struct Arap {
     stretch: Vec<Matrix2<f64>>,
     /// The inverse map B → A's linear part (symmetric target relative to B).
     inverse: Vec<Matrix2<f64>>,
+    /// √area of each triangle in A and in B (the gradients carry it already).
+    weight: Vec<[f64; 2]>,
     centroid: [Point2; 2],
     spd: Spd,
     vertices: usize,
 }
 
-/// The gradient rows of the map from triangle `p` to any triangle: linear part
-/// = Σ_i v_i ⊗ G_i.
-fn gradients(p: [Point2; 3]) -> Option<([[f64; 2]; 3], Matrix2<f64>)> {
+/// The gradient rows of the map from triangle `p` to any triangle (linear part
+/// = Σ_i v_i ⊗ G_i), each scaled by √area so that the fit weights triangles by their
+/// area: the normal matrix is then the cotangent Laplacian, whose entries grow like
+/// 1/angle for slivers (unweighted they grow like 1/area², and the factorization fails
+/// on the slivers that crossings make).
+fn gradients(p: [Point2; 3]) -> Option<([[f64; 2]; 3], Matrix2<f64>, f64)> {
     let m = Matrix2::new(
         p[1][0] - p[0][0],
         p[2][0] - p[0][0],
@@ -233,9 +238,10 @@ fn gradients(p: [Point2; 3]) -> Option<([[f64; 2]; 3], Matrix2<f64>)> {
     );
     let inv = m.try_inverse()?;
     // Linear part = [v1 − v0, v2 − v0] · inv: row r of inv belongs to v_{r+1}.
-    let g1 = [inv[(0, 0)], inv[(0, 1)]];
-    let g2 = [inv[(1, 0)], inv[(1, 1)]];
-    Some(([[-g1[0] - g2[0], -g1[1] - g2[1]], g1, g2], m))
+    let w = (0.5 * m.determinant().abs()).sqrt();
+    let g1 = [w * inv[(0, 0)], w * inv[(0, 1)]];
+    let g2 = [w * inv[(1, 0)], w * inv[(1, 1)]];
+    Some(([[-g1[0] - g2[0], -g1[1] - g2[1]], g1, g2], m, w))
 }
 
 impl Arap {
@@ -248,12 +254,14 @@ impl Arap {
         let mut angle = Vec::with_capacity(triangles.len());
         let mut stretch = Vec::with_capacity(triangles.len());
         let mut inverse = Vec::with_capacity(triangles.len());
+        let mut weight = Vec::with_capacity(triangles.len());
         for (k, t) in triangles.iter().enumerate() {
             let degenerate = |reason| DissectError::Degenerate { triangle: k, reason };
             let pa = t.map(|v| a[v as usize]);
             let pb = t.map(|v| b[v as usize]);
-            let (ga, ma) = gradients(pa).ok_or(degenerate("degenerate in A"))?;
-            let (gb, mb) = gradients(pb).ok_or(degenerate("degenerate in B"))?;
+            let (ga, ma, wa) = gradients(pa).ok_or(degenerate("degenerate in A"))?;
+            let (gb, mb, wb) = gradients(pb).ok_or(degenerate("degenerate in B"))?;
+            weight.push([wa, wb]);
             let inv_a = ma.try_inverse().ok_or(degenerate("degenerate in A"))?;
             let inv_b = mb.try_inverse().ok_or(degenerate("degenerate in B"))?;
             let map = mb * inv_a;
@@ -295,6 +303,7 @@ impl Arap {
             angle,
             stretch,
             inverse,
+            weight,
             centroid: [centroid(a), centroid(b)],
             spd,
             vertices: nv,
@@ -319,9 +328,10 @@ impl Arap {
                     }
                 }
             };
-            add(&self.grad_a[k], &target);
+            let [wa, wb] = self.weight[k];
+            add(&self.grad_a[k], &(target * wa));
             if let Some(gb) = self.grad_b.get(k) {
-                add(gb, &(target * self.inverse[k]));
+                add(gb, &(target * self.inverse[k] * wb));
             }
         }
         self.spd.solve(&mut rhs, 2);

@@ -50,6 +50,18 @@ impl Polygon {
         Ok(Polygon { points, reversed })
     }
 
+    /// The same polygon with vertex `k` first (simplicity does not depend on where the
+    /// cycle starts, so nothing is re-checked).
+    pub fn rotated(&self, k: usize) -> Polygon {
+        let mut points = self.points.clone();
+        let n = points.len();
+        points.rotate_left(k % n);
+        Polygon {
+            points,
+            reversed: self.reversed,
+        }
+    }
+
     /// The vertices, counterclockwise.
     pub fn points(&self) -> &[Point2] {
         &self.points
