@@ -18,6 +18,7 @@ pub mod alloc;
 pub mod anim;
 pub mod bvh;
 pub mod cli;
+pub mod dissect;
 pub mod gen;
 pub mod kernel;
 pub mod mesh;

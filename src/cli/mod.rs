@@ -11,9 +11,11 @@ pub mod align;
 pub mod anim;
 pub mod check_embedding;
 pub mod demo;
+pub mod dissect;
 pub mod gen;
 pub mod info;
 pub mod morph;
+pub mod morph2d;
 pub mod orient;
 pub mod overlay;
 pub mod param;
@@ -79,6 +81,10 @@ pub enum Command {
     Morph(morph::MorphArgs),
     /// Animations in shape space: compress, decompress, glTF, curves, report.
     Anim(anim::AnimArgs),
+    /// Compatible triangulations of two simple polygons (isomorphic dissection).
+    Dissect(dissect::DissectArgs),
+    /// Morph two simple polygons through their compatible triangulation (SVG, PNG, stats).
+    Morph2d(morph2d::Morph2dArgs),
 }
 
 /// Runs a parsed command line.
@@ -97,5 +103,7 @@ pub fn run(cli: &Cli) -> Result<(), CliError> {
         Command::Orient(a) => orient::run(a),
         Command::Morph(a) => morph::run(a),
         Command::Anim(a) => anim::run(a),
+        Command::Dissect(a) => dissect::run(a),
+        Command::Morph2d(a) => morph2d::run(a),
     }
 }
