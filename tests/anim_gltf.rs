@@ -9,7 +9,6 @@ use shapespace::kernel::Point3;
 use shapespace::mesh::io::{write_gltf_with, GltfMesh, Interpolation, WeightAnimation};
 use shapespace::mesh::VertexData;
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 /// An octahedron with unit normals, two displacement targets and their normal changes.
 struct Fixture {
@@ -336,7 +335,7 @@ fn exported_animation_reads_back_as_its_frames_and_validates() {
     export_gltf(&path2, &set, 2, 24.0, "wave").expect("export 2");
     let coarse = read_gltf(&path2).expect("read back 2");
     assert!(max_diff(set.geometries(), coarse.geometries()) > 10.0 * err);
-    if let Some((report, clean)) = khronos_validate(&[path, path2]) {
+    if let Some((report, clean)) = common::khronos_validate(&[path, path2]) {
         assert!(clean, "{report}");
     }
 }
@@ -432,7 +431,7 @@ fn a_curve_through_the_face_poses_plays_as_glb_and_validates() {
         let err = max_diff(std::slice::from_ref(&expected), &back.geometries()[i..=i]);
         assert!(err < 1e-5, "sample {i}: {err}");
     }
-    if let Some((report, clean)) = khronos_validate(&[out]) {
+    if let Some((report, clean)) = common::khronos_validate(&[out]) {
         assert!(clean, "{report}");
     }
 }

@@ -136,12 +136,12 @@ fn bunny_to_spot_morphs_with_a_features_file_along_each_path() {
             [a[0] + p[0] / n, a[1] + p[1] / n, a[2] + p[2] / n]
         });
         let mut out = Vec::new();
-        for axis in 0..3 {
+        for (axis, &centre) in c.iter().enumerate() {
             for sign in [1.0, -1.0] {
                 let best = (0..s.positions.len())
                     .max_by(|&i, &j| {
-                        (sign * (s.positions[i][axis] - c[axis]))
-                            .total_cmp(&(sign * (s.positions[j][axis] - c[axis])))
+                        (sign * (s.positions[i][axis] - centre))
+                            .total_cmp(&(sign * (s.positions[j][axis] - centre)))
                     })
                     .expect("non-empty");
                 out.push(best);

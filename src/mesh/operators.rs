@@ -327,6 +327,37 @@ pub fn hat_gradients<P: Coordinates>(
         .collect()
 }
 
+/// [`hat_gradients`] and [`face_areas`] together, with zero gradients and zero area for
+/// the faces where they are not defined (zero or non-finite area), so that such faces
+/// drop out of an energy weighted by area instead of stopping it.
+///
+/// # Errors
+/// [`OperatorError::VertexCountMismatch`] or [`OperatorError::NotTriangle`].
+pub fn hat_gradients_where_defined<P: Coordinates>(
+    topology: &Topology,
+    positions: &[P],
+) -> Result<(FaceData<[Point3; 3]>, FaceData<f64>), OperatorError> {
+    check_counts(topology, positions)?;
+    let (gradients, areas) = topology
+        .faces()
+        .map(|f| {
+            let p = topology.triangle(f).map(|v| positions[v.index()].xyz());
+            let n = cross(sub(p[1], p[0]), sub(p[2], p[0]));
+            let n2 = dot(n, n);
+            let area = 0.5 * n2.sqrt();
+            if !(n2 > 0.0 && n2.is_finite() && area > 0.0) {
+                return ([[0.0; 3]; 3], 0.0);
+            }
+            let g = [0, 1, 2].map(|k| {
+                let e = sub(p[(k + 2) % 3], p[(k + 1) % 3]);
+                scale(cross(n, e), 1.0 / n2)
+            });
+            (g, area)
+        })
+        .unzip::<_, _, Vec<_>, Vec<_>>();
+    Ok((FaceData::from_vec(gradients), FaceData::from_vec(areas)))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -480,5 +511,7 @@ mod tests {
             hat_gradients(&one, &flat),
             Err(OperatorError::DegenerateFace { face: FaceId(0) })
         );
+        let (g, a) = hat_gradients_where_defined(&one, &flat).expect("counts fit");
+        assert_eq!((g[FaceId(0)], a[FaceId(0)]), ([[0.0; 3]; 3], 0.0));
     }
 }

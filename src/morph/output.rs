@@ -21,6 +21,12 @@ use crate::mesh::{Topology, VertexData};
 use crate::overlay::OverlayStats;
 use crate::paths::{PathError, PathKind, VertexPath};
 
+/// Sampled frames, their measures, and the mean milliseconds per frame.
+pub type Sampled = (Vec<VertexData<Point3>>, Vec<FrameQuality>, f64);
+
+/// A caller's extra files, written into the staged directory (given with the frames).
+pub type ExtraFiles<'a> = &'a mut dyn FnMut(&Path, &[VertexData<Point3>]) -> Result<(), OutputError>;
+
 /// Why the outputs could not be written.
 #[derive(Debug, thiserror::Error)]
 pub enum OutputError {
@@ -132,11 +138,7 @@ pub fn vertex_normals(topology: &Topology, positions: &[Point3]) -> VertexData<P
 
 /// Samples `opts.frames` frames of `path` at equally spaced t in [0, 1] and measures each
 /// against V0. Returns the frames, their measures and the mean milliseconds per frame.
-pub fn sample(
-    morph: &Morph,
-    path: &dyn VertexPath,
-    frames: usize,
-) -> Result<(Vec<VertexData<Point3>>, Vec<FrameQuality>, f64), OutputError> {
+pub fn sample(morph: &Morph, path: &dyn VertexPath, frames: usize) -> Result<Sampled, OutputError> {
     let frames = frames.max(2);
     let n = morph.topology().vertex_count();
     let mut out = Vec::with_capacity(frames);
@@ -236,7 +238,7 @@ pub fn write_dir(
     path_seconds: f64,
     opts: &OutputOptions,
     progress: &mut dyn FnMut(&str),
-    extra: &mut dyn FnMut(&Path, &[VertexData<Point3>]) -> Result<(), OutputError>,
+    extra: ExtraFiles<'_>,
 ) -> Result<MorphStats, OutputError> {
     let staging = Staging::new(dir)?;
     let root = staging.path().to_path_buf();

@@ -88,8 +88,10 @@ pub fn frame_quality(topology: &Topology, v0: &[Point3], frame: &[Point3], t: f6
             (rigidity, area, volume, rest_area)
         })
         .collect();
-    let rest_total: f64 = per_face.iter().map(|x| x.3).sum();
-    let mut sorted: Vec<f64> = per_face.iter().map(|x| x.0).collect();
+    // Faces without area in V0 have no map; they are left out of the rigidity figures.
+    let defined = |x: &&(f64, f64, f64, f64)| x.3 > 0.0 && x.0.is_finite();
+    let rest_total: f64 = per_face.iter().filter(defined).map(|x| x.3).sum();
+    let mut sorted: Vec<f64> = per_face.iter().filter(defined).map(|x| x.0).collect();
     sorted.sort_by(f64::total_cmp);
     let rank = |q: f64| {
         sorted
@@ -99,7 +101,8 @@ pub fn frame_quality(topology: &Topology, v0: &[Point3], frame: &[Point3], t: f6
     };
     FrameQuality {
         t,
-        rigidity_mean: per_face.iter().map(|x| x.0 * x.3).sum::<f64>() / rest_total,
+        rigidity_mean: per_face.iter().filter(defined).map(|x| x.0 * x.3).sum::<f64>()
+            / rest_total.max(f64::MIN_POSITIVE),
         rigidity_median: rank(0.5),
         rigidity_p99: rank(0.99),
         rigidity_max: sorted.last().copied().unwrap_or(0.0),

@@ -224,7 +224,24 @@ impl Domain for Sphere {
         let lb = vec::dot(ua, vec::cross(ux, uc)) / det;
         let lc = vec::dot(ua, vec::cross(ub, ux)) / det;
         let s = la + lb + lc;
-        [la / s, lb / s, lc / s]
+        let bary = [la / s, lb / s, lc / s];
+        if bary.iter().all(|x| x.is_finite()) {
+            return bary;
+        }
+        // A face so small that the triple products cancel to nothing (the exact predicates
+        // still see it as a face): areas in the tangent plane at x, from differences.
+        let (da, db, dc) = (vec::sub(ua, ux), vec::sub(ub, ux), vec::sub(uc, ux));
+        let la = vec::dot(vec::cross(db, dc), ux);
+        let lb = vec::dot(vec::cross(dc, da), ux);
+        let lc = vec::dot(vec::cross(da, db), ux);
+        let s = la + lb + lc;
+        let bary = [la / s, lb / s, lc / s];
+        if bary.iter().all(|x| x.is_finite()) {
+            bary
+        } else {
+            // Below rounding, every corner is x: any convex weights are right.
+            [1.0 / 3.0; 3]
+        }
     }
 
     #[inline]
@@ -266,5 +283,17 @@ fn unit_parameter(u0: Point3, u1: Point3, ux: Point3) -> f64 {
     let det = g00 * g11 - g01 * g01;
     let alpha = (r0 * g11 - r1 * g01) / det;
     let beta = (r1 * g00 - r0 * g01) / det;
-    (beta / (alpha + beta)).clamp(0.0, 1.0)
+    let t = beta / (alpha + beta);
+    if t.is_finite() {
+        return t.clamp(0.0, 1.0);
+    }
+    // An edge so short that the Gram determinant cancels to nothing: the same chord
+    // parameter from the sines of the two angles, sin φ / (sin φ + sin(θ − φ)).
+    let (s0, s1) = (vec::norm(vec::cross(u0, ux)), vec::norm(vec::cross(ux, u1)));
+    let t = s0 / (s0 + s1);
+    if t.is_finite() {
+        t.clamp(0.0, 1.0)
+    } else {
+        0.5
+    }
 }

@@ -8,12 +8,18 @@
 //! whole turns to lie nearest its parent's), so a twist beyond 180° is followed, not undone
 //! the short way. At time t, `J(t) = exp(t ω) ((1 − t) I + t S)`.
 //!
-//! Positions minimise `Σ_T a_T ‖∇_T V − J_T(t) P_T‖²_F` (∇_T the piecewise-linear gradient
-//! on the rest triangle, P_T its tangent projection): the normal equations are `K V = b(t)`
-//! with K the cotangent Laplacian of V0 (constant; one vertex pinned per component) and
-//! `b(t)ᵥ = Σ_{T ∋ v} a_T J_T(t) ∇φᵥ`. K is factored once; a frame is the per-face maps,
-//! one gather and one back-substitution of three columns. Each component's centroid moves
-//! on the straight line between its centroids in V0 and V1.
+//! Positions minimise the edge energy `Σ_T Σ_{ij ∈ T} |Vᵢ − Vⱼ − J_T(t) (pᵢ − pⱼ)|²` over
+//! the edges of every triangle (a triangle without area in V0 has no map: its edges move
+//! linearly instead): the normal equations are `K V = b(t)` with K
+//! the graph Laplacian counting each edge once per triangle (constant, well conditioned
+//! whatever the triangles' shapes, one vertex pinned per component) and
+//! `b(t)ᵥ = Σ_{T ∋ v} J_T(t) (2pᵥ − pₐ − p_b)` (a, b the other corners). K is factored once;
+//! a frame is the per-face maps, one gather and one back-substitution of three columns.
+//! Each component's centroid moves on the straight line between its centroids in V0 and
+//! V1. Weighting edges rather than gradients keeps the overlay's slivers, whose cotangent
+//! weights are huge and of either sign, from making the system indefinite in floating
+//! point. At t = 0 the energy vanishes at V0 and at t = 1 at V1 (J maps every rest edge
+//! of its triangle onto the target edge), and a rigid motion has J = R₀ everywhere.
 
 use nalgebra::{Matrix3, Vector3};
 use rayon::prelude::*;
@@ -22,15 +28,18 @@ use super::solver::SpdFactor;
 use super::{check_output, endpoints, rotation, EndpointCorrection, PathError, VertexPath};
 use crate::kernel::linalg::polar3;
 use crate::kernel::{vec, Point3};
-use crate::mesh::operators::{face_areas, hat_gradients};
+use crate::mesh::operators::hat_gradients_where_defined;
 use crate::mesh::{FaceId, ShapeSet, Topology};
 
 /// Per-face data of the path.
 #[derive(Clone, Copy, Debug)]
 struct FaceMap {
     corners: [u32; 3],
-    /// `a_T ∇φₖ` for the three corners.
-    weighted_gradients: [Vector3<f64>; 3],
+    /// `2pₖ − pₐ − p_b` for the three corners.
+    edge_sums: [Vector3<f64>; 3],
+    /// For a face without area in V0 (no map): `2qₖ − qₐ − q_b` in V1, and its edges move
+    /// linearly.
+    linear: Option<[Vector3<f64>; 3]>,
     omega: Vector3<f64>,
     stretch: Matrix3<f64>,
 }
@@ -123,14 +132,14 @@ impl Arap {
     /// Decomposes every triangle's map and factors the system.
     ///
     /// # Errors
-    /// [`PathError::TooFewShapes`]; [`PathError::Operator`] for a degenerate face of V0;
+    /// [`PathError::TooFewShapes`]; [`PathError::Operator`] for a non-triangle face;
     /// [`PathError::Polar`] naming a face whose map cannot be decomposed;
     /// [`PathError::Solver`] if the factorization fails.
     pub fn new(shapes: &ShapeSet) -> Result<Arap, PathError> {
         let (v0, v1) = endpoints(shapes)?;
         let topology = shapes.topology();
-        let areas = face_areas(topology, v0)?;
-        let gradients = hat_gradients(topology, v0)?;
+        // Faces of V0 with no area (slivers of the overlay below rounding) carry no weight.
+        let (_, areas) = hat_gradients_where_defined(topology, v0)?;
         let mut faces: Vec<FaceMap> = topology
             .faces()
             .collect::<Vec<_>>()
@@ -139,17 +148,26 @@ impl Arap {
                 let corners = topology.triangle(f).map(|v| v.0);
                 let p = corners.map(|v| v0[v as usize]);
                 let q = corners.map(|v| v1[v as usize]);
-                let polar_error = |source| PathError::Polar { face: f.0, source };
-                let j = triangle_map(p, q).ok_or(PathError::Operator(
-                    crate::mesh::operators::OperatorError::DegenerateFace { face: f },
-                ))?;
-                let polar = polar3(&j).map_err(polar_error)?;
-                let g = gradients[f];
+                let polar = if areas[f] > 0.0 {
+                    let j = triangle_map(p, q).ok_or(PathError::Operator(
+                        crate::mesh::operators::OperatorError::DegenerateFace { face: f },
+                    ))?;
+                    Some(polar3(&j).map_err(|source| PathError::Polar { face: f.0, source })?)
+                } else {
+                    None
+                };
+                let sums = |c: [Point3; 3]| {
+                    [0, 1, 2].map(|k| {
+                        let (ck, ca, cb) = (c[k], c[(k + 1) % 3], c[(k + 2) % 3]);
+                        Vector3::from(vec::sub(vec::sub(vec::scale(ck, 2.0), ca), cb))
+                    })
+                };
                 Ok(FaceMap {
                     corners,
-                    weighted_gradients: g.map(|gk| Vector3::from(gk) * areas[f]),
-                    omega: rotation::log(&polar.rotation),
-                    stretch: polar.stretch,
+                    edge_sums: sums(p),
+                    linear: polar.is_none().then(|| sums(q)),
+                    omega: polar.map_or(Vector3::zeros(), |p| rotation::log(&p.rotation)),
+                    stretch: polar.map_or(Matrix3::identity(), |p| p.stretch),
                 })
             })
             .collect::<Result<_, PathError>>()?;
@@ -175,30 +193,33 @@ impl Arap {
             }
         }
 
-        // K = Σ a_T ∇φⱼ·∇φₖ (the cotangent Laplacian of V0), one vertex pinned per component.
+        // K: each triangle's edges once (faces without area too, their edges moving
+        // linearly, so that every vertex stays connected), one vertex pinned per component.
         let components = Components::new(topology, v0, v1);
-        let mut unknown = vec![0u32; n];
         let mut pinned = vec![false; components.count];
         let mut next = 0u32;
-        for v in 0..n {
-            let l = components.label[v] as usize;
-            if !pinned[l] {
-                pinned[l] = true;
-                unknown[v] = u32::MAX;
-            } else {
-                unknown[v] = next;
-                next += 1;
-            }
-        }
-        let mut triplets = Vec::with_capacity(faces.len() * 9);
-        for (fi, f) in faces.iter().enumerate() {
-            let g = gradients[FaceId(fi as u32)];
-            let a = areas[FaceId(fi as u32)];
-            for j in 0..3 {
-                for k in 0..3 {
-                    let (uj, uk) = (unknown[f.corners[j] as usize], unknown[f.corners[k] as usize]);
-                    if uj != u32::MAX && uk != u32::MAX {
-                        triplets.push((uj, uk, a * vec::dot(g[j], g[k])));
+        let unknown: Vec<u32> = components
+            .label
+            .iter()
+            .map(|&l| {
+                if std::mem::replace(&mut pinned[l as usize], true) {
+                    next += 1;
+                    next - 1
+                } else {
+                    u32::MAX
+                }
+            })
+            .collect();
+        let mut triplets = Vec::with_capacity(faces.len() * 12);
+        for f in &faces {
+            for k in 0..3 {
+                let (i, j) = (
+                    unknown[f.corners[k] as usize],
+                    unknown[f.corners[(k + 1) % 3] as usize],
+                );
+                for (r, c, w) in [(i, i, 1.0), (j, j, 1.0), (i, j, -1.0), (j, i, -1.0)] {
+                    if r != u32::MAX && c != u32::MAX {
+                        triplets.push((r, c, w));
                     }
                 }
             }
@@ -227,7 +248,7 @@ impl Arap {
             .collect();
         let n = out.len();
         let mut b = vec![[0.0; 3]; self.factor_len()];
-        // Gather b(t)ᵥ = Σ a_T J_T(t) ∇φᵥ into the unknowns' rows.
+        // Gather b(t)ᵥ = Σ J_T(t) (2pᵥ − pₐ − p_b) into the unknowns' rows.
         let rows: Vec<(u32, Point3)> = (0..n)
             .into_par_iter()
             .with_min_len(2048)
@@ -240,7 +261,12 @@ impl Arap {
                 let sum = self.incidence[s..e]
                     .iter()
                     .fold(Vector3::zeros(), |acc, &(f, k)| {
-                        acc + maps[f as usize] * self.faces[f as usize].weighted_gradients[k as usize]
+                        let face = &self.faces[f as usize];
+                        let k = k as usize;
+                        acc + match &face.linear {
+                            None => maps[f as usize] * face.edge_sums[k],
+                            Some(target) => face.edge_sums[k] * (1.0 - t) + target[k] * t,
+                        }
                     });
                 (self.unknown[v], sum.into())
             })

@@ -66,8 +66,9 @@ fn is_mesh_file(p: &Path) -> bool {
 
 /// The oracle binary `tests/oracles/bin/NAME` built by `tests/oracles/build.sh`.
 ///
-/// A missing oracle fails the test unless [`oracles_required`] is off
-/// (`SHAPESPACE_REQUIRE_ORACLES=0`); then `None`, with a note that the test was skipped.
+/// A missing oracle is a skip (`None`, with a note) so that the README's test command
+/// passes on a fresh machine, and a failure when `SHAPESPACE_REQUIRE_ORACLES=1` (as CI sets
+/// it once the oracles are built).
 pub fn oracle(name: &str) -> Option<PathBuf> {
     let dir = std::env::var_os("SHAPESPACE_ORACLE_DIR")
         .map(PathBuf::from)
@@ -77,9 +78,8 @@ pub fn oracle(name: &str) -> Option<PathBuf> {
         return Some(path);
     }
     assert!(
-        !oracles_required(),
-        "oracle {name} is missing at {} (run tests/oracles/build.sh, or set \
-         SHAPESPACE_REQUIRE_ORACLES=0 to skip)",
+        std::env::var_os("SHAPESPACE_REQUIRE_ORACLES").is_none_or(|v| v != "1"),
+        "oracle {name} is missing at {} (run tests/oracles/build.sh)",
         path.display()
     );
     eprintln!("skipped: oracle {name} not built (run tests/oracles/build.sh)");
