@@ -148,15 +148,19 @@ impl Stages {
     }
 }
 
-/// Fails unless a directory can be created beside `dir` (where the outputs are staged).
+/// Fails unless a directory can be created beside `dir` (where the outputs are staged);
+/// missing parent directories are created.
 fn probe_output(dir: &std::path::Path) -> Result<(), CliError> {
     let parent = match dir.parent() {
         Some(p) if !p.as_os_str().is_empty() => p,
         _ => std::path::Path::new("."),
     };
-    tempfile::Builder::new()
-        .prefix(".shapespace-probe-")
-        .tempdir_in(parent)
+    std::fs::create_dir_all(parent)
+        .and_then(|()| {
+            tempfile::Builder::new()
+                .prefix(".shapespace-probe-")
+                .tempdir_in(parent)
+        })
         .map(drop)
         .map_err(|e| CliError::input(format!("{}: cannot write here: {e}", dir.display())))
 }

@@ -178,6 +178,7 @@ impl Staging {
             path: dest.to_path_buf(),
             source,
         };
+        std::fs::create_dir_all(&parent).map_err(io)?;
         let tmp = tempfile::Builder::new()
             .prefix(".shapespace-morph-")
             .tempdir_in(&parent)

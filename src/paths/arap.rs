@@ -1,4 +1,4 @@
-//! As-rigid-as-possible paths on surfaces (thesis 4.4, in the gradient-domain form).
+//! As-rigid-as-possible paths on surfaces (thesis 4.4), on the edges of every triangle.
 //!
 //! Per triangle T the map from its V0 shape to its V1 shape is the 3×3 matrix
 //! `J = [q₂−q₁, q₃−q₁, q₄−q₁] [p₂−p₁, p₃−p₁, p₄−p₁]⁻¹`, with the fourth point
