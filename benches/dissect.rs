@@ -15,6 +15,7 @@ use shapespace::dissect::shapes::{polygon, Shape};
 use shapespace::dissect::{
     compatible_triangulation, improve, Correspondence, ImproveOptions, Path2d, PathKind, Polygon,
 };
+use shapespace::mesh::Input;
 
 #[global_allocator]
 static ALLOCATOR: shapespace::alloc::HugePages = shapespace::alloc::HugePages;
@@ -27,8 +28,8 @@ const PAIRS: [(Shape, Shape); 3] = [
 ];
 
 fn pair(sa: Shape, sb: Shape, n: usize) -> (Polygon, Polygon, Correspondence) {
-    let a = Polygon::new(polygon(sa, n, 1), 'A').expect("generated A");
-    let b = Polygon::new(polygon(sb, n, 2), 'B').expect("generated B");
+    let a = Polygon::new(polygon(sa, n, 1), Input::A).expect("generated A");
+    let b = Polygon::new(polygon(sb, n, 2), Input::B).expect("generated B");
     let corr = if a.len() == b.len() {
         Correspondence::Offset(0)
     } else {

@@ -335,7 +335,7 @@ fn bad_pairs_made_in_code_are_rejected() {
         matches!(
             err,
             Err(AlignError::IndexOutOfRange {
-                mesh: 'B',
+                mesh: shapespace::mesh::Input::B,
                 line: 1,
                 ..
             })
@@ -355,7 +355,7 @@ fn bad_pairs_made_in_code_are_rejected() {
     assert!(matches!(
         err,
         Err(AlignError::DuplicateVertex {
-            mesh: 'A',
+            mesh: shapespace::mesh::Input::A,
             line: 2,
             first_line: 1,
             ..
@@ -374,7 +374,13 @@ fn bad_pairs_made_in_code_are_rejected() {
         &mut |_, _| {},
     );
     assert!(
-        matches!(err, Err(AlignError::NotAnEmbedding { mesh: 'B', .. })),
+        matches!(
+            err,
+            Err(AlignError::NotAnEmbedding {
+                mesh: shapespace::mesh::Input::B,
+                ..
+            })
+        ),
         "{err:?}"
     );
     assert!(parse_features("1 2 3", 5, 5).is_err());

@@ -306,9 +306,19 @@ fn demo_writes_meshes_whose_info_matches_what_it_printed() {
         text.lines().any(|l| l.starts_with("[1/")),
         "progress lines: {text}"
     );
-    let printed: Vec<&str> = text.lines().filter(|l| !l.starts_with('[')).collect();
-    // The inputs: a blob of 642 vertices and a rounded cube one subdivision coarser.
-    for (name, vertices, faces) in [("blob.off", 642, 1280), ("cube.ply", 162, 320)] {
+    // The info of the common mesh, then one line naming what to open.
+    let printed: Vec<&str> = text
+        .lines()
+        .filter(|l| !l.starts_with('[') && !l.starts_with("open "))
+        .collect();
+    assert!(
+        text.lines()
+            .last()
+            .is_some_and(|l| l.starts_with("open ") && l.contains("morph.glb")),
+        "{text}"
+    );
+    // The inputs: a blob of 642 vertices and a bent capsule one subdivision coarser.
+    for (name, vertices, faces) in [("blob.off", 642, 1280), ("bent.ply", 162, 320)] {
         let m = parse_json(&info(&out_dir.join(name), true));
         assert_eq!(m["vertices"], Value::from(vertices), "{name}");
         assert_eq!(m["faces"], Value::from(faces), "{name}");
@@ -318,7 +328,7 @@ fn demo_writes_meshes_whose_info_matches_what_it_printed() {
     }
     // The common mesh: both geometries on one closed genus-0 topology, whose info is what
     // the demo printed last.
-    for name in ["common-blob.obj", "common-cube.obj", "halfway.obj"] {
+    for name in ["common-blob.obj", "common-bent.obj", "halfway.obj"] {
         let path = out_dir.join(name);
         let m = parse_json(&info(&path, true));
         assert_eq!(m["genus"], Value::from(0), "{name}");
@@ -344,12 +354,15 @@ fn demo_writes_meshes_whose_info_matches_what_it_printed() {
     assert_eq!(
         names,
         [
+            "bent.ply",
             "blob.off",
+            "common-bent.obj",
             "common-blob.obj",
-            "common-cube.obj",
-            "cube.ply",
+            "frames",
             "halfway.obj",
-            "morph.glb"
+            "morph.glb",
+            "preview.png",
+            "stats.json"
         ],
         "{names:?}"
     );

@@ -7,10 +7,11 @@ use shapespace::dissect::{
     compatible_triangulation, flipped, improve, Correspondence, Dissection, ImproveOptions, Path2d, PathKind,
     Polygon,
 };
+use shapespace::mesh::Input;
 use shapespace::mesh::VertexData;
 
 fn star(n: usize, seed: u64) -> Polygon {
-    Polygon::new(polygon(Shape::Star, n, seed), 'A').expect("star polygon")
+    Polygon::new(polygon(Shape::Star, n, seed), Input::A).expect("star polygon")
 }
 
 /// A dissection of `a` with itself, B's geometry replaced by `f` of A's.
@@ -69,7 +70,7 @@ fn arap_reproduces_a_rigid_motion() {
 #[test]
 fn arap_ends_at_a_and_b() {
     let a = star(50, 1);
-    let b = Polygon::new(polygon(Shape::Star, 50, 7), 'B').expect("star");
+    let b = Polygon::new(polygon(Shape::Star, 50, 7), Input::B).expect("star");
     let d = compatible_triangulation(&a, &b, &Correspondence::Offset(5)).expect("dissection");
     for kind in PathKind::ALL {
         let path = Path2d::new(&d, kind).expect("path");
@@ -86,7 +87,7 @@ fn arap_ends_at_a_and_b() {
 
 #[test]
 fn symmetric_arap_reverses_exactly_and_plain_arap_does_not() {
-    let a = Polygon::new(polygon(Shape::Comb, 40, 2), 'A').expect("comb");
+    let a = Polygon::new(polygon(Shape::Comb, 40, 2), Input::A).expect("comb");
     let b = star(a.len(), 9);
     let d = compatible_triangulation(&a, &b, &Correspondence::Offset(0)).expect("dissection");
     let r =
@@ -120,8 +121,8 @@ fn arap_flips_fewer_triangles_than_linear() {
     for (ka, &sa) in Shape::ALL.iter().enumerate() {
         for &sb in &Shape::ALL[ka..] {
             for seed in 0..5u64 {
-                let a = Polygon::new(polygon(sa, 48, seed), 'A').expect("A");
-                let b = Polygon::new(polygon(sb, 48, seed + 50), 'B').expect("B");
+                let a = Polygon::new(polygon(sa, 48, seed), Input::A).expect("A");
+                let b = Polygon::new(polygon(sb, 48, seed + 50), Input::B).expect("B");
                 let corr = if a.len() == b.len() {
                     Correspondence::Offset(0)
                 } else {

@@ -5,6 +5,7 @@
 //! scaled inputs must have the unscaled overlay's combinatorics and scaled positions.
 
 use shapespace::gen;
+use shapespace::mesh::Input;
 use shapespace::mesh::{Mesh, VertexId};
 use shapespace::overlay::{overlay_plane, OverlayError};
 
@@ -61,7 +62,7 @@ fn a_coordinate_the_fill_cannot_place_names_its_mesh_and_vertex() {
     .expect("valid mesh");
     match overlay_plane(&a, &b) {
         Err(OverlayError::BadCoordinate { mesh, vertex, .. }) => {
-            assert_eq!((mesh, vertex), ('B', VertexId(0)));
+            assert_eq!((mesh, vertex), (Input::B, VertexId(0)));
         }
         other => panic!("expected B's vertex 0 to be refused, got {other:?}"),
     }

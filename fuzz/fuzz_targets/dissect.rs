@@ -10,6 +10,7 @@
 
 use arbitrary::Arbitrary;
 use libfuzzer_sys::fuzz_target;
+use shapespace::mesh::Input;
 use shapespace::dissect::{
     compatible_triangulation, corresponding_boundaries, improve, parse_points, Correspondence, ImproveOptions, Polygon,
 };
@@ -31,12 +32,12 @@ fuzz_target!(|input: Input| {
     match input {
         Input::Text(bytes) => {
             if let Ok(points) = parse_points(&bytes) {
-                let _ = Polygon::new(points, 'A');
+                let _ = Polygon::new(points, Input::A);
             }
         }
         Input::Grid { a, b, offset, pairs } => {
             let pts = |v: &[(i8, i8)]| v.iter().map(|&(x, y)| [x as f64, y as f64]).collect::<Vec<_>>();
-            let (Ok(pa), Ok(pb)) = (Polygon::new(pts(&a), 'A'), Polygon::new(pts(&b), 'B')) else {
+            let (Ok(pa), Ok(pb)) = (Polygon::new(pts(&a), Input::A), Polygon::new(pts(&b), Input::B)) else {
                 return;
             };
             let corr = match pairs {

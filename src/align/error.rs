@@ -1,8 +1,10 @@
 //! Errors of feature alignment. Every variant names the line of the features file (1-based)
-//! or the mesh ('A' or 'B') it is about.
+//! or the mesh (A or B) it is about.
 
 use super::layout::LayoutFailure;
 use crate::mesh::FaceId;
+use crate::mesh::Input;
+use crate::param::EmbeddingDefect;
 
 /// Why two sphere embeddings could not be aligned.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
@@ -20,8 +22,8 @@ pub enum AlignError {
     IndexOutOfRange {
         /// 1-based line number.
         line: usize,
-        /// 'A' or 'B'.
-        mesh: char,
+        /// Which input.
+        mesh: Input,
         /// The index as written.
         index: u64,
         /// The mesh's vertex count.
@@ -34,18 +36,30 @@ pub enum AlignError {
         line: usize,
         /// 1-based line of the first use.
         first_line: usize,
-        /// 'A' or 'B'.
-        mesh: char,
+        /// Which input.
+        mesh: Input,
         /// The vertex index.
         vertex: u32,
     },
     /// The input is not a valid sphere embedding (or does not fit the topology).
-    #[error("mesh {mesh} is not a sphere embedding: {reason}")]
+    #[error("mesh {mesh} is not a sphere embedding: {defect}")]
     NotAnEmbedding {
-        /// 'A' or 'B'.
-        mesh: char,
-        /// The exact check's reason.
-        reason: String,
+        /// Which input.
+        mesh: Input,
+        /// What the exact check found.
+        #[source]
+        defect: EmbeddingDefect,
+    },
+    /// The relaxation between warp steps failed.
+    #[error("relaxing mesh B during the warp: {0}")]
+    Relax(#[source] crate::param::sphere::SphereError),
+    /// A feature target names a vertex the mesh does not have.
+    #[error("feature vertex {vertex} does not exist in mesh B ({count} vertices)")]
+    FeatureOutOfRange {
+        /// The vertex.
+        vertex: crate::mesh::VertexId,
+        /// B's vertex count.
+        count: usize,
     },
     /// Three features turn one way on A's sphere and the other way on B's: the feature
     /// triangulation of A cannot be carried to B by the warp (see the module doc of

@@ -4,6 +4,7 @@
 //! are 0-based vertex indices of mesh A and mesh B. Every error names its line.
 
 use super::error::AlignError;
+use crate::mesh::Input;
 use crate::mesh::VertexId;
 
 /// One correspondence: vertex `a` of mesh A and vertex `b` of mesh B.
@@ -52,9 +53,9 @@ pub fn parse_features(text: &str, a_count: usize, b_count: usize) -> Result<Vec<
         };
         let ia: u64 = ta.parse().map_err(|_| syntax())?;
         let ib: u64 = tb.parse().map_err(|_| syntax())?;
-        let a = check_index(line, 'A', ia, a_count)?;
-        let b = check_index(line, 'B', ib, b_count)?;
-        for (mesh, used, v) in [('A', &mut used_a, a), ('B', &mut used_b, b)] {
+        let a = check_index(line, Input::A, ia, a_count)?;
+        let b = check_index(line, Input::B, ib, b_count)?;
+        for (mesh, used, v) in [(Input::A, &mut used_a, a), (Input::B, &mut used_b, b)] {
             if let Some(&first_line) = used.get(&v) {
                 return Err(AlignError::DuplicateVertex {
                     line,
@@ -74,7 +75,7 @@ pub fn parse_features(text: &str, a_count: usize, b_count: usize) -> Result<Vec<
     Ok(out)
 }
 
-fn check_index(line: usize, mesh: char, index: u64, count: usize) -> Result<u32, AlignError> {
+fn check_index(line: usize, mesh: Input, index: u64, count: usize) -> Result<u32, AlignError> {
     match u32::try_from(index) {
         Ok(v) if (v as usize) < count => Ok(v),
         _ => Err(AlignError::IndexOutOfRange {
@@ -115,27 +116,27 @@ mod tests {
             parse_features("\n\n2 3\n", 3, 3),
             Err(AlignError::IndexOutOfRange {
                 line: 3,
-                mesh: 'B',
+                mesh: Input::B,
                 index: 3,
                 count: 3
             })
         );
         assert!(matches!(
             parse_features("99999999999 0\n", 3, 3),
-            Err(AlignError::IndexOutOfRange { mesh: 'A', .. })
+            Err(AlignError::IndexOutOfRange { mesh: Input::A, .. })
         ));
         assert_eq!(
             parse_features("0 1\n# c\n2 1\n", 3, 3),
             Err(AlignError::DuplicateVertex {
                 line: 3,
                 first_line: 1,
-                mesh: 'B',
+                mesh: Input::B,
                 vertex: 1
             })
         );
         assert!(matches!(
             parse_features("0 1\n0 2\n", 3, 3),
-            Err(AlignError::DuplicateVertex { mesh: 'A', .. })
+            Err(AlignError::DuplicateVertex { mesh: Input::A, .. })
         ));
         assert_eq!(parse_features("# only comments\n\n   \n", 3, 3), Ok(vec![]));
     }

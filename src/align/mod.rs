@@ -24,6 +24,7 @@
 //! Before either, the feature configuration is checked (order of features, triangles of
 //! B made only of features); see [`warp`] for what those checks mean.
 
+use crate::mesh::Input;
 pub mod error;
 pub mod features;
 pub mod hull;
@@ -125,11 +126,8 @@ pub fn align(
     opts: &AlignOptions,
     progress: &mut dyn FnMut(usize, usize),
 ) -> Result<(VertexData<Point3>, AlignReport), AlignError> {
-    for (mesh, topo, dirs) in [('A', a_topology, a_dirs), ('B', b_topology, b_dirs)] {
-        check_sphere(topo, dirs).map_err(|e| AlignError::NotAnEmbedding {
-            mesh,
-            reason: e.to_string(),
-        })?;
+    for (mesh, topo, dirs) in [(Input::A, a_topology, a_dirs), (Input::B, b_topology, b_dirs)] {
+        check_sphere(topo, dirs).map_err(|defect| AlignError::NotAnEmbedding { mesh, defect })?;
     }
     validate_pairs(pairs, a_dirs.len(), b_dirs.len())?;
     if opts.check_order {
@@ -184,9 +182,9 @@ pub fn align(
             (Method::Warp, None, failure, Some(warp))
         }
     };
-    check_sphere(b_topology, &dirs).map_err(|e| AlignError::NotAnEmbedding {
-        mesh: 'B',
-        reason: e.to_string(),
+    check_sphere(b_topology, &dirs).map_err(|defect| AlignError::NotAnEmbedding {
+        mesh: Input::B,
+        defect,
     })?;
     let placed = targets.iter().filter(|t| dirs[t.vertex] == t.direction).count();
     Ok((
@@ -306,8 +304,8 @@ fn validate_pairs(pairs: &[FeaturePair], a_count: usize, b_count: usize) -> Resu
     let mut first_b = std::collections::HashMap::new();
     for p in pairs {
         for (mesh, v, count, seen) in [
-            ('A', p.a, a_count, &mut first_a),
-            ('B', p.b, b_count, &mut first_b),
+            (Input::A, p.a, a_count, &mut first_a),
+            (Input::B, p.b, b_count, &mut first_b),
         ] {
             if v.index() >= count {
                 return Err(AlignError::IndexOutOfRange {

@@ -45,8 +45,9 @@ use super::hull::convex_hull;
 use super::rotation::angle;
 use crate::kernel::sphere::orient;
 use crate::kernel::{vec, Point3, Sign};
+use crate::mesh::Input;
 use crate::mesh::{Topology, VertexData, VertexId};
-use crate::param::check::check_sphere;
+use crate::param::check::{check_sphere, EmbeddingDefect};
 use crate::param::sphere::{relax_sphere, RelaxOptions, Rings};
 
 /// Options of [`warp_features`].
@@ -378,11 +379,17 @@ pub fn warp_features(
     progress: &mut dyn FnMut(usize, usize),
 ) -> Result<WarpReport, AlignError> {
     let n = topology.vertex_count();
-    let bad = |reason: String| AlignError::NotAnEmbedding { mesh: 'B', reason };
+    let bad = |defect: EmbeddingDefect| AlignError::NotAnEmbedding {
+        mesh: Input::B,
+        defect,
+    };
     if dirs.len() != n {
-        return Err(bad(format!("{} directions for {n} vertices", dirs.len())));
+        return Err(bad(EmbeddingDefect::CountMismatch {
+            given: dirs.len(),
+            vertices: n,
+        }));
     }
-    check_sphere(topology, dirs).map_err(|e| bad(e.to_string()))?;
+    check_sphere(topology, dirs).map_err(bad)?;
     let rings = Rings::new(topology);
     let faces: Vec<[u32; 3]> = topology
         .faces()
@@ -393,7 +400,10 @@ pub fn warp_features(
         if let Some(x) = is_feature.get_mut(t.vertex.index()) {
             *x = true;
         } else {
-            return Err(bad(format!("feature vertex {} out of range", t.vertex)));
+            return Err(AlignError::FeatureOutOfRange {
+                vertex: t.vertex,
+                count: n,
+            });
         }
     }
     let mut cur: Vec<Point3> = dirs.values().to_vec();
@@ -483,7 +493,7 @@ pub fn warp_features(
         if opts.relax_sweeps > 0 {
             let mut d = VertexData::from_vec(cur);
             relax_sphere(topology, &mut d, &is_feature, &relax_opts, &mut |_, _| {})
-                .map_err(|e| bad(e.to_string()))?;
+                .map_err(AlignError::Relax)?;
             cur = d.into_vec();
         }
     }

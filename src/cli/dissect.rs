@@ -20,6 +20,7 @@ use crate::dissect::{
     ImproveOptions, ImproveStats,
 };
 use crate::mesh::io::save;
+use crate::mesh::Input;
 use crate::mesh::{Mesh, VertexData};
 
 /// Arguments of `shapespace dissect`.
@@ -97,8 +98,8 @@ pub fn dissect_files(
     pairs: Option<&Path>,
     raw: bool,
 ) -> Result<(Dissection, Option<ImproveStats>), CliError> {
-    let pa = read_polygon(a, 'A').map_err(|e| CliError::input(format!("{}: {e}", a.display())))?;
-    let pb = read_polygon(b, 'B').map_err(|e| CliError::input(format!("{}: {e}", b.display())))?;
+    let pa = read_polygon(a, Input::A).map_err(|e| CliError::input(format!("{}: {e}", a.display())))?;
+    let pb = read_polygon(b, Input::B).map_err(|e| CliError::input(format!("{}: {e}", b.display())))?;
     let corr = match pairs {
         Some(p) => Correspondence::Pairs(read_pairs(p)?),
         None => Correspondence::Offset(offset),

@@ -16,6 +16,7 @@ use super::triangulate::triangulate;
 use super::{DissectError, Polygon};
 use crate::kernel::plane::orient2d;
 use crate::kernel::{Point2, Point3, Sign};
+use crate::mesh::Input;
 use crate::mesh::{Mesh, Topology, VertexData};
 use crate::overlay::{overlay_plane, Location};
 use crate::param::check::{check_disk, simple_polygon};
@@ -88,7 +89,7 @@ impl Dissection {
         boundary: usize,
         stats: DissectStats,
     ) -> Result<Dissection, DissectError> {
-        for (g, name) in [(&a, 'A'), (&b, 'B')] {
+        for (g, name) in [(&a, Input::A), (&b, Input::B)] {
             check_disk(&topology, g).map_err(|e| DissectError::Invalid {
                 polygon: name,
                 reason: e.to_string(),
@@ -102,7 +103,7 @@ impl Dissection {
             && (0..k).all(|i| ring[(k - i) % k].index() == i);
         if !ordered {
             return Err(DissectError::Invalid {
-                polygon: 'A',
+                polygon: Input::A,
                 reason: "boundary is not vertices 0..n in order".into(),
             });
         }
@@ -140,12 +141,12 @@ impl Dissection {
             || b.values()[..n.min(b.len())] != *pb.points()
         {
             return Err(invalid(
-                'A',
+                Input::A,
                 "boundary is not the polygons' vertices 0..n in order",
             ));
         }
         let tris = topology.triangles();
-        for (g, name) in [(&a, 'A'), (&b, 'B')] {
+        for (g, name) in [(&a, Input::A), (&b, Input::B)] {
             let g = g.values();
             let bad = tris
                 .par_iter()
@@ -211,7 +212,7 @@ pub fn corresponding_boundaries(
                 pa.extend(subdivide(&ca, edges));
                 pb.extend(subdivide(&cb, edges));
             }
-            Ok((Polygon::new(pa, 'A')?, Polygon::new(pb, 'B')?))
+            Ok((Polygon::new(pa, Input::A)?, Polygon::new(pb, Input::B)?))
         }
     }
 }
@@ -307,7 +308,7 @@ fn subdivide(chain: &[Point2], edges: usize) -> Vec<Point2> {
 /// 2πi/n, checked exactly to be strictly convex.
 ///
 /// # Errors
-/// [`DissectError::Invalid`] if rounding made three consecutive corners not strictly
+/// [`DissectError::CircleNotConvex`] if rounding made three consecutive corners not strictly
 /// convex (not seen below 10⁸ vertices).
 pub fn circle_polygon(n: usize) -> Result<Vec<Point2>, DissectError> {
     let pts: Vec<Point2> = (0..n)
@@ -318,10 +319,7 @@ pub fn circle_polygon(n: usize) -> Result<Vec<Point2>, DissectError> {
         .collect();
     let convex = (0..n).all(|i| orient2d(pts[(i + n - 1) % n], pts[i], pts[(i + 1) % n]) == Sign::Positive);
     if !convex || simple_polygon(&pts).is_err() {
-        return Err(DissectError::Invalid {
-            polygon: 'O',
-            reason: format!("the {n}-gon on the unit circle is not strictly convex in floating point"),
-        });
+        return Err(DissectError::CircleNotConvex { n });
     }
     Ok(pts)
 }
@@ -342,7 +340,7 @@ pub fn compatible_triangulation(
 ) -> Result<Dissection, DissectError> {
     let (pa, pb) = corresponding_boundaries(a, b, corr)?;
     let t0 = Instant::now();
-    let (ta, tb) = rayon::join(|| triangulate(&pa, 'A'), || triangulate(&pb, 'B'));
+    let (ta, tb) = rayon::join(|| triangulate(&pa, Input::A), || triangulate(&pb, Input::B));
     let (ta, tb) = (ta?, tb?);
     let t1 = Instant::now();
     let d = dissect_triangulated(&pa, &ta, &pb, &tb, &[])?;
@@ -367,8 +365,8 @@ pub(crate) fn dissect_triangulated(
     let t1 = Instant::now();
     let circle = circle_polygon(n)?;
     let disk: Vec<Point3> = circle.iter().chain(interior).map(|p| [p[0], p[1], 0.0]).collect();
-    let ma = Mesh::from_triangles(disk.clone(), ta).map_err(|e| invalid('A', e))?;
-    let mb = Mesh::from_triangles(disk, tb).map_err(|e| invalid('B', e))?;
+    let ma = Mesh::from_triangles(disk.clone(), ta).map_err(|e| invalid(Input::A, e))?;
+    let mb = Mesh::from_triangles(disk, tb).map_err(|e| invalid(Input::B, e))?;
     let ov = overlay_plane(&ma, &mb)?;
     let common = ov.common_mesh()?;
     let t2 = Instant::now();
@@ -397,14 +395,17 @@ pub(crate) fn dissect_triangulated(
         };
     }
     if next as usize != nv {
-        return Err(invalid('A', "an image vertex appears twice in the common mesh"));
+        return Err(invalid(
+            Input::A,
+            "an image vertex appears twice in the common mesh",
+        ));
     }
     let (ga, gb) = (lift(pa, &[]), lift(pb, &[]));
     let mut xa = vec![[0.0; 2]; nv];
     let mut xb = vec![[0.0; 2]; nv];
     for (v, prov) in common.provenance.iter() {
         let (Some(qa), Some(qb)) = (prov.a.eval(&ma.topology, &ga), prov.b.eval(&mb.topology, &gb)) else {
-            return Err(invalid('A', "a common vertex lies outside an image"));
+            return Err(invalid(Input::A, "a common vertex lies outside an image"));
         };
         xa[index[v.index()] as usize] = [qa[0], qa[1]];
         xb[index[v.index()] as usize] = [qb[0], qb[1]];
@@ -415,7 +416,7 @@ pub(crate) fn dissect_triangulated(
         .iter()
         .map(|t| t.map(|v| index[v as usize]))
         .collect();
-    let topology = Topology::from_triangles(nv, &triangles).map_err(|e| invalid('A', e))?;
+    let topology = Topology::from_triangles(nv, &triangles).map_err(|e| invalid(Input::A, e))?;
     let stats = DissectStats {
         input_a: pa.len(),
         input_b: pb.len(),
@@ -439,7 +440,7 @@ pub(crate) fn dissect_triangulated(
     Ok(d)
 }
 
-fn invalid(polygon: char, e: impl std::fmt::Display) -> DissectError {
+fn invalid(polygon: Input, e: impl std::fmt::Display) -> DissectError {
     DissectError::Invalid {
         polygon,
         reason: e.to_string(),

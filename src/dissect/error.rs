@@ -1,6 +1,7 @@
 //! The errors of the dissection module: each variant names the offending element.
 
 use crate::mesh::io::LoadError;
+use crate::mesh::Input;
 use crate::overlay::OverlayError;
 use std::path::PathBuf;
 
@@ -42,16 +43,16 @@ pub enum DissectError {
     /// The polygon is not simple (also: repeated vertices, spikes).
     #[error("polygon {polygon} is not simple: edges {} and {} meet", .edges.0, .edges.1)]
     NotSimple {
-        /// 'A' or 'B'.
-        polygon: char,
+        /// Which input.
+        polygon: Input,
         /// Two edges (edge k runs from vertex k to vertex k + 1) that meet improperly.
         edges: (usize, usize),
     },
     /// A coordinate outside the range the triangulator accepts.
     #[error("polygon {polygon}: a coordinate is out of range ({source})")]
     Range {
-        /// 'A' or 'B'.
-        polygon: char,
+        /// Which input.
+        polygon: Input,
         /// The cause.
         #[source]
         source: spade::InsertionError,
@@ -87,12 +88,19 @@ pub enum DissectError {
     /// The exact overlay of the two disk images failed.
     #[error("overlay of the disk images: {0}")]
     Overlay(#[from] OverlayError),
+    /// The regular n-gon on the unit circle (the common domain) is not strictly convex
+    /// once rounded.
+    #[error("the {n}-gon on the unit circle is not strictly convex in floating point")]
+    CircleNotConvex {
+        /// Its corner count.
+        n: usize,
+    },
     /// A constructed triangulation failed its exact validity check (should not happen;
     /// reported rather than returned invalid).
     #[error("polygon {polygon}: {reason}")]
     Invalid {
-        /// 'A' or 'B'.
-        polygon: char,
+        /// Which input.
+        polygon: Input,
         /// The defect.
         reason: String,
     },

@@ -18,6 +18,7 @@
 use super::{DissectError, Dissection};
 use crate::kernel::plane::orient2d;
 use crate::kernel::{Point2, Sign};
+use crate::mesh::Input;
 use crate::mesh::{Topology, VertexData};
 use rustc_hash::FxHashMap;
 
@@ -326,7 +327,7 @@ pub fn improve(d: &Dissection, opts: &ImproveOptions) -> Result<(Dissection, Imp
         .map(|k| w.tris[k].map(|x| index[x as usize]))
         .collect();
     let topology = Topology::from_triangles(keep.len(), &tris).map_err(|e| DissectError::Invalid {
-        polygon: 'A',
+        polygon: Input::A,
         reason: e.to_string(),
     })?;
     let a = VertexData::from_vec(keep.iter().map(|&v| w.g[0][v]).collect());

@@ -5,6 +5,7 @@ use super::DissectError;
 use crate::kernel::plane::{lex_cmp, orient2d};
 use crate::kernel::{Point2, Sign};
 use crate::mesh::io::load;
+use crate::mesh::Input;
 use crate::param::check::simple_polygon;
 use std::path::Path;
 
@@ -18,7 +19,7 @@ pub struct Polygon {
 
 impl Polygon {
     /// Checks exactly that `points` is a simple polygon and orients it counterclockwise.
-    /// `name` ('A', 'B') labels errors.
+    /// `name` (Input::A, Input::B) labels errors.
     ///
     /// # Errors
     /// [`DissectError::TooFew`], or [`DissectError::NotSimple`] for two edges that meet
@@ -26,7 +27,7 @@ impl Polygon {
     ///
     /// # Complexity
     /// O(n log n + P), P the pairs of edges whose x-extents overlap.
-    pub fn new(mut points: Vec<Point2>, name: char) -> Result<Polygon, DissectError> {
+    pub fn new(mut points: Vec<Point2>, name: Input) -> Result<Polygon, DissectError> {
         if points.len() < 3 {
             return Err(DissectError::TooFew { count: points.len() });
         }
@@ -127,7 +128,7 @@ pub fn parse_points(text: &[u8]) -> Result<Vec<Point2>, DissectError> {
 /// # Errors
 /// Unreadable or malformed files, a mesh that is not a flat disk, and the errors of
 /// [`Polygon::new`].
-pub fn read_polygon(path: &Path, name: char) -> Result<Polygon, DissectError> {
+pub fn read_polygon(path: &Path, name: Input) -> Result<Polygon, DissectError> {
     let ext = path
         .extension()
         .and_then(|e| e.to_str())

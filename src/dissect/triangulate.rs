@@ -3,6 +3,7 @@
 //! (`spade`, whose predicates are exact), restricted to the inside.
 
 use super::{DissectError, Polygon};
+use crate::mesh::Input;
 use spade::handles::FixedFaceHandle;
 use spade::{ConstrainedDelaunayTriangulation, Point2 as SPoint, Triangulation};
 
@@ -16,7 +17,7 @@ use spade::{ConstrainedDelaunayTriangulation, Point2 as SPoint, Triangulation};
 ///
 /// # Complexity
 /// O(n log n) expected.
-pub fn triangulate(polygon: &Polygon, name: char) -> Result<Vec<[u32; 3]>, DissectError> {
+pub fn triangulate(polygon: &Polygon, name: Input) -> Result<Vec<[u32; 3]>, DissectError> {
     let pts = polygon.points();
     let n = pts.len();
     let vertices: Vec<SPoint<f64>> = pts.iter().map(|p| SPoint::new(p[0], p[1])).collect();

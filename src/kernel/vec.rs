@@ -2,22 +2,27 @@
 
 use super::{Point2, Point3};
 
+/// `a + b`.
 #[inline]
 pub fn add(a: Point3, b: Point3) -> Point3 {
     [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
 }
+/// `a − b`.
 #[inline]
 pub fn sub(a: Point3, b: Point3) -> Point3 {
     [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
 }
+/// `s · a`.
 #[inline]
 pub fn scale(a: Point3, s: f64) -> Point3 {
     [a[0] * s, a[1] * s, a[2] * s]
 }
+/// `a · b`.
 #[inline]
 pub fn dot(a: Point3, b: Point3) -> f64 {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
+/// `a × b`.
 #[inline]
 pub fn cross(a: Point3, b: Point3) -> Point3 {
     [
@@ -26,6 +31,8 @@ pub fn cross(a: Point3, b: Point3) -> Point3 {
         a[0] * b[1] - a[1] * b[0],
     ]
 }
+/// `|a|`, unscaled for speed: exact to rounding while the squares stay in range
+/// (components in about [1.5e-154, 1.3e154]); [`normalize`] is right everywhere.
 #[inline]
 pub fn norm(a: Point3) -> f64 {
     dot(a, a).sqrt()

@@ -32,23 +32,7 @@ use crate::param::{parameterize_disk, DiskOptions, FlipPolicy, ParamError};
 
 pub use auto::Candidate;
 
-/// Which input.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
-pub enum Input {
-    /// The first mesh (the morph's start).
-    A,
-    /// The second mesh (the morph's end).
-    B,
-}
-
-impl std::fmt::Display for Input {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(match self {
-            Input::A => "A",
-            Input::B => "B",
-        })
-    }
-}
+pub use crate::mesh::Input;
 
 /// The common domain of the embeddings.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]

@@ -13,12 +13,13 @@
 //! order, so that consecutive overlay elements are near each other in the domain.
 
 use super::domain::Domain;
-use super::error::OverlayError;
+use super::error::{OverlayError, Subdivision};
 use super::frame::Prepared;
 use super::provenance::{Location, Provenance};
 use super::walk::{Event, Loc, Walker};
 use super::{Overlay, OverlayStats};
 use crate::kernel::{stats, Point3, Sign};
+use crate::mesh::Input;
 use crate::mesh::{EdgeId, FaceData, FaceId, HalfedgeId, Topology, VertexData, VertexId};
 use rayon::prelude::*;
 use rustc_hash::FxHashMap;
@@ -56,7 +57,7 @@ fn same_loc(a: Loc, b: Loc) -> bool {
 fn trace_all<D: Domain>(
     x: &Prepared<'_, D>,
     y: &Prepared<'_, D>,
-    yname: char,
+    yname: Input,
     seed: (VertexId, Loc),
 ) -> Result<Traced, OverlayError> {
     let nv = x.topo.vertex_count();
@@ -82,9 +83,7 @@ fn trace_all<D: Domain>(
     let mut recent = [seed.0, seed.0];
     for u in (0..nv as u32).map(VertexId) {
         if x.topo.vertex_halfedge(u).is_none() {
-            return Err(OverlayError::NonManifoldResult(
-                "an input has a vertex on no edge".into(),
-            ));
+            return Err(OverlayError::NonManifoldResult(Subdivision::IsolatedVertex));
         }
         t.turn = u.0;
         if t.loc[u.index()].is_none() {
@@ -136,7 +135,7 @@ fn trace_all<D: Domain>(
     let loc = t
         .loc
         .into_iter()
-        .map(|l| l.ok_or(OverlayError::NonManifoldResult("a vertex was not located".into())))
+        .map(|l| l.ok_or(OverlayError::NonManifoldResult(Subdivision::Unlocated)))
         .collect::<Result<Vec<_>, _>>()?;
     Ok(Traced {
         loc,
@@ -165,9 +164,7 @@ struct Tracer<'a, D: Domain> {
 
 impl<D: Domain> Tracer<'_, D> {
     fn located(&self, v: VertexId) -> Result<Loc, OverlayError> {
-        self.loc[v.index()].ok_or(OverlayError::NonManifoldResult(
-            "a walk started at a vertex not located".into(),
-        ))
+        self.loc[v.index()].ok_or(OverlayError::NonManifoldResult(Subdivision::VertexNotLocated))
     }
 
     /// Traces the edges of located `u` not traced yet (fill edges only to locate).
@@ -255,7 +252,10 @@ pub(crate) fn overlay<D: Domain>(
 ) -> Result<Overlay, OverlayError> {
     let clock = std::time::Instant::now();
     let before = stats::snapshot();
-    let (ta, tb) = rayon::join(|| trace_all(a, b, 'B', seed_a), || trace_all(b, a, 'A', seed_b));
+    let (ta, tb) = rayon::join(
+        || trace_all(a, b, Input::B, seed_a),
+        || trace_all(b, a, Input::A, seed_b),
+    );
     let (ta, tb) = (ta?, tb?);
 
     // ---- vertices --------------------------------------------------------------------
@@ -512,7 +512,7 @@ fn assemble<D: Domain>(
                 Event::Cross(ah) => {
                     if a.is_real_edge(ah.edge()) {
                         let id = find_crossing(group, ah.edge()).ok_or_else(|| OverlayError::Lost {
-                            mesh: 'A',
+                            mesh: Input::A,
                             face: a.input_face(a.topo.face(ah)),
                         })?;
                         seq.push(id);
@@ -576,7 +576,7 @@ fn assemble<D: Domain>(
     at_crossing.par_iter_mut().enumerate().try_for_each(|(c, r)| {
         if r.contains(&u32::MAX) {
             return Err(OverlayError::Lost {
-                mesh: 'B',
+                mesh: Input::B,
                 face: FaceId::NONE,
             });
         }
@@ -745,7 +745,7 @@ fn face_cycles(next: &[u32]) -> Result<(Vec<FaceId>, Vec<HalfedgeId>), OverlayEr
                 break;
             }
             if h >= nh || he_face[h].is_some() {
-                return Err(OverlayError::NonManifoldResult("face cycles do not close".into()));
+                return Err(OverlayError::NonManifoldResult(Subdivision::OpenFaceCycle));
             }
         }
     }
@@ -921,7 +921,7 @@ impl Faces {
                 Loc::Edge(h) => x.topo.face(h),
                 Loc::Vertex(_) => {
                     return Err(OverlayError::Lost {
-                        mesh: 'A',
+                        mesh: Input::A,
                         face: FaceId::NONE,
                     })
                 }
@@ -946,7 +946,7 @@ impl Faces {
                 }
             }
             Err(OverlayError::Lost {
-                mesh: 'A',
+                mesh: Input::A,
                 face: FaceId::NONE,
             })
         };
@@ -1145,14 +1145,14 @@ mod tests {
         let fa = far_apart_first(&a);
         let frame = plane_frame(&fa, &b);
         let (pa, pb) = (
-            prepare_plane(&fa, 'A', frame).expect("valid"),
-            prepare_plane(&b, 'B', frame).expect("valid"),
+            prepare_plane(&fa, Input::A, frame).expect("valid"),
+            prepare_plane(&b, Input::B, frame).expect("valid"),
         );
         let seed = (
             VertexId(pa.real_vertices as u32),
             Loc::Vertex(VertexId(pb.real_vertices as u32)),
         );
-        let traced = trace_all(&pa, &pb, 'B', seed).expect("traced");
+        let traced = trace_all(&pa, &pb, Input::B, seed).expect("traced");
         assert!(
             traced.deferred > 0,
             "the far-apart vertices spend the jump budget"

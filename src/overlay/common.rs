@@ -1,7 +1,7 @@
 //! The common mesh: the overlay's faces inside both inputs, triangulated, with one
 //! topology and two geometries (thesis §3.1, §3.6).
 
-use super::error::OverlayError;
+use super::error::{OverlayError, Subdivision};
 use super::provenance::Provenance;
 use super::Overlay;
 use crate::kernel::Point3;
@@ -72,7 +72,7 @@ impl Overlay {
             return Err(OverlayError::NothingInCommon);
         }
         let topology = Topology::from_triangles(back.len(), &triangles)
-            .map_err(|e| OverlayError::NonManifoldResult(format!("common mesh: {e}")))?;
+            .map_err(|e| OverlayError::NonManifoldResult(Subdivision::CommonMesh(e)))?;
         Ok(CommonMesh {
             topology,
             provenance: back.iter().map(|&v| self.provenance[v]).collect(),

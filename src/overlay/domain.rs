@@ -8,6 +8,7 @@
 
 use super::error::OverlayError;
 use crate::kernel::{self, vec, Point2, Point3, Sign};
+use crate::mesh::Input;
 use crate::mesh::VertexId;
 
 /// A domain: points, one exact predicate, and float constructions.
@@ -39,7 +40,7 @@ pub trait Domain: Copy + Send + Sync + 'static {
     ///
     /// # Errors
     /// [`OverlayError::BadCoordinate`] naming the vertex.
-    fn from_input(v: VertexId, p: Point3, which: char) -> Result<Self::Point, OverlayError>;
+    fn from_input(v: VertexId, p: Point3, which: Input) -> Result<Self::Point, OverlayError>;
 
     /// Construction: the crossing point of the lines (great circles) `a0 a1` and `b0 b1`,
     /// with its parameters along both (0 at the first point, 1 at the second).
@@ -90,7 +91,7 @@ impl Domain for Plane {
         kernel::plane::same_point(a, b)
     }
 
-    fn from_input(v: VertexId, p: Point3, which: char) -> Result<Point2, OverlayError> {
+    fn from_input(v: VertexId, p: Point3, which: Input) -> Result<Point2, OverlayError> {
         if !(p[0].is_finite() && p[1].is_finite()) {
             return Err(OverlayError::BadCoordinate {
                 mesh: which,
@@ -170,7 +171,7 @@ impl Domain for Sphere {
         kernel::sphere::antipodal(a, b)
     }
 
-    fn from_input(v: VertexId, p: Point3, which: char) -> Result<Point3, OverlayError> {
+    fn from_input(v: VertexId, p: Point3, which: Input) -> Result<Point3, OverlayError> {
         if !p.iter().all(|c| c.is_finite()) {
             return Err(OverlayError::BadCoordinate {
                 mesh: which,

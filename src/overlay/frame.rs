@@ -10,8 +10,9 @@
 //! pieces and crossings with fill edges are dropped from the result.
 
 use super::domain::{Domain, Plane, Sphere};
-use super::error::OverlayError;
+use super::error::{FaceDefect, OverlayError, Subdivision};
 use crate::kernel::{Point2, Point3, Sign};
+use crate::mesh::Input;
 use crate::mesh::{is_scattered, EdgeId, FaceId, HalfedgeId, Mesh, Renumbering, Topology, VertexId};
 use spade::{ConstrainedDelaunayTriangulation, Point2 as SpadePoint, Triangulation};
 use std::borrow::Cow;
@@ -81,7 +82,7 @@ fn renumbered_or_error<'a, P: Copy + Send + Sync, T>(
     }
 }
 
-fn read_points<D: Domain>(mesh: &Mesh, name: char) -> Result<Vec<D::Point>, OverlayError> {
+fn read_points<D: Domain>(mesh: &Mesh, name: Input) -> Result<Vec<D::Point>, OverlayError> {
     mesh.positions
         .iter()
         .map(|(v, &p)| D::from_input(v, p, name))
@@ -92,7 +93,7 @@ fn read_points<D: Domain>(mesh: &Mesh, name: char) -> Result<Vec<D::Point>, Over
 fn check_triangles<D: Domain>(
     topo: &Topology,
     pos: &[D::Point],
-    name: char,
+    name: Input,
     from: usize,
 ) -> Result<(), OverlayError> {
     for f in topo.faces().skip(from) {
@@ -108,7 +109,7 @@ fn check_triangles<D: Domain>(
                     mesh: name,
                     domain: D::NAME,
                     face: f,
-                    what: "degenerate",
+                    what: FaceDefect::Degenerate,
                 })
             }
             Sign::Negative => {
@@ -116,7 +117,7 @@ fn check_triangles<D: Domain>(
                     mesh: name,
                     domain: D::NAME,
                     face: f,
-                    what: "flipped",
+                    what: FaceDefect::Flipped,
                 })
             }
         }
@@ -126,7 +127,7 @@ fn check_triangles<D: Domain>(
 
 /// Validates a sphere embedding: closed, every triangle positive, and exactly one face
 /// containing a generic direction (so the triangles cover the sphere once).
-pub(crate) fn prepare_sphere(mesh: &Mesh, name: char) -> Result<Prepared<'_, Sphere>, OverlayError> {
+pub(crate) fn prepare_sphere(mesh: &Mesh, name: Input) -> Result<Prepared<'_, Sphere>, OverlayError> {
     let pos = read_points::<Sphere>(mesh, name)?;
     let (ids, topo, pos) = renumbered_or_error(mesh, pos, |topo, pos| {
         check_sphere(topo, &pos, name)?;
@@ -142,7 +143,7 @@ pub(crate) fn prepare_sphere(mesh: &Mesh, name: char) -> Result<Prepared<'_, Sph
     })
 }
 
-fn check_sphere(topo: &Topology, pos: &[Point3], name: char) -> Result<(), OverlayError> {
+fn check_sphere(topo: &Topology, pos: &[Point3], name: Input) -> Result<(), OverlayError> {
     if !topo.halfedges().all(|h| !topo.is_boundary_halfedge(h)) {
         return Err(OverlayError::NotClosed { mesh: name });
     }
@@ -203,7 +204,7 @@ pub(crate) fn plane_frame(a: &Mesh, b: &Mesh) -> [Point2; 3] {
 /// Validates a planar embedding and closes it against `frame`.
 pub(crate) fn prepare_plane(
     mesh: &Mesh,
-    name: char,
+    name: Input,
     frame: [Point2; 3],
 ) -> Result<Prepared<'static, Plane>, OverlayError> {
     let pos = read_points::<Plane>(mesh, name)?;
@@ -224,7 +225,7 @@ pub(crate) fn prepare_plane(
 fn close_plane(
     topo: &Topology,
     mut pos: Vec<Point2>,
-    name: char,
+    name: Input,
     frame: [Point2; 3],
 ) -> Result<(Topology, Vec<Point2>), OverlayError> {
     check_triangles::<Plane>(topo, &pos, name, 0)?;
@@ -344,7 +345,10 @@ fn close_plane(
     }
     pos.extend_from_slice(&frame);
     let closed = topo.with_triangles(3, &triangles).map_err(|e| {
-        OverlayError::NonManifoldResult(format!("closing mesh {name} against the frame failed: {e}"))
+        OverlayError::NonManifoldResult(Subdivision::Frame {
+            mesh: name,
+            source: e,
+        })
     })?;
     debug_assert!(topo
         .edges()

@@ -38,6 +38,7 @@
 //! assert_eq!(o.common_mesh().unwrap().topology.face_count(), 4);
 //! ```
 
+use crate::mesh::Input;
 mod build;
 mod common;
 pub mod domain;
@@ -48,7 +49,7 @@ mod walk;
 
 pub use common::CommonMesh;
 pub use domain::{Domain, Plane, Sphere};
-pub use error::OverlayError;
+pub use error::{FaceDefect, OverlayError, Subdivision};
 pub use provenance::{Location, Provenance};
 
 use crate::kernel::Point3;
@@ -164,8 +165,8 @@ impl Overlay {
 pub fn overlay_plane(a: &Mesh, b: &Mesh) -> Result<Overlay, OverlayError> {
     let frame = frame::plane_frame(a, b);
     let (pa, pb) = rayon::join(
-        || frame::prepare_plane(a, 'A', frame),
-        || frame::prepare_plane(b, 'B', frame),
+        || frame::prepare_plane(a, Input::A, frame),
+        || frame::prepare_plane(b, Input::B, frame),
     );
     let (pa, pb) = (pa?, pb?);
     // Both closed meshes end with the same three frame corners: seed there.
@@ -186,9 +187,12 @@ pub fn overlay_plane(a: &Mesh, b: &Mesh) -> Result<Overlay, OverlayError> {
 /// seeds the walks; the jump walks of the module doc take at most 2n steps, on random
 /// 1M-vertex pairs about 0.2n).
 pub fn overlay_sphere(a: &Mesh, b: &Mesh) -> Result<Overlay, OverlayError> {
-    let (pa, pb) = rayon::join(|| frame::prepare_sphere(a, 'A'), || frame::prepare_sphere(b, 'B'));
+    let (pa, pb) = rayon::join(
+        || frame::prepare_sphere(a, Input::A),
+        || frame::prepare_sphere(b, Input::B),
+    );
     let (pa, pb) = (pa?, pb?);
-    let seed = |x: &frame::Prepared<'_, Sphere>, y: &frame::Prepared<'_, Sphere>, name: char| {
+    let seed = |x: &frame::Prepared<'_, Sphere>, y: &frame::Prepared<'_, Sphere>, name: Input| {
         let w = Walker::<Sphere> {
             topo: &y.topo,
             pos: &y.pos,
@@ -198,7 +202,7 @@ pub fn overlay_sphere(a: &Mesh, b: &Mesh) -> Result<Overlay, OverlayError> {
             .map(|l| (VertexId(0), l))
             .ok_or(OverlayError::CoverCount { mesh: name, count: 0 })
     };
-    let (sa, sb) = rayon::join(|| seed(&pa, &pb, 'B'), || seed(&pb, &pa, 'A'));
+    let (sa, sb) = rayon::join(|| seed(&pa, &pb, Input::B), || seed(&pb, &pa, Input::A));
     let (sa, sb) = (sa?, sb?);
     build::overlay(&pa, &pb, sa, sb)
 }

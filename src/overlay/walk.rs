@@ -11,6 +11,7 @@
 use super::domain::Domain;
 use super::error::OverlayError;
 use crate::kernel::Sign;
+use crate::mesh::Input;
 use crate::mesh::{FaceId, HalfedgeId, Topology, VertexId};
 
 /// Where a point lies in a triangulation.
@@ -37,8 +38,8 @@ pub(crate) enum Event {
 pub(crate) struct Walker<'a, D: Domain> {
     pub topo: &'a Topology,
     pub pos: &'a [D::Point],
-    /// 'A' or 'B', for error messages.
-    pub name: char,
+    /// A or B, for error messages.
+    pub name: Input,
 }
 
 enum State {

@@ -36,7 +36,7 @@
 
 use rayon::prelude::*;
 
-use super::check::check_sphere;
+use super::check::{check_sphere, EmbeddingDefect};
 use super::disk::{boundary_loop, circle_positions, tutte_disk, Spacing};
 use super::distortion::{log_ratio, sphere_distortion, Distortion};
 use super::{ParamError, TopologySummary};
@@ -281,16 +281,17 @@ pub enum SphereError {
     #[error("linear program for a kernel point failed: {0}")]
     LinearProgram(String),
     /// A construction that should be an embedding is not (rounding, or invalid input).
-    #[error("the {map} directions are not an embedding: {reason}")]
+    #[error("the {map} directions are not an embedding: {defect}")]
     NotAnEmbedding {
         /// Which construction.
         map: &'static str,
-        /// The exact check's reason.
-        reason: String,
+        /// What the exact check found.
+        #[source]
+        defect: EmbeddingDefect,
     },
     /// Directions given to the relaxation are not an embedding.
     #[error("the starting directions are not an embedding: {0}")]
-    InvalidStart(String),
+    InvalidStart(#[source] EmbeddingDefect),
     /// Wrong number of directions or pins.
     #[error("{given} values given for a topology of {vertices} vertices")]
     CountMismatch {
@@ -371,10 +372,7 @@ pub fn require_sphere(topology: &Topology) -> Result<(), ParamError> {
 }
 
 fn verify(topology: &Topology, dirs: &VertexData<Point3>, map: &'static str) -> Result<(), SphereError> {
-    check_sphere(topology, dirs).map_err(|e| SphereError::NotAnEmbedding {
-        map,
-        reason: e.to_string(),
-    })
+    check_sphere(topology, dirs).map_err(|defect| SphereError::NotAnEmbedding { map, defect })
 }
 
 // ---- star ----------------------------------------------------------------------------
@@ -882,7 +880,7 @@ pub fn relax_sphere_with(
         });
     }
     require_sphere(topology)?;
-    check_sphere(topology, directions).map_err(|e| SphereError::InvalidStart(e.to_string()))?;
+    check_sphere(topology, directions).map_err(SphereError::InvalidStart)?;
     let rings = Rings::new(topology);
     let classes = rings.colour_classes(pinned);
     let recenter = opts.recenter && !pinned.iter().any(|&p| p);
