@@ -26,5 +26,6 @@ pub mod morph;
 pub mod overlay;
 pub mod param;
 pub mod paths;
+pub mod remesh;
 pub mod render;
 pub mod sparse;

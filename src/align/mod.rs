@@ -24,6 +24,7 @@
 //! Before either, the feature configuration is checked (order of features, triangles of
 //! B made only of features); see [`warp`] for what those checks mean.
 
+pub mod auto;
 pub mod error;
 pub mod features;
 pub mod hull;
@@ -32,6 +33,7 @@ pub mod refine;
 pub mod rotation;
 pub mod warp;
 
+pub use auto::{align_automatic, Automatic, AutomaticFailure, Candidate};
 pub use error::AlignError;
 pub use features::{parse_features, FeaturePair};
 pub use layout::{Guide, LayoutFailure, LayoutOptions, LayoutReport};

@@ -17,7 +17,6 @@
 //! A closed input that faces inward (negative exact volume) is turned outward first and
 //! the [`Morph`] says so: its mirrored embedding could not be aligned with an outward one.
 
-pub mod auto;
 pub mod output;
 pub mod quality;
 
@@ -30,6 +29,8 @@ use crate::overlay::{overlay_plane, overlay_sphere, CommonMesh, OverlayError, Ov
 use crate::param::sphere::{embed_sphere, SphereError, SphereMethod, SphereOptions};
 use crate::param::{parameterize_disk, DiskOptions, FlipPolicy, ParamError};
 
+/// The automatic correspondence, shared with `remesh` (it lives in [`align`] now).
+pub use crate::align::auto;
 pub use auto::Candidate;
 
 /// Which input.
@@ -428,63 +429,34 @@ pub fn sphere_morph(
         progress,
         Stage::Align,
         |p| -> Result<_, MorphError> {
-            let mut run = |pairs: &[FeaturePair], options: &AlignOptions| {
-                align::align_refining(
+            match correspondence {
+                Correspondence::Features(pairs) => align::align_refining(
                     &a.topology,
                     &ea.directions,
                     &b.topology,
                     &eb.directions,
                     pairs,
-                    options,
+                    &opts.align,
                     &mut |i, n| p(Stage::Align, i, n),
                 )
-            };
-            match correspondence {
-                Correspondence::Features(pairs) => run(pairs, &opts.align)
-                    .map(|(refined, report)| (refined, report, None, 0))
-                    .map_err(|source| MorphError::Align { source }),
-                Correspondence::Automatic => {
-                    let candidates = auto::candidates(
-                        a.positions.values(),
-                        b.positions.values(),
-                        &ea.directions,
-                        &eb.directions,
-                    );
-                    // First the layout alone (with refinement) for every candidate, best first;
-                    // then the best candidate once more with the warp as the fallback.
-                    let layout_only = AlignOptions {
-                        warp: crate::align::WarpOptions {
-                            max_iterations: 0,
-                            ..opts.align.warp.clone()
-                        },
-                        ..opts.align.clone()
-                    };
-                    let mut first_error = None;
-                    for (failed, c) in candidates.iter().enumerate() {
-                        match run(&c.pairs, &layout_only) {
-                            Ok((refined, report)) => return Ok((refined, report, Some(c.clone()), failed)),
-                            Err(e) => {
-                                first_error.get_or_insert(e);
-                            }
-                        }
-                    }
-                    if let Ok((refined, report)) = run(&candidates[0].pairs, &opts.align) {
-                        return Ok((refined, report, Some(candidates[0].clone()), candidates.len()));
-                    }
-                    let best = &candidates[0];
-                    let pairs = best
-                        .pairs
-                        .iter()
-                        .enumerate()
-                        .map(|(i, p)| format!("pair {}: A {} ~ B {}", i + 1, p.a.0, p.b.0))
-                        .collect::<Vec<_>>()
-                        .join(", ");
-                    Err(MorphError::AutomaticAlignment {
-                        tried: candidates.len(),
-                        pairs,
-                        source: first_error.expect("four candidates were tried"),
-                    })
-                }
+                .map(|(refined, report)| (refined, report, None, 0))
+                .map_err(|source| MorphError::Align { source }),
+                Correspondence::Automatic => auto::align_automatic(
+                    &a.topology,
+                    &a.positions,
+                    &ea.directions,
+                    &b.topology,
+                    &b.positions,
+                    &eb.directions,
+                    &opts.align,
+                    &mut |i, n| p(Stage::Align, i, n),
+                )
+                .map(|x| (x.refined, x.report, Some(x.candidate), x.failed))
+                .map_err(|f| MorphError::AutomaticAlignment {
+                    tried: f.tried,
+                    pairs: f.pairs,
+                    source: f.source,
+                }),
             }
         },
     )?;

@@ -2,6 +2,9 @@
 //! matched, each proper rotation that takes B's axes onto A's is a candidate, and the
 //! candidates' axis-extreme vertices become feature pairs.
 //!
+//! This lives in `align` (not in the morph) because every driver that aligns closed
+//! meshes uses it: the two-mesh morph and the many-base remesh (`crate::remesh`).
+//!
 //! A shape's principal axes are the eigenvectors of its vertices' covariance, ordered by
 //! decreasing variance and made right-handed. Their signs are arbitrary, and two shapes
 //! need not order their axes alike (a cow is longer than high, a standing figure higher
@@ -12,15 +15,15 @@
 //! cannot be aligned; such pairs are dropped (the one named by the exact order check,
 //! until the rest agree). Candidates are ranked by how many pairs they keep, then by how
 //! far apart their pairs are on the sphere after the best rotation of B's embedding onto
-//! A's (the RMS angle the layout or warp must still close); [`super::sphere_morph`] tries
+//! A's (the RMS angle the layout or warp must still close); [`align_automatic`] tries
 //! them in that order.
 
 use nalgebra::{Matrix3, SymmetricEigen, Vector3};
 
 use crate::align::warp::check_feature_order;
-use crate::align::{rotation, AlignError, FeaturePair};
+use crate::align::{align_refining, rotation, AlignError, AlignOptions, AlignReport, FeaturePair, Refined, WarpOptions};
 use crate::kernel::Point3;
-use crate::mesh::{VertexData, VertexId};
+use crate::mesh::{Topology, VertexData, VertexId};
 
 /// One candidate correspondence.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
@@ -170,6 +173,106 @@ pub fn candidates(
             .then(x.rms_angle.total_cmp(&y.rms_angle))
     });
     out
+}
+
+/// What [`align_automatic`] found: B aligned by one candidate.
+#[derive(Clone, Debug)]
+pub struct Automatic {
+    /// B, possibly refined, with the aligned directions.
+    pub refined: Refined,
+    /// The alignment report.
+    pub report: AlignReport,
+    /// The candidate that was used.
+    pub candidate: Candidate,
+    /// Candidate attempts that failed before it.
+    pub failed: usize,
+}
+
+/// Why [`align_automatic`] found no alignment.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error(
+    "automatic alignment failed for all {tried} pairings of the principal axes; the best \
+     ({pairs}) failed with: {source}; give the corresponding vertices in a features \
+     file (lines `ia ib`)"
+)]
+pub struct AutomaticFailure {
+    /// Candidates tried.
+    pub tried: usize,
+    /// The best candidate's pairs, in words.
+    pub pairs: String,
+    /// Why the first candidate tried failed.
+    #[source]
+    pub source: AlignError,
+}
+
+/// Aligns B's embedding to A's by the automatic [`candidates`]: first the patch layout
+/// alone (with refinement, no warp) for every candidate, best first; then the best
+/// candidate once more with `opts` as given (the warp as the fallback).
+///
+/// # Errors
+/// [`AutomaticFailure`] when no candidate aligns, with the first failure as its source.
+#[allow(clippy::too_many_arguments)]
+pub fn align_automatic(
+    a_topology: &Topology,
+    a_positions: &VertexData<Point3>,
+    a_dirs: &VertexData<Point3>,
+    b_topology: &Topology,
+    b_positions: &VertexData<Point3>,
+    b_dirs: &VertexData<Point3>,
+    opts: &AlignOptions,
+    progress: &mut dyn FnMut(usize, usize),
+) -> Result<Automatic, AutomaticFailure> {
+    let all = candidates(a_positions.values(), b_positions.values(), a_dirs, b_dirs);
+    let layout_only = AlignOptions {
+        warp: WarpOptions {
+            max_iterations: 0,
+            ..opts.warp.clone()
+        },
+        ..opts.clone()
+    };
+    let mut run = |pairs: &[FeaturePair], options: &AlignOptions| {
+        align_refining(a_topology, a_dirs, b_topology, b_dirs, pairs, options, &mut *progress)
+    };
+    let mut first_error = None;
+    for (failed, c) in all.iter().enumerate() {
+        match run(&c.pairs, &layout_only) {
+            Ok((refined, report)) => {
+                return Ok(Automatic {
+                    refined,
+                    report,
+                    candidate: c.clone(),
+                    failed,
+                })
+            }
+            Err(e) => {
+                first_error.get_or_insert(e);
+            }
+        }
+    }
+    // `candidates` always returns the 24 axis rotations, so there is a best one.
+    let best = &all[0];
+    match run(&best.pairs, opts) {
+        Ok((refined, report)) => Ok(Automatic {
+            refined,
+            report,
+            candidate: best.clone(),
+            failed: all.len(),
+        }),
+        Err(e) => {
+            let pairs = best
+                .pairs
+                .iter()
+                .enumerate()
+                .map(|(i, p)| format!("pair {}: A {} ~ B {}", i + 1, p.a.0, p.b.0))
+                .collect::<Vec<_>>()
+                .join(", ");
+            Err(AutomaticFailure {
+                tried: all.len(),
+                pairs,
+                source: first_error.unwrap_or(e),
+            })
+        }
+    }
 }
 
 fn unit(p: Point3) -> Point3 {
