@@ -6,7 +6,9 @@
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use shapespace::mesh::{io, Mesh};
-use shapespace::remesh::{align_bases, refined_shapes, sample_bases, Correspondence, Refinement, RemeshOptions};
+use shapespace::remesh::{
+    align_bases, refined_shapes, sample_bases, Correspondence, Refinement, RemeshOptions,
+};
 use std::hint::black_box;
 use std::path::PathBuf;
 
@@ -31,8 +33,15 @@ fn bench(c: &mut Criterion) {
         return;
     };
     let opts = RemeshOptions::default();
-    let (_, report) = refined_shapes(&meshes, &names, 6, &Correspondence::Automatic, &opts, &mut |_, _, _, _| {})
-        .expect("level-6 build");
+    let (_, report) = refined_shapes(
+        &meshes,
+        &names,
+        6,
+        &Correspondence::Automatic,
+        &opts,
+        &mut |_, _, _, _| {},
+    )
+    .expect("level-6 build");
     eprintln!("level 6, {} vertices, seconds per stage:", report.vertices);
     for (stage, s) in &report.seconds {
         eprintln!("  {stage:?}: {s:.3}");
@@ -54,13 +63,26 @@ fn bench(c: &mut Criterion) {
     for level in [4usize, 5, 6] {
         group.bench_function(format!("build_level_{level}"), |b| {
             b.iter(|| {
-                refined_shapes(black_box(&meshes), &names, level, &Correspondence::Automatic, &opts, &mut |_, _, _, _| {})
-                    .expect("build")
+                refined_shapes(
+                    black_box(&meshes),
+                    &names,
+                    level,
+                    &Correspondence::Automatic,
+                    &opts,
+                    &mut |_, _, _, _| {},
+                )
+                .expect("build")
             })
         });
     }
-    let mut aligned =
-        align_bases(&meshes, &names, &Correspondence::Automatic, &opts, &mut |_, _, _, _| {}).expect("aligned");
+    let mut aligned = align_bases(
+        &meshes,
+        &names,
+        &Correspondence::Automatic,
+        &opts,
+        &mut |_, _, _, _| {},
+    )
+    .expect("aligned");
     for level in [4usize, 5, 6] {
         let r = Refinement::level(level).expect("refinement");
         group.bench_function(format!("sample_level_{level}"), |b| {

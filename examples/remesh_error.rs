@@ -32,7 +32,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let meshes: Vec<Mesh> = paths.iter().map(io::load).collect::<Result<_, _>>()?;
     let names: Vec<String> = paths
         .iter()
-        .map(|p| p.file_stem().map_or("?".into(), |s| s.to_string_lossy().into_owned()))
+        .map(|p| {
+            p.file_stem()
+                .map_or("?".into(), |s| s.to_string_lossy().into_owned())
+        })
         .collect();
     let mut aligned = align_bases(
         &meshes,
@@ -75,9 +78,18 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         }
         let walk: Vec<String> = aligned
             .iter()
-            .map(|b| format!("{:.1}", b.report.walk.steps as f64 / b.report.walk.queries.max(1) as f64))
+            .map(|b| {
+                format!(
+                    "{:.1}",
+                    b.report.walk.steps as f64 / b.report.walk.queries.max(1) as f64
+                )
+            })
             .collect();
-        println!("   steps/query {}, sample s {:.3}", walk.join(" "), aligned.iter().map(|b| b.report.seconds[2]).sum::<f64>());
+        println!(
+            "   steps/query {}, sample s {:.3}",
+            walk.join(" "),
+            aligned.iter().map(|b| b.report.seconds[2]).sum::<f64>()
+        );
         last = Some(shapes);
     }
     let Some(shapes) = last else { return Ok(()) };
@@ -101,7 +113,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 t.outgoing(v)
                     .map(|h| {
                         let (f, g) = (t.face(h), t.face(h.twin()));
-                        vec::dot(normal(f), normal(g)).clamp(-1.0, 1.0).acos().to_degrees()
+                        vec::dot(normal(f), normal(g))
+                            .clamp(-1.0, 1.0)
+                            .acos()
+                            .to_degrees()
                     })
                     .fold(0.0f64, f64::max)
             })
@@ -109,11 +124,18 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let mut d: Vec<(f64, usize)> = p
             .iter()
             .enumerate()
-            .map(|(i, &q): (usize, &Point3)| (sampled.closest_point(q).map_or(f64::NAN, |c| c.distance) / diag, i))
+            .map(|(i, &q): (usize, &Point3)| {
+                (
+                    sampled.closest_point(q).map_or(f64::NAN, |c| c.distance) / diag,
+                    i,
+                )
+            })
             .collect();
         d.sort_by(|a, b| b.0.total_cmp(&a.0));
         let top = (d.len() / 100).max(1);
-        let over = |v: &[(f64, usize)], deg: f64| v.iter().filter(|(_, i)| sharp[*i] > deg).count() as f64 / v.len() as f64;
+        let over = |v: &[(f64, usize)], deg: f64| {
+            v.iter().filter(|(_, i)| sharp[*i] > deg).count() as f64 / v.len() as f64
+        };
         let median = |mut x: Vec<f64>| {
             x.sort_by(f64::total_cmp);
             x[x.len() / 2]

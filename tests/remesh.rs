@@ -33,7 +33,10 @@ fn every_level_up_to_six_has_the_closed_form_counts_and_positive_faces() {
             }
             for v in coarser.topology().vertex_count()..count {
                 let [a, b] = r.parents(VertexId(v as u32));
-                assert!(coarser.topology().find_halfedge(a, b).is_some(), "level {level} vertex {v}");
+                assert!(
+                    coarser.topology().find_halfedge(a, b).is_some(),
+                    "level {level} vertex {v}"
+                );
                 let m = vec::normalize(vec::add(r.positions()[a], r.positions()[b]));
                 assert_eq!(r.positions().values()[v], m);
             }
@@ -58,7 +61,10 @@ fn every_level_up_to_six_has_the_closed_form_counts_and_positive_faces() {
         // The exact embedding check (positive faces covering the sphere once).
         check_sphere(t, r.positions()).unwrap_or_else(|e| panic!("level {level}: {e}"));
     }
-    assert_eq!(Refinement::level(6).expect("level 6").topology().vertex_count(), 40962);
+    assert_eq!(
+        Refinement::level(6).expect("level 6").topology().vertex_count(),
+        40962
+    );
     assert!(matches!(
         Refinement::level(11),
         Err(RemeshError::LevelTooHigh { level: 11, .. })
@@ -100,18 +106,31 @@ fn containing_faces(t: &Topology, dirs: &VertexData<Point3>, q: Point3) -> Vec<F
 }
 
 /// Checks the locator's answer for `q` against the brute-force scan; returns the kind.
-fn check_against_scan(t: &Topology, dirs: &VertexData<Point3>, loc: &Locator<'_>, q: Point3, hint: FaceId) -> u8 {
+fn check_against_scan(
+    t: &Topology,
+    dirs: &VertexData<Point3>,
+    loc: &Locator<'_>,
+    q: Point3,
+    hint: FaceId,
+) -> u8 {
     let got = loc.locate(q, hint).expect("located");
     let faces = containing_faces(t, dirs, q);
-    assert!(faces.contains(&got.face), "{q:?}: face {} not in {faces:?}", got.face);
+    assert!(
+        faces.contains(&got.face),
+        "{q:?}: face {} not in {faces:?}",
+        got.face
+    );
     match faces.len() {
         1 => {
             assert_eq!(got.position, Position::Face(faces[0]), "{q:?}");
             0
         }
         2 => {
-            let mut shared: Vec<VertexId> =
-                t.triangle(faces[0]).into_iter().filter(|v| t.triangle(faces[1]).contains(v)).collect();
+            let mut shared: Vec<VertexId> = t
+                .triangle(faces[0])
+                .into_iter()
+                .filter(|v| t.triangle(faces[1]).contains(v))
+                .collect();
             shared.sort();
             let Position::Edge(h) = got.position else {
                 panic!("{q:?}: {:?}, expected on the edge {shared:?}", got.position)
@@ -129,7 +148,11 @@ fn check_against_scan(t: &Topology, dirs: &VertexData<Point3>, loc: &Locator<'_>
                 .into_iter()
                 .filter(|v| faces.iter().all(|&f| t.triangle(f).contains(v)))
                 .collect();
-            assert_eq!(got.position, Position::Vertex(common[0]), "{q:?}: faces {faces:?}");
+            assert_eq!(
+                got.position,
+                Position::Vertex(common[0]),
+                "{q:?}: faces {faces:?}"
+            );
             2
         }
     }
@@ -137,9 +160,13 @@ fn check_against_scan(t: &Topology, dirs: &VertexData<Point3>, loc: &Locator<'_>
 
 /// Pseudo-random directions (a fixed linear congruential stream, no dependency on `rand`).
 fn directions(n: usize, seed: u64) -> Vec<Point3> {
-    let mut s = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+    let mut s = seed
+        .wrapping_mul(6364136223846793005)
+        .wrapping_add(1442695040888963407);
     let mut next = move || {
-        s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        s = s
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         ((s >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
     };
     (0..n)
@@ -159,7 +186,11 @@ fn directions(n: usize, seed: u64) -> Vec<Point3> {
 fn check_embedding(t: &Topology, dirs: &VertexData<Point3>, edge_queries: usize) -> [usize; 3] {
     let loc = Locator::new(t, dirs).expect("locator");
     let mut kinds = [0usize; 3];
-    let hints = [FaceId(0), FaceId((t.face_count() / 2) as u32), FaceId((t.face_count() - 1) as u32)];
+    let hints = [
+        FaceId(0),
+        FaceId((t.face_count() / 2) as u32),
+        FaceId((t.face_count() - 1) as u32),
+    ];
     for (i, q) in directions(60, t.face_count() as u64).into_iter().enumerate() {
         kinds[check_against_scan(t, dirs, &loc, q, hints[i % 3]) as usize] += 1;
     }
@@ -203,7 +234,13 @@ fn location_agrees_with_an_exact_scan_on_the_shared_meshes() {
         let m = shared(name);
         // Stereo embeddings are far from Delaunay (long thin triangles near the pole):
         // where visibility walks would cycle.
-        let e = embed_sphere(&m, SphereMethod::Stereo, &SphereOptions::default(), &mut |_, _| {}).expect("embedding");
+        let e = embed_sphere(
+            &m,
+            SphereMethod::Stereo,
+            &SphereOptions::default(),
+            &mut |_, _| {},
+        )
+        .expect("embedding");
         let kinds = check_embedding(&m.topology, &e.directions, 20);
         assert!(kinds[2] >= 40, "{name}: {kinds:?}");
     }
@@ -212,7 +249,13 @@ fn location_agrees_with_an_exact_scan_on_the_shared_meshes() {
 #[test]
 fn the_walk_terminates_from_every_start_and_says_when_it_scanned() {
     let m = shared("bunny.off");
-    let e = embed_sphere(&m, SphereMethod::Stereo, &SphereOptions::default(), &mut |_, _| {}).expect("embedding");
+    let e = embed_sphere(
+        &m,
+        SphereMethod::Stereo,
+        &SphereOptions::default(),
+        &mut |_, _| {},
+    )
+    .expect("embedding");
     let loc = Locator::new(&m.topology, &e.directions).expect("locator");
     let mut stats = shapespace::remesh::WalkStats::default();
     let q = directions(1, 7)[0];
@@ -241,7 +284,11 @@ fn sampling_an_icosphere_base_reproduces_it_at_coinciding_vertices() {
         let s = sample(&r, t, dirs, &positions).expect("sampled");
         assert_eq!(s.len(), r.topology().vertex_count());
         for v in 0..t.vertex_count() {
-            assert_eq!(s.values()[v], positions.values()[v], "level {level} vertex {v}: not bitwise");
+            assert_eq!(
+                s.values()[v],
+                positions.values()[v],
+                "level {level} vertex {v}: not bitwise"
+            );
         }
     }
     // With the unit directions as geometry, every sample is the central projection of its
@@ -252,7 +299,10 @@ fn sampling_an_icosphere_base_reproduces_it_at_coinciding_vertices() {
         let q = r.positions()[v];
         let u = vec::normalize(*p);
         assert!(vec::norm(vec::sub(u, q)) < 1e-12, "vertex {v}: {p:?} vs {q:?}");
-        assert!(vec::norm(*p) <= 1.0 + 1e-12 && vec::norm(*p) > 0.9, "vertex {v}: {p:?}");
+        assert!(
+            vec::norm(*p) <= 1.0 + 1e-12 && vec::norm(*p) > 0.9,
+            "vertex {v}: {p:?}"
+        );
     }
 }
 
@@ -299,8 +349,15 @@ fn the_driver_names_the_base_that_is_not_closed_genus_0() {
     let names = |k: usize| (0..k).map(|i| format!("b{i}")).collect::<Vec<_>>();
     let octa = gen::octahedron();
     let bases = vec![octa.clone(), torus(8, 6)];
-    let e = refined_shapes(&bases, &names(2), 1, &Correspondence::Automatic, &RemeshOptions::default(), &mut |_, _, _, _| {})
-        .unwrap_err();
+    let e = refined_shapes(
+        &bases,
+        &names(2),
+        1,
+        &Correspondence::Automatic,
+        &RemeshOptions::default(),
+        &mut |_, _, _, _| {},
+    )
+    .unwrap_err();
     match &e {
         RemeshError::WrongTopology { index, name, reason } => {
             assert_eq!((*index, name.as_str()), (1, "b1"));
@@ -311,19 +368,47 @@ fn the_driver_names_the_base_that_is_not_closed_genus_0() {
     // An open base (the octahedron without one face).
     let tri = octa.topology.triangles();
     let open = Mesh::from_triangles(octa.positions.values().to_vec(), &tri[1..]).expect("open");
-    let e = refined_shapes(&[open], &names(1), 1, &Correspondence::Automatic, &RemeshOptions::default(), &mut |_, _, _, _| {})
-        .unwrap_err();
+    let e = refined_shapes(
+        &[open],
+        &names(1),
+        1,
+        &Correspondence::Automatic,
+        &RemeshOptions::default(),
+        &mut |_, _, _, _| {},
+    )
+    .unwrap_err();
     assert!(matches!(e, RemeshError::WrongTopology { index: 0, .. }), "{e}");
     assert!(matches!(
-        refined_shapes(&[], &[], 1, &Correspondence::Automatic, &RemeshOptions::default(), &mut |_, _, _, _| {}),
+        refined_shapes(
+            &[],
+            &[],
+            1,
+            &Correspondence::Automatic,
+            &RemeshOptions::default(),
+            &mut |_, _, _, _| {}
+        ),
         Err(RemeshError::NoBases)
     ));
     assert!(matches!(
-        refined_shapes(&[octa.clone()], &names(2), 1, &Correspondence::Automatic, &RemeshOptions::default(), &mut |_, _, _, _| {}),
+        refined_shapes(
+            &[octa.clone()],
+            &names(2),
+            1,
+            &Correspondence::Automatic,
+            &RemeshOptions::default(),
+            &mut |_, _, _, _| {}
+        ),
         Err(RemeshError::NameCount { .. })
     ));
     assert!(matches!(
-        refined_shapes(&[octa.clone(), octa], &names(2), 1, &Correspondence::Features(vec![]), &RemeshOptions::default(), &mut |_, _, _, _| {}),
+        refined_shapes(
+            &[octa.clone(), octa],
+            &names(2),
+            1,
+            &Correspondence::Features(vec![]),
+            &RemeshOptions::default(),
+            &mut |_, _, _, _| {}
+        ),
         Err(RemeshError::FeatureListCount { .. })
     ));
 }

@@ -21,7 +21,9 @@
 use nalgebra::{Matrix3, SymmetricEigen, Vector3};
 
 use crate::align::warp::check_feature_order;
-use crate::align::{align_refining, rotation, AlignError, AlignOptions, AlignReport, FeaturePair, Refined, WarpOptions};
+use crate::align::{
+    align_refining, rotation, AlignError, AlignOptions, AlignReport, FeaturePair, Refined, WarpOptions,
+};
 use crate::kernel::Point3;
 use crate::mesh::{Topology, VertexData, VertexId};
 
@@ -231,7 +233,15 @@ pub fn align_automatic(
         ..opts.clone()
     };
     let mut run = |pairs: &[FeaturePair], options: &AlignOptions| {
-        align_refining(a_topology, a_dirs, b_topology, b_dirs, pairs, options, &mut *progress)
+        align_refining(
+            a_topology,
+            a_dirs,
+            b_topology,
+            b_dirs,
+            pairs,
+            options,
+            &mut *progress,
+        )
     };
     let mut first_error = None;
     for (failed, c) in all.iter().enumerate() {

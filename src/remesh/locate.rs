@@ -117,10 +117,13 @@ impl<'a> Locator<'a> {
             )));
         }
         if !topology.is_triangle_mesh() {
-            return Err(RemeshError::BadInput("the embedded mesh has a face that is not a triangle".into()));
+            return Err(RemeshError::BadInput(
+                "the embedded mesh has a face that is not a triangle".into(),
+            ));
         }
         for (v, &d) in dirs.iter() {
-            kernel::sphere::check_direction(d).map_err(|source| RemeshError::BadDirection { vertex: v.0, source })?;
+            kernel::sphere::check_direction(d)
+                .map_err(|source| RemeshError::BadDirection { vertex: v.0, source })?;
         }
         Ok(Locator {
             topology,
@@ -156,7 +159,12 @@ impl<'a> Locator<'a> {
     ///
     /// # Errors
     /// As [`Self::locate`].
-    pub fn locate_counted(&self, q: Point3, hint: FaceId, stats: &mut WalkStats) -> Result<Located, RemeshError> {
+    pub fn locate_counted(
+        &self,
+        q: Point3,
+        hint: FaceId,
+        stats: &mut WalkStats,
+    ) -> Result<Located, RemeshError> {
         kernel::sphere::check_direction(q).map_err(|source| RemeshError::BadDirection {
             vertex: u32::MAX,
             source,
@@ -200,7 +208,14 @@ impl<'a> Locator<'a> {
         let h2 = t.next(h1);
         let hs = [h0, h1, h2];
         let p = hs.map(|h| self.dirs[t.origin(h).index()]);
-        (hs, [orient(p[0], p[1], q), orient(p[1], p[2], q), orient(p[2], p[0], q)])
+        (
+            hs,
+            [
+                orient(p[0], p[1], q),
+                orient(p[1], p[2], q),
+                orient(p[2], p[0], q),
+            ],
+        )
     }
 
     /// The canonical answer for `q` found in closed face `f` with edge signs `signs`.

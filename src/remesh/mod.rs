@@ -32,7 +32,7 @@ use std::time::Instant;
 use crate::align::{self, AlignOptions, AlignReport, Candidate, FeaturePair, Split};
 use crate::kernel::Point3;
 use crate::mesh::{Facing, Mesh, MeshInfo, ShapeSet, Topology, VertexData};
-use crate::param::sphere::{embed_sphere, SphereMethod, SphereOptions};
+use crate::param::sphere::{embed_sphere, RelaxWeights, SphereMethod, SphereOptions};
 
 /// How bases 1..n are made to correspond to base 0.
 #[derive(Clone, Debug, PartialEq)]
@@ -51,7 +51,12 @@ pub struct RemeshOptions {
     /// on a base is the refinement's (uniform on the sphere) divided by the embedding's
     /// area distortion, and the relaxation evens that out.
     pub method: SphereMethod,
-    /// Sphere embedding options.
+    /// Sphere embedding options. The default relaxation is the stretch-weighted one run
+    /// to convergence with over-relaxation 1.6 (up to 300 sweeps): it moves more area
+    /// than the morph's default, which is what sampling needs (sampling each shared base
+    /// alone at level 6, the error drops from 20.7 / 4.9 / 18.6 / 3.0 % to
+    /// 13.2 / 2.7 / 3.6 / 1.4 % for bunny / spot / cheburashka / fandisk); the slivers it
+    /// leaves do not matter here.
     pub sphere: SphereOptions,
     /// Feature alignment options.
     pub align: AlignOptions,
@@ -62,9 +67,13 @@ pub struct RemeshOptions {
 
 impl Default for RemeshOptions {
     fn default() -> Self {
+        let mut sphere = SphereOptions::default();
+        sphere.relax.max_iterations = 300;
+        sphere.relax.distortion_tolerance = 0.0;
+        sphere.relax.weights = RelaxWeights::Stretch { over_relaxation: 1.6 };
         RemeshOptions {
             method: SphereMethod::Relax,
-            sphere: SphereOptions::default(),
+            sphere,
             align: AlignOptions::default(),
             fix_inward: true,
         }
@@ -373,7 +382,10 @@ pub fn refined_shapes(
     progress: Progress<'_>,
 ) -> Result<(ShapeSet, Report), RemeshError> {
     if level > MAX_LEVEL {
-        return Err(RemeshError::LevelTooHigh { level, max: MAX_LEVEL });
+        return Err(RemeshError::LevelTooHigh {
+            level,
+            max: MAX_LEVEL,
+        });
     }
     let clock = Instant::now();
     let mut aligned = align_bases(bases, names, correspondence, opts, &mut *progress)?;

@@ -48,8 +48,16 @@ impl Refinement {
                 for k in j + 1..12 {
                     if near(i, j) && near(j, k) && near(i, k) {
                         let (i, j, k) = (i as u32, j as u32, k as u32);
-                        let ccw = orient(positions[i as usize], positions[j as usize], positions[k as usize]);
-                        faces.push(if ccw == Sign::Positive { [i, j, k] } else { [i, k, j] });
+                        let ccw = orient(
+                            positions[i as usize],
+                            positions[j as usize],
+                            positions[k as usize],
+                        );
+                        faces.push(if ccw == Sign::Positive {
+                            [i, j, k]
+                        } else {
+                            [i, k, j]
+                        });
                     }
                 }
             }
@@ -73,7 +81,10 @@ impl Refinement {
     /// O(4^level) time and memory.
     pub fn level(level: usize) -> Result<Refinement, RemeshError> {
         if level > MAX_LEVEL {
-            return Err(RemeshError::LevelTooHigh { level, max: MAX_LEVEL });
+            return Err(RemeshError::LevelTooHigh {
+                level,
+                max: MAX_LEVEL,
+            });
         }
         let mut r = Refinement::icosahedron();
         for _ in 0..level {
