@@ -391,7 +391,7 @@ fn the_driver_names_the_base_that_is_not_closed_genus_0() {
     ));
     assert!(matches!(
         refined_shapes(
-            &[octa.clone()],
+            std::slice::from_ref(&octa),
             &names(2),
             1,
             &Correspondence::Automatic,

@@ -64,9 +64,9 @@ pub enum RemeshError {
         index: usize,
         /// Its name.
         name: String,
-        /// The cause.
+        /// The cause (boxed: it is large).
         #[source]
-        source: SphereError,
+        source: Box<SphereError>,
     },
     /// Aligning a base to base 0 at the given features failed.
     #[error("aligning base {index} ({name}) to base 0: {source}")]
@@ -75,9 +75,9 @@ pub enum RemeshError {
         index: usize,
         /// Its name.
         name: String,
-        /// The cause.
+        /// The cause (boxed: it is large).
         #[source]
-        source: AlignError,
+        source: Box<AlignError>,
     },
     /// No automatic correspondence of a base with base 0 could be aligned.
     #[error("aligning base {index} ({name}) to base 0: {source}")]
@@ -86,9 +86,9 @@ pub enum RemeshError {
         index: usize,
         /// Its name.
         name: String,
-        /// The cause.
+        /// The cause (boxed: it is large).
         #[source]
-        source: AutomaticFailure,
+        source: Box<AutomaticFailure>,
     },
     /// A sampling input that does not fit: counts, non-triangle faces.
     #[error("{0}")]

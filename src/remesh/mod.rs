@@ -256,7 +256,7 @@ pub fn align_bases(
         .map_err(|source| RemeshError::Embed {
             index,
             name: name.clone(),
-            source,
+            source: Box::new(source),
         })?;
         report.seconds[0] = clock.elapsed().as_secs_f64();
 
@@ -288,7 +288,7 @@ pub fn align_bases(
                 .map_err(|source| RemeshError::Align {
                     index,
                     name: name.clone(),
-                    source,
+                    source: Box::new(source),
                 })?;
                 report.alignment = Some(r);
                 refined
@@ -308,7 +308,7 @@ pub fn align_bases(
                 .map_err(|source| RemeshError::Automatic {
                     index,
                     name: name.clone(),
-                    source,
+                    source: Box::new(source),
                 })?;
                 report.alignment = Some(auto.report);
                 report.candidate = Some(auto.candidate);
