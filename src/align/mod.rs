@@ -25,6 +25,7 @@
 //! B made only of features); see [`warp`] for what those checks mean.
 
 use crate::mesh::Input;
+pub mod auto;
 pub mod error;
 pub mod features;
 pub mod hull;
@@ -33,6 +34,7 @@ pub mod refine;
 pub mod rotation;
 pub mod warp;
 
+pub use auto::{align_automatic, Automatic, AutomaticFailure, Candidate};
 pub use error::AlignError;
 pub use features::{parse_features, FeaturePair};
 pub use layout::{Guide, LayoutFailure, LayoutOptions, LayoutReport};
