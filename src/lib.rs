@@ -20,6 +20,7 @@ pub mod bvh;
 pub mod cli;
 pub mod dissect;
 pub mod gen;
+pub mod glyph;
 pub mod kernel;
 pub mod mesh;
 pub mod morph;

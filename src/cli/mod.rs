@@ -13,6 +13,7 @@ pub mod check_embedding;
 pub mod demo;
 pub mod dissect;
 pub mod gen;
+pub mod glyphs;
 pub mod info;
 pub mod morph;
 pub mod morph2d;
@@ -85,6 +86,8 @@ pub enum Command {
     Dissect(dissect::DissectArgs),
     /// Morph two simple polygons through their compatible triangulation (SVG, PNG, stats).
     Morph2d(morph2d::Morph2dArgs),
+    /// Glyphs: map a data table to shape-space weights by examples; a sheet and a scene.
+    Glyphs(glyphs::GlyphsArgs),
 }
 
 /// Runs a parsed command line.
@@ -105,5 +108,6 @@ pub fn run(cli: &Cli) -> Result<(), CliError> {
         Command::Anim(a) => anim::run(a),
         Command::Dissect(a) => dissect::run(a),
         Command::Morph2d(a) => morph2d::run(a),
+        Command::Glyphs(a) => glyphs::run(a),
     }
 }

@@ -58,6 +58,23 @@ impl Image {
         out
     }
 
+    /// Copies `src` into this image with its top-left corner at `(x, y)`; what falls
+    /// outside is dropped (for assembling grids of frames, such as glyph sheets).
+    pub fn blit(&mut self, src: &Image, x: u32, y: u32) {
+        for sy in 0..src.height {
+            let Some(ty) = y.checked_add(sy).filter(|&t| t < self.height) else {
+                break;
+            };
+            for sx in 0..src.width {
+                let Some(tx) = x.checked_add(sx).filter(|&t| t < self.width) else {
+                    break;
+                };
+                self.pixels[ty as usize * self.width as usize + tx as usize] =
+                    src.pixels[sy as usize * src.width as usize + sx as usize];
+            }
+        }
+    }
+
     /// Writes the image as an 8-bit RGB PNG, atomically (a temporary file beside `path`,
     /// renamed over it), so a reader never sees a partial file.
     ///

@@ -32,6 +32,7 @@ use std::path::Path;
 
 pub use camera::{bounds, Camera};
 pub use error::RenderError;
+pub use font::{draw_label, label_width};
 pub use image::Image;
 pub use raster::{render, RenderOptions};
 

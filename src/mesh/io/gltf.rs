@@ -16,6 +16,9 @@
 //! per-target `NORMAL` displacements (after each target's `POSITION` accessor), and one
 //! animation of the node's morph weights (a `SCALAR` time accessor with `min`/`max`, then
 //! a `SCALAR` weight accessor, `times × targets` values, in views without a `target`).
+//!
+//! [`write_gltf_instances`] writes the same mesh once and a scene of several nodes that
+//! share it, each with its own name, translation and morph weights (glyph scenes).
 
 use super::write::{atomically, WriteError};
 use crate::kernel::Point3;
@@ -111,11 +114,91 @@ pub fn write_gltf<S: AsRef<str>>(
 /// As [`write_gltf`].
 pub fn write_gltf_with(path: impl AsRef<Path>, mesh: &GltfMesh<'_>) -> Result<(), WriteError> {
     let path = path.as_ref();
-    let binary = path
-        .extension()
+    let binary = is_binary(path);
+    let (doc, bin) = encode(path, mesh, binary)?;
+    write_container(path, &doc, &bin, binary)
+}
+
+/// One placement of the mesh in a scene written by [`write_gltf_instances`]: a named node
+/// with its own translation and morph weights.
+#[derive(Clone, Debug)]
+pub struct GltfInstance<'a> {
+    /// The node's name.
+    pub name: &'a str,
+    /// Where the node's origin goes.
+    pub translation: [f32; 3],
+    /// The node's morph-target weights, one per target of the mesh (overriding the
+    /// mesh's default weights).
+    pub weights: &'a [f32],
+    /// Free data stored as the node's `extras` (e.g. the weights in another form).
+    pub extras: Option<Value>,
+}
+
+/// Writes `mesh` once and a scene of `instances` that all refer to it, each with its own
+/// name, translation and morph weights: many shapes of one shape space cost one copy of
+/// the bases plus a few numbers per shape. Same containers as [`write_gltf_with`].
+///
+/// # Errors
+/// As [`write_gltf`]; also [`WriteError::Invalid`] for no instances, a weight count
+/// different from the target count, a non-finite weight or translation, or a mesh with
+/// an animation (its channel targets a single node).
+pub fn write_gltf_instances(
+    path: impl AsRef<Path>,
+    mesh: &GltfMesh<'_>,
+    instances: &[GltfInstance<'_>],
+) -> Result<(), WriteError> {
+    let path = path.as_ref();
+    if instances.is_empty() {
+        return Err(WriteError::invalid(path, "a scene needs at least one instance"));
+    }
+    if mesh.animation.is_some() {
+        return Err(WriteError::invalid(path, "instances cannot share a weight animation"));
+    }
+    let targets = mesh.targets.len();
+    let mut nodes = Vec::with_capacity(instances.len());
+    for (i, instance) in instances.iter().enumerate() {
+        if instance.weights.len() != targets {
+            return Err(WriteError::invalid(
+                path,
+                format!(
+                    "instance {i} ({}) has {} weights for {targets} targets",
+                    instance.name,
+                    instance.weights.len()
+                ),
+            ));
+        }
+        if instance.weights.iter().chain(&instance.translation).any(|x| !x.is_finite()) {
+            return Err(WriteError::invalid(
+                path,
+                format!("instance {i} ({}) has a non-finite weight or translation", instance.name),
+            ));
+        }
+        let mut node = json!({"name": instance.name, "mesh": 0, "translation": instance.translation});
+        if targets > 0 {
+            node["weights"] = json!(instance.weights);
+        }
+        if let Some(extras) = &instance.extras {
+            node["extras"] = extras.clone();
+        }
+        nodes.push(node);
+    }
+    let binary = is_binary(path);
+    let (mut doc, bin) = encode(path, mesh, binary)?;
+    doc["scenes"] = json!([{ "nodes": (0..instances.len()).collect::<Vec<_>>() }]);
+    doc["nodes"] = Value::Array(nodes);
+    write_container(path, &doc, &bin, binary)
+}
+
+/// Whether `path` asks for the binary container (`.glb`, any case).
+fn is_binary(path: &Path) -> bool {
+    path.extension()
         .and_then(|e| e.to_str())
-        .is_some_and(|e| e.eq_ignore_ascii_case("glb"));
-    let (json, bin) = encode(path, mesh, binary)?;
+        .is_some_and(|e| e.eq_ignore_ascii_case("glb"))
+}
+
+/// Writes the document (and, for `.glb`, the binary chunk) atomically.
+fn write_container(path: &Path, doc: &Value, bin: &[u8], binary: bool) -> Result<(), WriteError> {
+    let json = serde_json::to_vec(doc).map_err(|e| WriteError::invalid(path, e.to_string()))?;
     atomically(path, |w| {
         use std::io::Write;
         if binary {
@@ -133,7 +216,7 @@ pub fn write_gltf_with(path: impl AsRef<Path>, mesh: &GltfMesh<'_>) -> Result<()
             w.write_all(&b"   "[..json_pad])?;
             w.write_all(&bin_len.to_le_bytes())?;
             w.write_all(&0x004E_4942u32.to_le_bytes())?; // "BIN\0"
-            w.write_all(&bin)?;
+            w.write_all(bin)?;
             w.write_all(&[0u8; 3][..bin_pad])?;
         } else {
             w.write_all(&json)?;
@@ -149,7 +232,7 @@ const ELEMENT_ARRAY_BUFFER: u32 = 34963;
 const TRIANGLES: u32 = 4;
 
 /// Builds the JSON document and the binary buffer (embedded in the JSON unless `binary`).
-fn encode(path: &Path, mesh: &GltfMesh<'_>, binary: bool) -> Result<(Vec<u8>, Vec<u8>), WriteError> {
+fn encode(path: &Path, mesh: &GltfMesh<'_>, binary: bool) -> Result<(Value, Vec<u8>), WriteError> {
     let t = mesh.topology;
     let n = t.vertex_count();
     if !t.is_triangle_mesh() {
@@ -331,8 +414,7 @@ fn encode(path: &Path, mesh: &GltfMesh<'_>, binary: bool) -> Result<(Vec<u8>, Ve
     if let Some(animation) = animation {
         doc["animations"] = json!([animation]);
     }
-    let json = serde_json::to_vec(&doc).map_err(|e| WriteError::invalid(path, e.to_string()))?;
-    Ok((json, if binary { bin } else { Vec::new() }))
+    Ok((doc, if binary { bin } else { Vec::new() }))
 }
 
 /// Checks `anim` against a mesh with `targets` morph targets: at least one target and one

@@ -46,7 +46,9 @@ use std::fmt;
 use std::io::BufRead;
 use std::path::{Path, PathBuf};
 
-pub use gltf::{write_gltf, write_gltf_with, GltfMesh, Interpolation, WeightAnimation};
+pub use gltf::{
+    write_gltf, write_gltf_instances, write_gltf_with, GltfInstance, GltfMesh, Interpolation, WeightAnimation,
+};
 pub use polygon::PolygonDefect;
 pub use write::{save, write_obj, write_off, write_off_with_faces, write_ply, OffFaces, WriteError};
 

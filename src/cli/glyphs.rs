@@ -1,0 +1,213 @@
+//! `shapespace glyphs DATA.csv --bases A.obj B.obj … --examples EX.csv [--rbf KIND]
+//! -o sheet.png [--gltf scene.glb] [--columns c1,c2,…]`: one glyph per data row.
+//!
+//! The bases are mesh files on one connectivity (same vertex count and faces, e.g. the
+//! frames of a morph or the face poses); the glyph of a row is `Σ wᵢVᵢ`, its weights
+//! given by a map fitted to the examples (`glyph::Map`). The sheet and the optional
+//! scene are written to temporary files beside their targets and renamed only when both
+//! are complete, so a failure leaves no partial output.
+
+use std::path::{Path, PathBuf};
+
+use crate::cli::CliError;
+use crate::glyph::{self, Examples, Kernel, Map, Normalization, SheetOptions, Table};
+use crate::mesh::io::load;
+use crate::mesh::ShapeSet;
+
+/// Arguments of `shapespace glyphs`.
+#[derive(Debug, clap::Args)]
+pub struct GlyphsArgs {
+    /// The data table (CSV: a header row; the first text column labels the rows).
+    pub data: PathBuf,
+    /// The bases of the space: mesh files (OBJ/OFF/PLY) on one connectivity, in weight
+    /// order.
+    #[arg(long, num_args = 1.., required = true)]
+    pub bases: Vec<PathBuf>,
+    /// The examples (CSV `label,w0,w1,…`: a data row's label and one weight per base).
+    #[arg(long)]
+    pub examples: PathBuf,
+    /// Radial basis map instead of the affine one: `thin-plate` or `gaussian`.
+    #[arg(long)]
+    pub rbf: Option<String>,
+    /// Gaussian width in normalised units (default: the mean distance between examples).
+    #[arg(long)]
+    pub width: Option<f64>,
+    /// Column scaling before the map: `zscore`, `minmax` or `none`.
+    #[arg(long, default_value = "zscore")]
+    pub normalize: String,
+    /// Use only these numeric columns (comma-separated names).
+    #[arg(long, value_delimiter = ',')]
+    pub columns: Option<Vec<String>>,
+    /// The glyph sheet (PNG).
+    #[arg(short, long)]
+    pub output: PathBuf,
+    /// Also write a glTF scene with one node per row (`.glb` binary, `.gltf` text).
+    #[arg(long)]
+    pub gltf: Option<PathBuf>,
+    /// Also write every row's weights as CSV (`label,w0,…`).
+    #[arg(long)]
+    pub weights: Option<PathBuf>,
+    /// Pixels per glyph (square cells).
+    #[arg(long, default_value_t = 160)]
+    pub cell: u32,
+    /// Glyphs per sheet row (default: a square grid).
+    #[arg(long, default_value_t = 0)]
+    pub grid: usize,
+}
+
+fn input(path: &Path, e: impl std::fmt::Display) -> CliError {
+    CliError::input(format!("{}: {e}", path.display()))
+}
+
+/// Reads the bases as one shape set (the first file's connectivity).
+fn read_bases(paths: &[PathBuf]) -> Result<ShapeSet, CliError> {
+    let mut topology = None;
+    let mut triangles: Option<Vec<[u32; 3]>> = None;
+    let mut geometries = Vec::with_capacity(paths.len());
+    let mut names = Vec::with_capacity(paths.len());
+    for path in paths {
+        let mesh = load(path).map_err(CliError::input)?;
+        let tris = mesh.topology.triangles();
+        match &triangles {
+            None => triangles = Some(tris),
+            Some(first) if *first != tris || mesh.topology.vertex_count() != mesh.positions.len() => {
+                return Err(input(
+                    path,
+                    format!("not on the connectivity of {}", paths[0].display()),
+                ));
+            }
+            Some(_) => {}
+        }
+        if topology.is_none() {
+            topology = Some(mesh.topology);
+        }
+        names.push(
+            path.file_stem()
+                .map_or_else(|| path.display().to_string(), |s| s.to_string_lossy().into_owned()),
+        );
+        geometries.push(mesh.positions);
+    }
+    let topology = topology.ok_or_else(|| CliError::input("--bases: no mesh given"))?;
+    ShapeSet::new(topology, names, geometries).map_err(|e| CliError::input(format!("--bases: {e}")))
+}
+
+/// A temporary file beside `target` with its extension (which picks the glTF
+/// container), removed when dropped unless persisted over the target.
+fn staged(target: &Path) -> Result<tempfile::TempPath, CliError> {
+    let parent = match target.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    };
+    let suffix = target
+        .extension()
+        .map_or_else(String::new, |e| format!(".{}", e.to_string_lossy()));
+    tempfile::Builder::new()
+        .prefix(".glyphs")
+        .suffix(&suffix)
+        .tempfile_in(parent)
+        .map(tempfile::NamedTempFile::into_temp_path)
+        .map_err(|e| input(target, e))
+}
+
+/// Runs `shapespace glyphs`.
+///
+/// # Errors
+/// [`CliError::input`] for bad input or usage, or a failed write.
+pub fn run(args: &GlyphsArgs) -> Result<(), CliError> {
+    let normalization = Normalization::from_name(&args.normalize).ok_or_else(|| {
+        CliError::input(format!("unknown --normalize '{}' (zscore, minmax, none)", args.normalize))
+    })?;
+    let mut table = Table::read(&args.data).map_err(|e| input(&args.data, e))?;
+    if let Some(columns) = &args.columns {
+        table = table.select(columns).map_err(|e| input(&args.data, e))?;
+    }
+    let shapes = read_bases(&args.bases)?;
+    let examples = Examples::read(&args.examples, &table, shapes.len()).map_err(|e| input(&args.examples, e))?;
+    let map = match args.rbf.as_deref() {
+        None => {
+            if args.width.is_some() {
+                return Err(CliError::input("--width needs --rbf gaussian"));
+            }
+            Map::affine_with(&table, &examples, normalization)
+        }
+        Some("thin-plate") => {
+            if args.width.is_some() {
+                return Err(CliError::input("--width needs --rbf gaussian"));
+            }
+            Map::rbf_with(&table, &examples, Kernel::ThinPlate, normalization)
+        }
+        Some("gaussian") => {
+            let width = match args.width {
+                Some(w) => w,
+                None => {
+                    let w = glyph::mean_example_distance(&table, &examples, normalization);
+                    if w > 0.0 {
+                        w
+                    } else {
+                        1.0
+                    }
+                }
+            };
+            Map::rbf_with(&table, &examples, Kernel::Gaussian { width }, normalization)
+        }
+        Some(other) => {
+            return Err(CliError::input(format!(
+                "unknown --rbf '{other}' (thin-plate, gaussian)"
+            )))
+        }
+    }
+    .map_err(|e| input(&args.examples, e))?;
+    let weights = map.all_weights();
+    let labels = table.labels().to_vec();
+    let mut options = SheetOptions::default();
+    options.render.width = args.cell;
+    options.render.height = args.cell;
+    options.columns = args.grid;
+    options.label_scale = (args.cell / 160).max(1);
+
+    let sheet_tmp = staged(&args.output)?;
+    glyph::write_sheet(&sheet_tmp, &shapes, &weights, &labels, &options).map_err(|e| input(&args.output, e))?;
+    let mut staged_files = vec![(sheet_tmp, args.output.clone())];
+    if let Some(path) = &args.gltf {
+        let tmp = staged(path)?;
+        glyph::write_scene(&tmp, &shapes, &weights, &labels, options.grid_columns(labels.len()))
+            .map_err(|e| input(path, e))?;
+        staged_files.push((tmp, path.clone()));
+    }
+    if let Some(path) = &args.weights {
+        let tmp = staged(path)?;
+        let mut text = String::from("label");
+        for name in shapes.names() {
+            text.push(',');
+            text.push_str(name);
+        }
+        text.push('\n');
+        for (label, w) in labels.iter().zip(&weights) {
+            let quoted = if label.contains([',', '"', '\n']) {
+                format!("\"{}\"", label.replace('"', "\"\""))
+            } else {
+                label.clone()
+            };
+            text.push_str(&quoted);
+            for x in w {
+                text.push_str(&format!(",{x}"));
+            }
+            text.push('\n');
+        }
+        std::fs::write(&tmp, text).map_err(|e| input(path, e))?;
+        staged_files.push((tmp, path.clone()));
+    }
+    for (tmp, target) in staged_files {
+        tmp.persist(&target).map_err(|e| input(&target, e.error))?;
+    }
+    println!(
+        "{} glyphs, {} bases, {} columns, {} examples (hull dimension {}) -> {}",
+        labels.len(),
+        shapes.len(),
+        table.column_count(),
+        examples.len(),
+        map.hull_dimension(),
+        args.output.display()
+    );
+    Ok(())
+}
