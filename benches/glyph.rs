@@ -72,7 +72,11 @@ fn bench(c: &mut Criterion) {
         b.iter(|| Map::affine(black_box(&t), &ex).expect("map").all_weights())
     });
     group.bench_function("map_thin_plate", |b| {
-        b.iter(|| Map::rbf(black_box(&t), &ex, Kernel::ThinPlate).expect("map").all_weights())
+        b.iter(|| {
+            Map::rbf(black_box(&t), &ex, Kernel::ThinPlate)
+                .expect("map")
+                .all_weights()
+        })
     });
     let weights = Map::rbf(&t, &ex, Kernel::ThinPlate).expect("map").all_weights();
     group.bench_function("sheet", |b| {
@@ -80,7 +84,9 @@ fn bench(c: &mut Criterion) {
     });
     group.bench_function("map_and_sheet", |b| {
         b.iter(|| {
-            let w = Map::rbf(black_box(&t), &ex, Kernel::ThinPlate).expect("map").all_weights();
+            let w = Map::rbf(black_box(&t), &ex, Kernel::ThinPlate)
+                .expect("map")
+                .all_weights();
             glyph::sheet(&shapes, &w, &labels, &options).expect("sheet")
         })
     });

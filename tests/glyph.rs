@@ -3,9 +3,7 @@
 mod common;
 
 use shapespace::gen::{sphere, GenOptions};
-use shapespace::glyph::{
-    self, Examples, GlyphError, Kernel, Map, Normalization, SheetOptions, Table,
-};
+use shapespace::glyph::{self, Examples, GlyphError, Kernel, Map, Normalization, SheetOptions, Table};
 use shapespace::mesh::ShapeSet;
 
 /// A deterministic n × d table whose values are spread irregularly (no three rows on a
@@ -73,9 +71,18 @@ fn affine_map_reproduces_an_exactly_affine_relation() {
     let (n, d, m) = (40, 3, 4);
     let t = table(n, d);
     // w = A x + b, A and b fixed numbers.
-    let a = [[0.5, -0.25, 0.125], [-1.0, 0.0, 2.0], [0.0, 0.75, -0.5], [0.3, 0.3, 0.3]];
+    let a = [
+        [0.5, -0.25, 0.125],
+        [-1.0, 0.0, 2.0],
+        [0.0, 0.75, -0.5],
+        [0.3, 0.3, 0.3],
+    ];
     let b = [1.0, -2.0, 0.5, 0.0];
-    let relation = |x: &[f64]| -> Vec<f64> { (0..m).map(|i| b[i] + (0..d).map(|c| a[i][c] * x[c]).sum::<f64>()).collect() };
+    let relation = |x: &[f64]| -> Vec<f64> {
+        (0..m)
+            .map(|i| b[i] + (0..d).map(|c| a[i][c] * x[c]).sum::<f64>())
+            .collect()
+    };
     let rows = [2, 7, 11, 19, 30, 35];
     let ex = examples_of(&t, &rows, m, |_, x| relation(x));
     for norm in [Normalization::ZScore, Normalization::MinMax, Normalization::None] {
@@ -106,7 +113,13 @@ fn affine_map_reproduces_an_exactly_affine_relation() {
 fn affine_map_with_two_examples_projects_onto_their_line() {
     // Minimum norm: w(x) = ȳ + (y₂ − y₁) · ((x − x̄)·(x₂ − x₁)) / ‖x₂ − x₁‖² (raw units).
     let t = table(12, 3);
-    let ex = examples_of(&t, &[2, 9], 2, |r, _| if r == 2 { vec![1.0, 0.0] } else { vec![0.0, 1.0] });
+    let ex = examples_of(&t, &[2, 9], 2, |r, _| {
+        if r == 2 {
+            vec![1.0, 0.0]
+        } else {
+            vec![0.0, 1.0]
+        }
+    });
     let map = Map::affine_with(&t, &ex, Normalization::None).expect("affine map");
     assert_eq!(map.hull_dimension(), 1);
     let (x1, x2) = (t.row(2).expect("row"), t.row(9).expect("row"));
@@ -114,10 +127,16 @@ fn affine_map_with_two_examples_projects_onto_their_line() {
     let dd: f64 = dx.iter().map(|v| v * v).sum();
     for r in 0..t.row_count() {
         let x = t.row(r).expect("row");
-        let s: f64 = (0..3).map(|c| (x[c] - 0.5 * (x1[c] + x2[c])) * dx[c]).sum::<f64>() / dd;
+        let s: f64 = (0..3)
+            .map(|c| (x[c] - 0.5 * (x1[c] + x2[c])) * dx[c])
+            .sum::<f64>()
+            / dd;
         let want = [0.5 - s, 0.5 + s];
         let got = map.weights(r);
-        assert!((got[0] - want[0]).abs() < 1e-12 && (got[1] - want[1]).abs() < 1e-12, "row {r}");
+        assert!(
+            (got[0] - want[0]).abs() < 1e-12 && (got[1] - want[1]).abs() < 1e-12,
+            "row {r}"
+        );
     }
     // One example: the constant map.
     let one = examples_of(&t, &[4], 2, |_, _| vec![0.25, 0.75]);
@@ -149,20 +168,34 @@ fn a_table_reads_labels_and_numeric_columns() {
 #[test]
 fn csv_errors_name_line_and_column() {
     let header = "name,mpg,hp\n";
-    let cases: [(&str, fn(&GlyphError) -> bool); 5] = [
-        ("a,1,2\nb,,3\nc,4,5\n", |e| {
-            matches!(e, GlyphError::MissingValue { line: 3, column } if column == "mpg")
+    type Check = fn(&GlyphError) -> bool;
+    let cases: [(&str, Check); 5] = [
+        (
+            "a,1,2\nb,,3\nc,4,5\n",
+            |e| matches!(e, GlyphError::MissingValue { line: 3, column } if column == "mpg"),
+        ),
+        (
+            "a,1,2\nb,2,3\nc,4,fast\n",
+            |e| matches!(e, GlyphError::NotANumber { line: 4, column, value } if column == "hp" && value == "fast"),
+        ),
+        (
+            "a,1,NaN\nb,2,3\n",
+            |e| matches!(e, GlyphError::NotFinite { line: 2, column, .. } if column == "hp"),
+        ),
+        (
+            "a,1,2\nb,inf,3\n",
+            |e| matches!(e, GlyphError::NotFinite { line: 3, column, .. } if column == "mpg"),
+        ),
+        ("a,1,2\nb,2\n", |e| {
+            matches!(
+                e,
+                GlyphError::FieldCount {
+                    line: 3,
+                    found: 2,
+                    expected: 3
+                }
+            )
         }),
-        ("a,1,2\nb,2,3\nc,4,fast\n", |e| {
-            matches!(e, GlyphError::NotANumber { line: 4, column, value } if column == "hp" && value == "fast")
-        }),
-        ("a,1,NaN\nb,2,3\n", |e| {
-            matches!(e, GlyphError::NotFinite { line: 2, column, .. } if column == "hp")
-        }),
-        ("a,1,2\nb,inf,3\n", |e| {
-            matches!(e, GlyphError::NotFinite { line: 3, column, .. } if column == "mpg")
-        }),
-        ("a,1,2\nb,2\n", |e| matches!(e, GlyphError::FieldCount { line: 3, found: 2, expected: 3 })),
     ];
     for (body, check) in cases {
         let err = read(&(header.to_string() + body)).expect_err(body);
@@ -171,10 +204,19 @@ fn csv_errors_name_line_and_column() {
         assert!(text.contains("line "), "{text}");
     }
     let err = read("name,x\na,1\nb,2\na,3\n").expect_err("duplicate");
-    assert!(matches!(&err, GlyphError::DuplicateLabel { label, first: 2, second: 4 } if label == "a"), "{err:?}");
+    assert!(
+        matches!(&err, GlyphError::DuplicateLabel { label, first: 2, second: 4 } if label == "a"),
+        "{err:?}"
+    );
     assert!(matches!(read("name,x\n"), Err(GlyphError::NoRows)));
-    assert!(matches!(read("name,kind\na,b\n"), Err(GlyphError::NoNumericColumns)));
-    assert!(matches!(read("x,x\n1,2\n"), Err(GlyphError::DuplicateColumn { .. })));
+    assert!(matches!(
+        read("name,kind\na,b\n"),
+        Err(GlyphError::NoNumericColumns)
+    ));
+    assert!(matches!(
+        read("x,x\n1,2\n"),
+        Err(GlyphError::DuplicateColumn { .. })
+    ));
     // The message names the cell.
     let err = read("name,mpg,hp\na,1,2\nb,,3\n").expect_err("missing");
     assert_eq!(err.to_string(), "line 3, column 'mpg': missing value");
@@ -195,14 +237,40 @@ fn example_errors() {
     let t = read("name,x,y\na,0,0\nb,1,0\nc,0,1\n").expect("valid");
     let ex = |s: &str| Examples::from_reader(s.as_bytes(), &t, 2);
     let err = ex("label,w0,w1\na,1,0\nzz,0,1\n").expect_err("unknown label");
-    assert!(matches!(&err, GlyphError::UnknownLabel { line: 3, label } if label == "zz"), "{err:?}");
+    assert!(
+        matches!(&err, GlyphError::UnknownLabel { line: 3, label } if label == "zz"),
+        "{err:?}"
+    );
     assert!(err.to_string().contains("'zz'"));
     let err = ex("label,w0,w1,w2\na,1,0,0\n").expect_err("three weights for two bases");
-    assert!(matches!(err, GlyphError::WeightCount { line: 1, found: 3, expected: 2 }), "{err:?}");
+    assert!(
+        matches!(
+            err,
+            GlyphError::WeightCount {
+                line: 1,
+                found: 3,
+                expected: 2
+            }
+        ),
+        "{err:?}"
+    );
     let err = ex("label,w0,w1\na,1,0\nb,1\n").expect_err("short row");
-    assert!(matches!(err, GlyphError::WeightCount { line: 3, found: 1, expected: 2 }), "{err:?}");
+    assert!(
+        matches!(
+            err,
+            GlyphError::WeightCount {
+                line: 3,
+                found: 1,
+                expected: 2
+            }
+        ),
+        "{err:?}"
+    );
     let err = ex("label,w0,w1\na,1,x\n").expect_err("bad weight");
-    assert!(matches!(&err, GlyphError::NotANumber { line: 2, column, .. } if column == "w1"), "{err:?}");
+    assert!(
+        matches!(&err, GlyphError::NotANumber { line: 2, column, .. } if column == "w1"),
+        "{err:?}"
+    );
     assert!(matches!(ex("label,w0,w1\n"), Err(GlyphError::NoExamples)));
     assert!(matches!(
         ex("label,w0,w1\na,1,0\na,0,1\n"),
@@ -215,21 +283,26 @@ fn coincident_examples_and_bad_widths_are_refused() {
     let t = read("name,x,y\na,0,0\nb,1,0\nc,1,0\nd,0,1\n").expect("valid");
     let ex = Examples::from_reader("l,w0,w1\na,1,0\nb,0,1\nc,1,1\n".as_bytes(), &t, 2).expect("valid");
     let err = Map::rbf(&t, &ex, Kernel::ThinPlate).expect_err("b and c coincide");
-    assert!(matches!(&err, GlyphError::CoincidentExamples { first, second } if first == "b" && second == "c"));
+    assert!(
+        matches!(&err, GlyphError::CoincidentExamples { first, second } if first == "b" && second == "c")
+    );
     // The affine map averages them (least squares).
     let map = Map::affine(&t, &ex).expect("least squares");
     assert!((map.weights(1)[0] - 0.5).abs() < 1e-12);
     let ok = Examples::from_reader("l,w0,w1\na,1,0\nb,0,1\n".as_bytes(), &t, 2).expect("valid");
     for width in [0.0, -1.0, f64::NAN, f64::INFINITY] {
-        assert!(matches!(Map::rbf(&t, &ok, Kernel::Gaussian { width }), Err(GlyphError::BadWidth { .. })));
+        assert!(matches!(
+            Map::rbf(&t, &ok, Kernel::Gaussian { width }),
+            Err(GlyphError::BadWidth { .. })
+        ));
     }
     // Two examples are met by the affine part alone (any width works); with four in the
     // plane a Gaussian so wide that Φ rounds to all ones leaves the radial part
     // undetermined: singular.
     assert!(Map::rbf(&t, &ok, Kernel::Gaussian { width: 1e9 }).is_ok());
     let square = read("name,x,y\na,0,0\nb,1,0\nc,0,1\nd,1,1\n").expect("valid");
-    let four = Examples::from_reader("l,w0,w1\na,1,0\nb,0,1\nc,1,1\nd,0,0\n".as_bytes(), &square, 2)
-        .expect("valid");
+    let four =
+        Examples::from_reader("l,w0,w1\na,1,0\nb,0,1\nc,1,1\nd,0,0\n".as_bytes(), &square, 2).expect("valid");
     assert!(matches!(
         Map::rbf(&square, &four, Kernel::Gaussian { width: 1e9 }),
         Err(GlyphError::Singular { .. })
@@ -267,7 +340,13 @@ fn synthesis_is_the_weighted_sum() {
             assert!((v.values()[i][k] - want).abs() < 1e-12);
         }
     }
-    assert!(matches!(glyph::synthesize(&shapes, &[1.0]), Err(GlyphError::Dimension { found: 1, expected: 4 })));
+    assert!(matches!(
+        glyph::synthesize(&shapes, &[1.0]),
+        Err(GlyphError::Dimension {
+            found: 1,
+            expected: 4
+        })
+    ));
 }
 
 #[test]
@@ -289,7 +368,9 @@ fn the_sheet_has_a_drawn_cell_per_row() {
     let dir = tempfile::tempdir().expect("temp dir");
     let path = dir.path().join("sheet.png");
     glyph::write_sheet(&path, &shapes, &weights, &labels, &options).expect("sheet");
-    let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(&path).expect("written")));
+    let decoder = png::Decoder::new(std::io::BufReader::new(
+        std::fs::File::open(&path).expect("written"),
+    ));
     let mut reader = decoder.read_info().expect("a PNG");
     let mut buf = vec![0; reader.output_buffer_size().expect("size")];
     let info = reader.next_frame(&mut buf).expect("decodes");
@@ -328,8 +409,14 @@ fn the_sheet_has_a_drawn_cell_per_row() {
             .collect();
         hits.iter().max().expect("drawn") - hits.iter().min().expect("drawn")
     };
-    assert!(extent(1, true) > extent(0, true), "stretched glyph wider than the round one");
-    assert!(extent(2, false) < extent(0, false), "squashed glyph lower than the round one");
+    assert!(
+        extent(1, true) > extent(0, true),
+        "stretched glyph wider than the round one"
+    );
+    assert!(
+        extent(2, false) < extent(0, false),
+        "squashed glyph lower than the round one"
+    );
 }
 
 #[test]
@@ -342,7 +429,10 @@ fn the_scene_has_a_node_per_row() {
         vec![-0.5, 1.0, 0.25, 0.25],
         vec![0.0, 1.0, 0.0, 0.0],
     ];
-    let labels: Vec<String> = ["Mazda RX4", "b", "c", "d", "e"].iter().map(|s| s.to_string()).collect();
+    let labels: Vec<String> = ["Mazda RX4", "b", "c", "d", "e"]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
     let dir = tempfile::tempdir().expect("temp dir");
     let glb = dir.path().join("scene.glb");
     let gltf_path = dir.path().join("scene.gltf");
@@ -371,10 +461,13 @@ fn the_scene_has_a_node_per_row() {
         // Shown shape: base + Σ u_k target_k, against Σ wᵢVᵢ computed here.
         for i in (0..base.len()).step_by(7) {
             for k in 0..3 {
-                let shown: f64 = base[i][k] as f64
-                    + (0..4).map(|t| u[t] as f64 * targets[t][i][k] as f64).sum::<f64>();
+                let shown: f64 =
+                    base[i][k] as f64 + (0..4).map(|t| u[t] as f64 * targets[t][i][k] as f64).sum::<f64>();
                 let want: f64 = (0..4).map(|b| w[b] * shapes.geometries()[b].values()[i][k]).sum();
-                assert!((shown - want).abs() < 1e-5, "{label} vertex {i} axis {k}: {shown} vs {want}");
+                assert!(
+                    (shown - want).abs() < 1e-5,
+                    "{label} vertex {i} axis {k}: {shown} vs {want}"
+                );
             }
         }
     }

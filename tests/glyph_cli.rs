@@ -55,7 +55,11 @@ fn setup() -> tempfile::TempDir {
         "name,speed,weight,kind\nfox,10,3,animal\nbear,4,30,animal\nowl,8,1,bird\nbee,2,0.1,insect\n",
     )
     .expect("write");
-    std::fs::write(p.join("ex.csv"), "label,a,b,c\nfox,1,0,0\nbear,0,1,0\nowl,0,0,1\n").expect("write");
+    std::fs::write(
+        p.join("ex.csv"),
+        "label,a,b,c\nfox,1,0,0\nbear,0,1,0\nowl,0,0,1\n",
+    )
+    .expect("write");
     dir
 }
 
@@ -73,14 +77,31 @@ fn glyphs_writes_a_sheet_a_scene_and_weights() {
     let dir = setup();
     for rbf in [None, Some("thin-plate"), Some("gaussian")] {
         let mut args = vec![
-            "data.csv", "--bases", "a.obj", "b.obj", "c.obj", "--examples", "ex.csv", "-o", "sheet.png",
-            "--gltf", "scene.glb", "--weights", "w.csv", "--cell", "48",
+            "data.csv",
+            "--bases",
+            "a.obj",
+            "b.obj",
+            "c.obj",
+            "--examples",
+            "ex.csv",
+            "-o",
+            "sheet.png",
+            "--gltf",
+            "scene.glb",
+            "--weights",
+            "w.csv",
+            "--cell",
+            "48",
         ];
         if let Some(kind) = rbf {
             args.extend(["--rbf", kind]);
         }
         let out = shapespace(dir.path(), &args);
-        assert!(out.status.success(), "{rbf:?}: {}", String::from_utf8_lossy(&out.stderr));
+        assert!(
+            out.status.success(),
+            "{rbf:?}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
         let png = std::fs::read(dir.path().join("sheet.png")).expect("sheet");
         assert_eq!(&png[1..4], b"PNG");
         let glb = std::fs::read(dir.path().join("scene.glb")).expect("scene");
@@ -92,13 +113,29 @@ fn glyphs_writes_a_sheet_a_scene_and_weights() {
         assert_eq!(lines.len(), 5);
         if rbf.is_some() {
             // Radial maps meet the examples: fox is exactly base a (to rounding).
-            let fox: Vec<f64> = lines[1].split(',').skip(1).map(|x| x.parse().expect("number")).collect();
-            assert!((fox[0] - 1.0).abs() < 1e-9 && fox[1].abs() < 1e-9 && fox[2].abs() < 1e-9, "{fox:?}");
+            let fox: Vec<f64> = lines[1]
+                .split(',')
+                .skip(1)
+                .map(|x| x.parse().expect("number"))
+                .collect();
+            assert!(
+                (fox[0] - 1.0).abs() < 1e-9 && fox[1].abs() < 1e-9 && fox[2].abs() < 1e-9,
+                "{fox:?}"
+            );
         }
     }
     assert_eq!(
         listing(dir.path()),
-        ["a.obj", "b.obj", "c.obj", "data.csv", "ex.csv", "scene.glb", "sheet.png", "w.csv"]
+        [
+            "a.obj",
+            "b.obj",
+            "c.obj",
+            "data.csv",
+            "ex.csv",
+            "scene.glb",
+            "sheet.png",
+            "w.csv"
+        ]
     );
 }
 
@@ -109,16 +146,28 @@ fn glyphs_errors_are_one_line_and_leave_nothing() {
     std::fs::write(p.join("bad_label.csv"), "label,a,b,c\nwolf,1,0,0\n").expect("write");
     std::fs::write(p.join("two.csv"), "label,a,b\nfox,1,0\n").expect("write");
     std::fs::write(p.join("nan.csv"), "name,speed\nfox,NaN\nowl,2\n").expect("write");
-    std::fs::write(p.join("d.obj"), "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 2 3 4\nf 3 1 4\n")
-        .expect("write");
+    std::fs::write(
+        p.join("d.obj"),
+        "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 2 3 4\nf 3 1 4\n",
+    )
+    .expect("write");
     let before = listing(p);
     let base = ["--bases", "a.obj", "b.obj", "c.obj"];
     let cases: Vec<(Vec<&str>, &str)> = vec![
         (vec!["data.csv", "--examples", "bad_label.csv"], "'wolf'"),
-        (vec!["data.csv", "--examples", "two.csv"], "2 weights, the space has 3 bases"),
+        (
+            vec!["data.csv", "--examples", "two.csv"],
+            "2 weights, the space has 3 bases",
+        ),
         (vec!["nan.csv", "--examples", "ex.csv"], "line 2, column 'speed'"),
-        (vec!["data.csv", "--examples", "ex.csv", "--rbf", "cubic"], "unknown --rbf"),
-        (vec!["data.csv", "--examples", "ex.csv", "--columns", "speed,kind"], "'kind' is not numeric"),
+        (
+            vec!["data.csv", "--examples", "ex.csv", "--rbf", "cubic"],
+            "unknown --rbf",
+        ),
+        (
+            vec!["data.csv", "--examples", "ex.csv", "--columns", "speed,kind"],
+            "'kind' is not numeric",
+        ),
         (vec!["missing.csv", "--examples", "ex.csv"], "missing.csv"),
     ];
     for (args, expected) in cases {
@@ -134,7 +183,17 @@ fn glyphs_errors_are_one_line_and_leave_nothing() {
     }
     let out = shapespace(
         p,
-        &["data.csv", "--examples", "ex.csv", "--bases", "a.obj", "d.obj", "c.obj", "-o", "s.png"],
+        &[
+            "data.csv",
+            "--examples",
+            "ex.csv",
+            "--bases",
+            "a.obj",
+            "d.obj",
+            "c.obj",
+            "-o",
+            "s.png",
+        ],
     );
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("not on the connectivity"));

@@ -11,7 +11,10 @@ use std::path::{Path, PathBuf};
 
 use crate::cli::CliError;
 use crate::glyph::{self, Examples, Kernel, Map, Normalization, SheetOptions, Table};
+use std::io::Write;
+
 use crate::mesh::io::load;
+use crate::mesh::io::write::atomically;
 use crate::mesh::ShapeSet;
 
 /// Arguments of `shapespace glyphs`.
@@ -81,10 +84,10 @@ fn read_bases(paths: &[PathBuf]) -> Result<ShapeSet, CliError> {
         if topology.is_none() {
             topology = Some(mesh.topology);
         }
-        names.push(
-            path.file_stem()
-                .map_or_else(|| path.display().to_string(), |s| s.to_string_lossy().into_owned()),
-        );
+        names.push(path.file_stem().map_or_else(
+            || path.display().to_string(),
+            |s| s.to_string_lossy().into_owned(),
+        ));
         geometries.push(mesh.positions);
     }
     let topology = topology.ok_or_else(|| CliError::input("--bases: no mesh given"))?;
@@ -115,14 +118,18 @@ fn staged(target: &Path) -> Result<tempfile::TempPath, CliError> {
 /// [`CliError::input`] for bad input or usage, or a failed write.
 pub fn run(args: &GlyphsArgs) -> Result<(), CliError> {
     let normalization = Normalization::from_name(&args.normalize).ok_or_else(|| {
-        CliError::input(format!("unknown --normalize '{}' (zscore, minmax, none)", args.normalize))
+        CliError::input(format!(
+            "unknown --normalize '{}' (zscore, minmax, none)",
+            args.normalize
+        ))
     })?;
     let mut table = Table::read(&args.data).map_err(|e| input(&args.data, e))?;
     if let Some(columns) = &args.columns {
         table = table.select(columns).map_err(|e| input(&args.data, e))?;
     }
     let shapes = read_bases(&args.bases)?;
-    let examples = Examples::read(&args.examples, &table, shapes.len()).map_err(|e| input(&args.examples, e))?;
+    let examples =
+        Examples::read(&args.examples, &table, shapes.len()).map_err(|e| input(&args.examples, e))?;
     let map = match args.rbf.as_deref() {
         None => {
             if args.width.is_some() {
@@ -166,12 +173,19 @@ pub fn run(args: &GlyphsArgs) -> Result<(), CliError> {
     options.label_scale = (args.cell / 160).max(1);
 
     let sheet_tmp = staged(&args.output)?;
-    glyph::write_sheet(&sheet_tmp, &shapes, &weights, &labels, &options).map_err(|e| input(&args.output, e))?;
+    glyph::write_sheet(&sheet_tmp, &shapes, &weights, &labels, &options)
+        .map_err(|e| input(&args.output, e))?;
     let mut staged_files = vec![(sheet_tmp, args.output.clone())];
     if let Some(path) = &args.gltf {
         let tmp = staged(path)?;
-        glyph::write_scene(&tmp, &shapes, &weights, &labels, options.grid_columns(labels.len()))
-            .map_err(|e| input(path, e))?;
+        glyph::write_scene(
+            &tmp,
+            &shapes,
+            &weights,
+            &labels,
+            options.grid_columns(labels.len()),
+        )
+        .map_err(|e| input(path, e))?;
         staged_files.push((tmp, path.clone()));
     }
     if let Some(path) = &args.weights {
@@ -194,7 +208,7 @@ pub fn run(args: &GlyphsArgs) -> Result<(), CliError> {
             }
             text.push('\n');
         }
-        std::fs::write(&tmp, text).map_err(|e| input(path, e))?;
+        atomically(&tmp, |w| w.write_all(text.as_bytes())).map_err(CliError::input)?;
         staged_files.push((tmp, path.clone()));
     }
     for (tmp, target) in staged_files {

@@ -85,7 +85,10 @@ impl Examples {
             for (k, cell) in record.iter().enumerate().skip(1) {
                 let column = || header[k].clone();
                 if cell.is_empty() {
-                    return Err(GlyphError::MissingValue { line, column: column() });
+                    return Err(GlyphError::MissingValue {
+                        line,
+                        column: column(),
+                    });
                 }
                 let x: f64 = cell.parse().map_err(|_| GlyphError::NotANumber {
                     line,
@@ -120,13 +123,18 @@ impl Examples {
         Examples::build(table, bases, pairs)
     }
 
-    fn build(table: &Table, bases: usize, pairs: Vec<(u64, String, Vec<f64>)>) -> Result<Examples, GlyphError> {
+    fn build(
+        table: &Table,
+        bases: usize,
+        pairs: Vec<(u64, String, Vec<f64>)>,
+    ) -> Result<Examples, GlyphError> {
         let mut rows = Vec::with_capacity(pairs.len());
         let mut weights = Vec::with_capacity(pairs.len());
         for (line, label, w) in pairs {
-            let row = table
-                .find(&label)
-                .ok_or_else(|| GlyphError::UnknownLabel { line, label: label.clone() })?;
+            let row = table.find(&label).ok_or_else(|| GlyphError::UnknownLabel {
+                line,
+                label: label.clone(),
+            })?;
             if rows.contains(&row) {
                 return Err(GlyphError::DuplicateExample { line, label });
             }

@@ -130,7 +130,9 @@ fn setup(table: &Table, examples: &Examples, normalization: Normalization) -> Re
     let svd = centred.clone().svd(false, true);
     let sigma_max = svd.singular_values.max();
     let tol = k.max(d) as f64 * f64::EPSILON * sigma_max;
-    let v_t = svd.v_t.ok_or(GlyphError::Singular { condition: f64::INFINITY })?;
+    let v_t = svd.v_t.ok_or(GlyphError::Singular {
+        condition: f64::INFINITY,
+    })?;
     let keep: Vec<usize> = (0..svd.singular_values.len())
         .filter(|&i| sigma_max > 0.0 && svd.singular_values[i] > tol)
         .collect();
@@ -169,7 +171,11 @@ impl Map {
     ///
     /// # Complexity
     /// O(n·d + k·d·min(k, d)) for n rows, d columns, k examples.
-    pub fn affine_with(table: &Table, examples: &Examples, normalization: Normalization) -> Result<Map, GlyphError> {
+    pub fn affine_with(
+        table: &Table,
+        examples: &Examples,
+        normalization: Normalization,
+    ) -> Result<Map, GlyphError> {
         let s = setup(table, examples, normalization)?;
         let (k, m, r) = (s.weights.nrows(), s.weights.ncols(), s.z.ncols());
         let mean: DVector<f64> = s.weights.row_mean().transpose();
@@ -184,9 +190,9 @@ impl Map {
         if r > 0 {
             // z has full column rank r by construction: solve the normal equations by SVD.
             let svd = s.z.clone().svd(true, true);
-            let linear = svd
-                .solve(&centred, 0.0)
-                .map_err(|_| GlyphError::Singular { condition: f64::INFINITY })?;
+            let linear = svd.solve(&centred, 0.0).map_err(|_| GlyphError::Singular {
+                condition: f64::INFINITY,
+            })?;
             affine.view_mut((1, 0), (r, m)).copy_from(&linear);
         }
         Ok(Map {
@@ -385,7 +391,11 @@ pub fn mean_example_distance(table: &Table, examples: &Examples, normalization: 
     let (mut sum, mut count) = (0.0, 0usize);
     for a in 0..points.len() {
         for b in a + 1..points.len() {
-            let d2: f64 = points[a].iter().zip(&points[b]).map(|(x, y)| (x - y) * (x - y)).sum();
+            let d2: f64 = points[a]
+                .iter()
+                .zip(&points[b])
+                .map(|(x, y)| (x - y) * (x - y))
+                .sum();
             sum += d2.sqrt();
             count += 1;
         }

@@ -102,7 +102,11 @@ impl SheetOptions {
 }
 
 /// Bounding box of every glyph, synthesising each once (in parallel, one buffer per task).
-fn glyph_bounds(shapes: &ShapeSet, weights: &[Vec<f64>], labels: &[String]) -> Result<(Point3, Point3), GlyphError> {
+fn glyph_bounds(
+    shapes: &ShapeSet,
+    weights: &[Vec<f64>],
+    labels: &[String],
+) -> Result<(Point3, Point3), GlyphError> {
     let boxes: Vec<(Point3, Point3)> = weights
         .par_iter()
         .enumerate()
@@ -123,7 +127,9 @@ fn glyph_bounds(shapes: &ShapeSet, weights: &[Vec<f64>], labels: &[String]) -> R
     }
     for k in 0..3 {
         if !(hi[k] - lo[k]).is_finite() {
-            return Err(GlyphError::Render(render::RenderError::CoordinateRange { axis: k }));
+            return Err(GlyphError::Render(render::RenderError::CoordinateRange {
+                axis: k,
+            }));
         }
     }
     Ok((lo, hi))
@@ -179,8 +185,14 @@ pub fn sheet(
             message: format!("{columns} × {rows} cells of {cw} × {ch} pixels"),
         })
     };
-    let width = u32::try_from(columns).ok().and_then(|c| c.checked_mul(cw)).ok_or_else(too_big)?;
-    let height = u32::try_from(rows).ok().and_then(|r| r.checked_mul(ch)).ok_or_else(too_big)?;
+    let width = u32::try_from(columns)
+        .ok()
+        .and_then(|c| c.checked_mul(cw))
+        .ok_or_else(too_big)?;
+    let height = u32::try_from(rows)
+        .ok()
+        .and_then(|r| r.checked_mul(ch))
+        .ok_or_else(too_big)?;
     if u64::from(width) * u64::from(height) > u64::from(u32::MAX) {
         return Err(too_big());
     }
@@ -198,7 +210,8 @@ pub fn sheet(
             cell.blit(&glyph, 0, 0);
             if options.label_scale > 0 {
                 let s = options.label_scale;
-                let fit = (cw / (8 * s)) as usize;
+                // Leave a font pixel of space on each side, so neighbours' labels part.
+                let fit = (cw.saturating_sub(2 * s) / (8 * s)) as usize;
                 let text: String = if label.chars().count() > fit {
                     label.chars().take(fit.saturating_sub(1)).chain(['.']).collect()
                 } else {

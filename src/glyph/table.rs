@@ -230,7 +230,11 @@ impl Table {
     /// [`GlyphError::NoNumericColumns`], [`GlyphError::DuplicateColumn`],
     /// [`GlyphError::NotFinite`], [`GlyphError::EmptyLabel`],
     /// [`GlyphError::DuplicateLabel`].
-    pub fn from_rows(labels: Vec<String>, columns: Vec<String>, values: Vec<f64>) -> Result<Table, GlyphError> {
+    pub fn from_rows(
+        labels: Vec<String>,
+        columns: Vec<String>,
+        values: Vec<f64>,
+    ) -> Result<Table, GlyphError> {
         if labels.is_empty() {
             return Err(GlyphError::NoRows);
         }
@@ -397,7 +401,14 @@ impl Table {
                     let lo = column(c).fold(f64::INFINITY, f64::min);
                     let hi = column(c).fold(f64::NEG_INFINITY, f64::max);
                     let span = hi - lo;
-                    (lo, if span > 0.0 && span.is_finite() { 1.0 / span } else { 0.0 })
+                    (
+                        lo,
+                        if span > 0.0 && span.is_finite() {
+                            1.0 / span
+                        } else {
+                            0.0
+                        },
+                    )
                 }
             })
             .unzip();

@@ -54,7 +54,11 @@ pub fn label_width(text: &str, scale: u32) -> u32 {
 /// text (row names of a glyph sheet), where the 3 × 5 digits of frame labels do not reach.
 pub fn draw_label(image: &mut Image, text: &str, x: u32, y: u32, scale: u32, color: [u8; 3]) {
     for (k, c) in text.chars().enumerate() {
-        let code = if c.is_ascii() && !c.is_ascii_control() { c as usize } else { '?' as usize };
+        let code = if c.is_ascii() && !c.is_ascii_control() {
+            c as usize
+        } else {
+            '?' as usize
+        };
         let rows = font8x8::legacy::BASIC_LEGACY[code];
         let x0 = x.saturating_add((k as u32).saturating_mul(8 * scale));
         for (row, bits) in rows.iter().enumerate() {

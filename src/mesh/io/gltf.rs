@@ -152,7 +152,10 @@ pub fn write_gltf_instances(
         return Err(WriteError::invalid(path, "a scene needs at least one instance"));
     }
     if mesh.animation.is_some() {
-        return Err(WriteError::invalid(path, "instances cannot share a weight animation"));
+        return Err(WriteError::invalid(
+            path,
+            "instances cannot share a weight animation",
+        ));
     }
     let targets = mesh.targets.len();
     let mut nodes = Vec::with_capacity(instances.len());
@@ -167,10 +170,18 @@ pub fn write_gltf_instances(
                 ),
             ));
         }
-        if instance.weights.iter().chain(&instance.translation).any(|x| !x.is_finite()) {
+        if instance
+            .weights
+            .iter()
+            .chain(&instance.translation)
+            .any(|x| !x.is_finite())
+        {
             return Err(WriteError::invalid(
                 path,
-                format!("instance {i} ({}) has a non-finite weight or translation", instance.name),
+                format!(
+                    "instance {i} ({}) has a non-finite weight or translation",
+                    instance.name
+                ),
             ));
         }
         let mut node = json!({"name": instance.name, "mesh": 0, "translation": instance.translation});
