@@ -1,11 +1,13 @@
 //! A glyph sheet for 1,000 rows (target: under 1 s once the space is built): a synthetic
-//! 1,000 × 6 table, 8 examples, the affine and the thin-plate map, and four bases of a
+//! 1,000 × 6 table (seeded uniform values), 8 examples, the affine and the thin-plate map, and four bases of a
 //! 5,000-vertex `gen` sphere on one topology (round, stretched, squashed, bumpy). Parts
 //! are timed apart: the map (fit + all weights), the sheet (synthesis + rendering of
 //! 1,000 cells of 64 × 64 pixels, 2 × 2 supersampling, labels) and the whole.
 //! Run with `cargo bench --bench glyph -- --warm-up-time 1 --measurement-time 5`.
 
 use criterion::{criterion_group, criterion_main, Criterion};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
 use shapespace::gen::{sphere, GenOptions};
 use shapespace::glyph::{self, Examples, Kernel, Map, SheetOptions, Table};
 use shapespace::mesh::ShapeSet;
@@ -31,10 +33,11 @@ fn bases(n: usize) -> ShapeSet {
 }
 
 fn table() -> Table {
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
     let labels = (0..ROWS).map(|i| format!("item {i}")).collect();
     let columns = (0..COLUMNS).map(|c| format!("c{c}")).collect();
     let values = (0..ROWS * COLUMNS)
-        .map(|i| ((i as f64 + 1.0) * 0.754_877_666).fract() * (1 + i % COLUMNS) as f64)
+        .map(|i| rng.random_range(0.0..1.0) * (1 + i % COLUMNS) as f64)
         .collect();
     Table::from_rows(labels, columns, values).expect("table")
 }

@@ -2,7 +2,7 @@
 //!
 //! Both kinds work in the *affine hull of the examples*: with the examples' centroid x̄
 //! and an orthonormal basis `Vr` of the directions the centred examples span (rank `r`,
-//! from a singular value decomposition, singular values below `max(k, d) · ε · σ_max`
+//! from a singular value decomposition, singular values below [`HULL_TOLERANCE`] · σ_max
 //! counting as zero), a data point `x` has hull coordinates `z = Vrᵀ (x − x̄)`.
 //!
 //! - **Affine** (§6.3.1): `w(x) = ȳ + Aᵀ z`, `A` the least-squares fit of the centred
@@ -57,6 +57,12 @@ impl Kernel {
         }
     }
 }
+
+/// Singular values of the centred examples below this fraction of the largest are
+/// taken as zero: directions the examples span only to rounding (e.g. examples on a line
+/// up to the digits of a CSV file). Kept, such a direction would make the affine part
+/// huge along it and the radial basis system singular.
+pub const HULL_TOLERANCE: f64 = 1e-9;
 
 /// Largest accepted condition number of the radial basis system.
 const MAX_CONDITION: f64 = 1e12;
@@ -129,7 +135,7 @@ fn setup(table: &Table, examples: &Examples, normalization: Normalization) -> Re
     }
     let svd = centred.clone().svd(false, true);
     let sigma_max = svd.singular_values.max();
-    let tol = k.max(d) as f64 * f64::EPSILON * sigma_max;
+    let tol = HULL_TOLERANCE * sigma_max;
     let v_t = svd.v_t.ok_or(GlyphError::Singular {
         condition: f64::INFINITY,
     })?;

@@ -37,6 +37,6 @@ mod table;
 
 pub use error::GlyphError;
 pub use examples::Examples;
-pub use map::{mean_example_distance, Kernel, Map};
+pub use map::{mean_example_distance, Kernel, Map, HULL_TOLERANCE};
 pub use sheet::{sheet, synthesize, synthesize_into, write_scene, write_sheet, SheetOptions};
 pub use table::{Normalization, Scaling, Table};
