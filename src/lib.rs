@@ -27,4 +27,5 @@ pub mod overlay;
 pub mod param;
 pub mod paths;
 pub mod render;
+pub mod space;
 pub mod sparse;

@@ -19,6 +19,7 @@ pub mod morph2d;
 pub mod orient;
 pub mod overlay;
 pub mod param;
+pub mod space;
 
 /// A failure of a subcommand: one line for the user and an exit code.
 #[derive(Debug)]
@@ -85,6 +86,8 @@ pub enum Command {
     Dissect(dissect::DissectArgs),
     /// Morph two simple polygons through their compatible triangulation (SVG, PNG, stats).
     Morph2d(morph2d::Morph2dArgs),
+    /// Shape spaces: build an .ssp from bases, synthesize from weights, analyse a shape.
+    Space(space::SpaceArgs),
 }
 
 /// Runs a parsed command line.
@@ -105,5 +108,6 @@ pub fn run(cli: &Cli) -> Result<(), CliError> {
         Command::Anim(a) => anim::run(a),
         Command::Dissect(a) => dissect::run(a),
         Command::Morph2d(a) => morph2d::run(a),
+        Command::Space(a) => space::run(a),
     }
 }
