@@ -60,7 +60,9 @@ fn sphere(n: usize) -> Space {
 fn bench_space(c: &mut Criterion, label: &str, space: &Space) {
     let n = space.base_count();
     let v = space.vertex_count();
-    let w: Vec<f64> = (0..n).map(|i| if i == 0 { 1.0 - 0.1 * (n - 1) as f64 } else { 0.1 }).collect();
+    let w: Vec<f64> = (0..n)
+        .map(|i| if i == 0 { 1.0 - 0.1 * (n - 1) as f64 } else { 0.1 })
+        .collect();
     let mut out = vec![[0.0; 3]; v];
     let mut g = c.benchmark_group(format!("space/{label}"));
     g.throughput(Throughput::Bytes((n * v * 24) as u64));
@@ -69,7 +71,9 @@ fn bench_space(c: &mut Criterion, label: &str, space: &Space) {
     });
     g.throughput(Throughput::Elements(1));
     g.sample_size(10);
-    g.bench_function("factor analysis", |b| b.iter(|| space.analysis().expect("analysis")));
+    g.bench_function("factor analysis", |b| {
+        b.iter(|| space.analysis().expect("analysis"))
+    });
     g.sample_size(30);
     let analysis = space.analysis().expect("analysis");
     let shape = space.synthesize(&w).expect("synthesis");

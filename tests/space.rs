@@ -42,8 +42,9 @@ fn sphere_space(vertices: usize, n: usize, seed: u64) -> Space {
     let base = sphere.positions.values().to_vec();
     let geometries = (0..n)
         .map(|i| {
-            let a: [[f64; 3]; 3] =
-                std::array::from_fn(|r| std::array::from_fn(|c| f64::from(u8::from(r == c)) + rng.random_range(-0.3..0.3)));
+            let a: [[f64; 3]; 3] = std::array::from_fn(|r| {
+                std::array::from_fn(|c| f64::from(u8::from(r == c)) + rng.random_range(-0.3..0.3))
+            });
             let t: Point3 = std::array::from_fn(|_| rng.random_range(-1.0..1.0));
             let dir: Point3 = std::array::from_fn(|_| rng.random_range(-1.0..1.0));
             let amp = 0.2 * (i as f64 + 1.0) / n as f64;
@@ -82,14 +83,20 @@ fn synthesis_is_the_weighted_sum_of_the_bases() {
             for (i, g) in space.shapes().geometries().iter().enumerate() {
                 s += w[i] * g.values()[v][k];
             }
-            assert!((got.values()[v][k] - s).abs() <= 1e-15 * (1.0 + s.abs()), "{v} {k}");
+            assert!(
+                (got.values()[v][k] - s).abs() <= 1e-15 * (1.0 + s.abs()),
+                "{v} {k}"
+            );
         }
     }
     // Unit weights give the bases bit-exactly.
     for i in 0..4 {
         let mut e = [0.0; 4];
         e[i] = 1.0;
-        assert_eq!(&space.synthesize_affine(&e).expect("affine"), &space.shapes().geometries()[i]);
+        assert_eq!(
+            &space.synthesize_affine(&e).expect("affine"),
+            &space.shapes().geometries()[i]
+        );
     }
     // The buffer variant agrees.
     let mut out = vec![[0.0; 3]; space.vertex_count()];
@@ -111,7 +118,11 @@ fn affine_analysis_recovers_the_weights_of_any_synthesized_shape() {
         }
         assert!((fit.weights.iter().sum::<f64>() - 1.0).abs() < 1e-13);
         let diag = bounding_diagonal(g.values());
-        assert!(fit.residual.rms < 1e-13 * diag && fit.residual.max < 1e-12 * diag, "{:?}", fit.residual);
+        assert!(
+            fit.residual.rms < 1e-13 * diag && fit.residual.max < 1e-12 * diag,
+            "{:?}",
+            fit.residual
+        );
     }
 }
 
@@ -145,7 +156,11 @@ fn affine_and_general_fits_match_their_closed_forms_off_the_space() {
         Origin::SameConnectivity,
     );
     let flat = |v: &VertexData<Point3>| v.values().as_flattened().to_vec();
-    let (v0, v1, gf) = (flat(&two.shapes().geometries()[0]), flat(&two.shapes().geometries()[1]), flat(&g));
+    let (v0, v1, gf) = (
+        flat(&two.shapes().geometries()[0]),
+        flat(&two.shapes().geometries()[1]),
+        flat(&g),
+    );
     let d: Vec<f64> = v1.iter().zip(&v0).map(|(a, b)| a - b).collect();
     let x: Vec<f64> = gf.iter().zip(&v0).map(|(a, b)| a - b).collect();
     let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(p, q)| p * q).sum::<f64>();
@@ -156,7 +171,11 @@ fn affine_and_general_fits_match_their_closed_forms_off_the_space() {
     assert!((fit.weights[0] - (1.0 - u)).abs() < 1e-12);
     // The residual is the distance to that point of the line, per vertex.
     let r: f64 = (0..gf.len() / 3)
-        .map(|v| (0..3).map(|k| (v0[3 * v + k] + u * d[3 * v + k] - gf[3 * v + k]).powi(2)).sum::<f64>())
+        .map(|v| {
+            (0..3)
+                .map(|k| (v0[3 * v + k] + u * d[3 * v + k] - gf[3 * v + k]).powi(2))
+                .sum::<f64>()
+        })
         .sum::<f64>();
     let rms = (r / (gf.len() / 3) as f64).sqrt();
     assert!((fit.residual.rms - rms).abs() < 1e-12 * (1.0 + rms));
@@ -165,8 +184,11 @@ fn affine_and_general_fits_match_their_closed_forms_off_the_space() {
     assert!(general.residual.rms <= fit.residual.rms + 1e-15);
 
     let one = Space::new(
-        ShapeSet::unnamed(space.shapes().topology_arc().clone(), vec![space.shapes().geometries()[0].clone()])
-            .expect("set"),
+        ShapeSet::unnamed(
+            space.shapes().topology_arc().clone(),
+            vec![space.shapes().geometries()[0].clone()],
+        )
+        .expect("set"),
         Origin::SameConnectivity,
     );
     let a1 = one.analysis().expect("one base");
@@ -192,7 +214,11 @@ fn dependent_bases_are_a_typed_error_naming_the_base() {
         Origin::SameConnectivity,
     );
     match twice.analysis() {
-        Err(SpaceError::Dependent { base: 2, name, kind: "affine" }) => assert_eq!(name, "a again"),
+        Err(SpaceError::Dependent {
+            base: 2,
+            name,
+            kind: "affine",
+        }) => assert_eq!(name, "a again"),
         other => panic!("{other:?}"),
     }
     // Twice a base: affinely independent of it, linearly dependent.
@@ -203,7 +229,11 @@ fn dependent_bases_are_a_typed_error_naming_the_base() {
     );
     assert!(matches!(
         scaled.analysis(),
-        Err(SpaceError::Dependent { base: 2, kind: "linear", .. })
+        Err(SpaceError::Dependent {
+            base: 2,
+            kind: "linear",
+            ..
+        })
     ));
 }
 
@@ -233,7 +263,10 @@ fn bad_weights_and_geometries_are_typed_errors() {
     let mut short = vec![[0.0; 3]; 99];
     assert!(matches!(
         space.synthesize_into(&[1.0, 0.0, 0.0], &mut short),
-        Err(SpaceError::PointCount { got: 99, expected: 100 })
+        Err(SpaceError::PointCount {
+            got: 99,
+            expected: 100
+        })
     ));
     let analysis = space.analysis().expect("independent");
     let mut g = space.shapes().geometries()[0].clone();
@@ -244,14 +277,23 @@ fn bad_weights_and_geometries_are_typed_errors() {
     ));
     assert!(matches!(
         analysis.weights(&VertexData::from_vec(vec![[0.0; 3]; 5])),
-        Err(SpaceError::PointCount { got: 5, expected: 100 })
+        Err(SpaceError::PointCount {
+            got: 5,
+            expected: 100
+        })
     ));
     assert!(matches!(
         Space::from_same_connectivity::<&Path>(&[]),
         Err(SpaceError::NoBases)
     ));
     let bad = space.clone().with_features(vec![VertexId(100)]);
-    assert!(matches!(bad, Err(SpaceError::FeatureRange { vertex: 100, vertices: 100 })));
+    assert!(matches!(
+        bad,
+        Err(SpaceError::FeatureRange {
+            vertex: 100,
+            vertices: 100
+        })
+    ));
 }
 
 #[test]
@@ -282,7 +324,11 @@ fn bases_on_different_connectivities_name_the_first_differing_file() {
     let e = dir.path().join("e.obj");
     write_obj(&e, &small.topology, &small.positions).expect("write");
     match Space::from_same_connectivity(&[&a, &e]) {
-        Err(SpaceError::VertexCount { path, vertices: 30, expected: 60 }) => assert_eq!(path, e),
+        Err(SpaceError::VertexCount {
+            path,
+            vertices: 30,
+            expected: 60,
+        }) => assert_eq!(path, e),
         other => panic!("{other:?}"),
     }
     // An unreadable file names its index.
@@ -304,13 +350,19 @@ fn bases_on_different_connectivities_name_the_first_differing_file() {
         Err(SpaceError::Connectivity { face: 5, .. })
     ));
     assert_eq!(
-        Space::from_meshes(vec!["x".into(), "y".into()], vec![m0.clone(), m0]).expect("same").base_count(),
+        Space::from_meshes(vec!["x".into(), "y".into()], vec![m0.clone(), m0])
+            .expect("same")
+            .base_count(),
         2
     );
 }
 
+/// The same space to the last bit: K as its triangle list (a read space's K is built from
+/// it, so half-edge numbers may differ from a K made another way), names, origin,
+/// features, and every coordinate's bits.
 fn bit_identical(a: &Space, b: &Space) {
-    assert_eq!(a.topology(), b.topology());
+    assert_eq!(a.topology().vertex_count(), b.topology().vertex_count());
+    assert_eq!(a.topology().triangles(), b.topology().triangles());
     assert_eq!(a.shapes().names(), b.shapes().names());
     assert_eq!(a.origin(), b.origin());
     assert_eq!(a.features(), b.features());
@@ -406,7 +458,10 @@ fn every_truncation_of_an_ssp_file_is_an_error() {
     longer.push(0);
     assert!(Space::from_bytes(&longer).is_err());
     // A few prefixes of the large file, including one inside the geometry.
-    let big = Space::from_same_connectivity(&face_pose_paths()[..2]).expect("poses").to_bytes().expect("bytes");
+    let big = Space::from_same_connectivity(&face_pose_paths()[..2])
+        .expect("poses")
+        .to_bytes()
+        .expect("bytes");
     for len in [0, 15, 16, 100, 1000, big.len() / 2, big.len() - 5, big.len() - 1] {
         assert!(Space::from_bytes(&big[..len]).is_err(), "prefix {len}");
     }
@@ -435,25 +490,37 @@ fn every_bit_flip_of_an_ssp_file_is_an_error_and_inside_a_section_a_checksum_err
     let geom = (0..count)
         .find(|&s| &bytes[16 + 24 * s..16 + 24 * s + 4] == b"GEOM")
         .expect("GEOM");
-    let at = u64::from_le_bytes(bytes[16 + 24 * geom + 4..16 + 24 * geom + 12].try_into().expect("8")) as usize;
+    let at = u64::from_le_bytes(
+        bytes[16 + 24 * geom + 4..16 + 24 * geom + 12]
+            .try_into()
+            .expect("8"),
+    ) as usize;
     let mut b = bytes.clone();
     b[at + 9] ^= 4;
     match Space::from_bytes(&b) {
-        Err(e @ FileError::SectionChecksum { .. }) => assert!(e.to_string().starts_with("section GEOM"), "{e}"),
+        Err(e @ FileError::SectionChecksum { .. }) => {
+            assert!(e.to_string().starts_with("section GEOM"), "{e}")
+        }
         other => panic!("{other:?}"),
     }
     // The trailer alone.
     let mut b = bytes.clone();
     let last = b.len() - 1;
     b[last] ^= 1;
-    assert!(matches!(Space::from_bytes(&b), Err(FileError::FileChecksum { .. })));
+    assert!(matches!(
+        Space::from_bytes(&b),
+        Err(FileError::FileChecksum { .. })
+    ));
     // Magic and version.
     let mut b = bytes.clone();
     b[1] = b'X';
     assert!(matches!(Space::from_bytes(&b), Err(FileError::Header(_))));
     let mut b = bytes;
     b[8] = 2;
-    assert!(matches!(Space::from_bytes(&b), Err(FileError::Version { found: 2 })));
+    assert!(matches!(
+        Space::from_bytes(&b),
+        Err(FileError::Version { found: 2 })
+    ));
 }
 
 #[test]
@@ -487,7 +554,9 @@ fn a_huge_announced_count_is_refused_without_allocating() {
     let c = crc32fast::hash(&out);
     out.extend_from_slice(&c.to_le_bytes());
     match Space::from_bytes(&out) {
-        Err(e @ FileError::Section { section: "TOPO", .. }) => assert!(e.to_string().contains("faces"), "{e}"),
+        Err(e @ FileError::Section { section: "TOPO", .. }) => {
+            assert!(e.to_string().contains("faces"), "{e}")
+        }
         other => panic!("{other:?}"),
     }
 }
@@ -528,21 +597,40 @@ fn nonlinear_synthesis_meets_the_bases_and_equals_the_arap_path_for_two() {
             .fold(0.0, f64::max);
         assert!(err < 1e-9, "t = {t}: {err}");
     }
-    assert!(matches!(nl.synthesize(&[0.5, 0.5, 0.5]), Err(SpaceError::NotAffine { .. })));
-    assert!(matches!(nl.synthesize(&[1.0, 0.0]), Err(SpaceError::WeightCount { .. })));
+    assert!(matches!(
+        nl.synthesize(&[0.5, 0.5, 0.5]),
+        Err(SpaceError::NotAffine { .. })
+    ));
+    assert!(matches!(
+        nl.synthesize(&[1.0, 0.0]),
+        Err(SpaceError::WeightCount { .. })
+    ));
 }
 
 #[test]
 fn nonlinear_halfway_between_a_shape_and_its_quarter_turn_is_its_eighth_turn() {
     let sphere = random_sphere(400, 13).expect("sphere");
-    let rot = |p: &Point3, a: f64| [a.cos() * p[0] - a.sin() * p[1], a.sin() * p[0] + a.cos() * p[1], p[2]];
+    let rot = |p: &Point3, a: f64| {
+        [
+            a.cos() * p[0] - a.sin() * p[1],
+            a.sin() * p[0] + a.cos() * p[1],
+            p[2],
+        ]
+    };
     // An ellipsoid, so the rotation is visible in the shape.
-    let v0: Vec<Point3> = sphere.positions.values().iter().map(|p| [2.0 * p[0], p[1], 0.5 * p[2]]).collect();
+    let v0: Vec<Point3> = sphere
+        .positions
+        .values()
+        .iter()
+        .map(|p| [2.0 * p[0], p[1], 0.5 * p[2]])
+        .collect();
     let quarter = std::f64::consts::FRAC_PI_2;
     let v1: Vec<Point3> = v0.iter().map(|p| rot(p, quarter)).collect();
     // Both centred at the same centroid, so rotation about it is rotation about the origin
     // shifted by the centroid.
-    let c = v0.iter().fold([0.0; 3], |a, p| [a[0] + p[0], a[1] + p[1], a[2] + p[2]]);
+    let c = v0
+        .iter()
+        .fold([0.0; 3], |a, p| [a[0] + p[0], a[1] + p[1], a[2] + p[2]]);
     let c = c.map(|x| x / v0.len() as f64);
     let space = Space::new(
         ShapeSet::unnamed(
@@ -567,8 +655,16 @@ fn nonlinear_halfway_between_a_shape_and_its_quarter_turn_is_its_eighth_turn() {
     // The linear blend shrinks instead: the point farthest out along x lies at about
     // 2·cos 45° there.
     let lin = space.synthesize(&[0.5, 0.5]).expect("linear");
-    let r_lin = lin.values().iter().map(|p| (p[0] * p[0] + p[1] * p[1]).sqrt()).fold(0.0, f64::max);
-    let r_nl = half.values().iter().map(|p| (p[0] * p[0] + p[1] * p[1]).sqrt()).fold(0.0, f64::max);
+    let r_lin = lin
+        .values()
+        .iter()
+        .map(|p| (p[0] * p[0] + p[1] * p[1]).sqrt())
+        .fold(0.0, f64::max);
+    let r_nl = half
+        .values()
+        .iter()
+        .map(|p| (p[0] * p[0] + p[1] * p[1]).sqrt())
+        .fold(0.0, f64::max);
     assert!(r_lin < 0.8 * r_nl, "{r_lin} vs {r_nl}");
 }
 
@@ -609,7 +705,12 @@ fn the_command_builds_synthesizes_analyzes_and_describes_a_space() {
     let os = |s: &str| std::ffi::OsString::from(s);
     let mut args = vec![os("space"), os("build")];
     args.extend(bases.iter().map(|p| p.as_os_str().to_owned()));
-    args.extend([os("--same-connectivity"), os("-o"), ssp.as_os_str().to_owned(), os("--json")]);
+    args.extend([
+        os("--same-connectivity"),
+        os("-o"),
+        ssp.as_os_str().to_owned(),
+        os("--json"),
+    ]);
     let refs: Vec<&std::ffi::OsStr> = args.iter().map(|s| s.as_os_str()).collect();
     let out = shapespace(&refs);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
@@ -637,7 +738,13 @@ fn the_command_builds_synthesizes_analyzes_and_describes_a_space() {
         obj.as_os_str(),
     ]);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    let out = shapespace(&["space".as_ref(), "analyze".as_ref(), ssp.as_os_str(), obj.as_os_str(), "--json".as_ref()]);
+    let out = shapespace(&[
+        "space".as_ref(),
+        "analyze".as_ref(),
+        ssp.as_os_str(),
+        obj.as_os_str(),
+        "--json".as_ref(),
+    ]);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let doc: serde_json::Value = serde_json::from_slice(&out.stdout).expect("json");
     let w: Vec<f64> = serde_json::from_value(doc["weights"].clone()).expect("weights");
@@ -662,7 +769,12 @@ fn the_command_builds_synthesizes_analyzes_and_describes_a_space() {
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     assert!(nl.exists());
 
-    let out = shapespace(&["space".as_ref(), "info".as_ref(), ssp.as_os_str(), "--json".as_ref()]);
+    let out = shapespace(&[
+        "space".as_ref(),
+        "info".as_ref(),
+        ssp.as_os_str(),
+        "--json".as_ref(),
+    ]);
     assert!(out.status.success());
     let doc: serde_json::Value = serde_json::from_slice(&out.stdout).expect("json");
     assert_eq!(doc["origin"], "same-connectivity");
@@ -688,12 +800,28 @@ fn the_command_fails_in_one_line_with_exit_code_2_and_no_partial_output() {
     };
     let o = dir.path().join("out.obj");
     fails(
-        &["space".as_ref(), "synth".as_ref(), ssp.as_os_str(), "--weights".as_ref(), "1,0,0".as_ref(), "-o".as_ref(), o.as_os_str()],
+        &[
+            "space".as_ref(),
+            "synth".as_ref(),
+            ssp.as_os_str(),
+            "--weights".as_ref(),
+            "1,0,0".as_ref(),
+            "-o".as_ref(),
+            o.as_os_str(),
+        ],
         Some(&o),
         "3 weights for 2 bases",
     );
     fails(
-        &["space".as_ref(), "synth".as_ref(), ssp.as_os_str(), "--weights".as_ref(), "1,NaN".as_ref(), "-o".as_ref(), o.as_os_str()],
+        &[
+            "space".as_ref(),
+            "synth".as_ref(),
+            ssp.as_os_str(),
+            "--weights".as_ref(),
+            "1,NaN".as_ref(),
+            "-o".as_ref(),
+            o.as_os_str(),
+        ],
         Some(&o),
         "not a finite number",
     );
@@ -718,17 +846,34 @@ fn the_command_fails_in_one_line_with_exit_code_2_and_no_partial_output() {
     let bad = dir.path().join("bad.ssp");
     std::fs::write(&bad, &bytes).expect("write");
     fails(
-        &["space".as_ref(), "synth".as_ref(), bad.as_os_str(), "--weights".as_ref(), "1,0".as_ref(), "-o".as_ref(), o.as_os_str()],
+        &[
+            "space".as_ref(),
+            "synth".as_ref(),
+            bad.as_os_str(),
+            "--weights".as_ref(),
+            "1,0".as_ref(),
+            "-o".as_ref(),
+            o.as_os_str(),
+        ],
         Some(&o),
         "checksum",
     );
-    fails(&["space".as_ref(), "info".as_ref(), bad.as_os_str()], None, "checksum");
+    fails(
+        &["space".as_ref(), "info".as_ref(), bad.as_os_str()],
+        None,
+        "checksum",
+    );
     // A shape on another topology.
     let other = random_sphere(50, 3).expect("sphere");
     let shape = dir.path().join("other.obj");
     write_obj(&shape, &other.topology, &other.positions).expect("write");
     fails(
-        &["space".as_ref(), "analyze".as_ref(), ssp.as_os_str(), shape.as_os_str()],
+        &[
+            "space".as_ref(),
+            "analyze".as_ref(),
+            ssp.as_os_str(),
+            shape.as_os_str(),
+        ],
         None,
         "bring it onto the space's topology first",
     );
@@ -737,12 +882,29 @@ fn the_command_fails_in_one_line_with_exit_code_2_and_no_partial_output() {
     write_obj(&a, space.topology(), &space.shapes().geometries()[0]).expect("write");
     let s2 = dir.path().join("s2.ssp");
     fails(
-        &["space".as_ref(), "build".as_ref(), a.as_os_str(), shape.as_os_str(), "--same-connectivity".as_ref(), "-o".as_ref(), s2.as_os_str()],
+        &[
+            "space".as_ref(),
+            "build".as_ref(),
+            a.as_os_str(),
+            shape.as_os_str(),
+            "--same-connectivity".as_ref(),
+            "-o".as_ref(),
+            s2.as_os_str(),
+        ],
         Some(&s2),
         "other.obj",
     );
     fails(
-        &["space".as_ref(), "build".as_ref(), a.as_os_str(), shape.as_os_str(), "--level".as_ref(), "3".as_ref(), "-o".as_ref(), s2.as_os_str()],
+        &[
+            "space".as_ref(),
+            "build".as_ref(),
+            a.as_os_str(),
+            shape.as_os_str(),
+            "--level".as_ref(),
+            "3".as_ref(),
+            "-o".as_ref(),
+            s2.as_os_str(),
+        ],
         Some(&s2),
         "remesh",
     );

@@ -215,7 +215,10 @@ fn run_analyze(a: &AnalyzeArgs) -> Result<(), CliError> {
     let analysis = space.analysis().map_err(CliError::input)?;
     let (fit, kind): (Fit, &str) = if a.nonlinear {
         let nl = NonLinear::new(&space).map_err(CliError::input)?;
-        (nl.analyze(&analysis, &g, 20).map_err(CliError::input)?, "non-linear")
+        (
+            nl.analyze(&analysis, &g, 20).map_err(CliError::input)?,
+            "non-linear",
+        )
     } else if a.general {
         (analysis.general_weights(&g).map_err(CliError::input)?, "general")
     } else {

@@ -62,7 +62,10 @@ impl ThinQr {
     fn new(columns: &[Vec<f64>]) -> Result<ThinQr, Option<usize>> {
         let k = columns.len();
         if k == 0 {
-            return Ok(ThinQr { q: Vec::new(), r: Vec::new() });
+            return Ok(ThinQr {
+                q: Vec::new(),
+                r: Vec::new(),
+            });
         }
         let rows = columns[0].len();
         let mut m = faer::Mat::<f64>::zeros(rows, k);
@@ -213,7 +216,11 @@ impl Analysis {
     pub fn weights(&self, geometry: &VertexData<Point3>) -> Result<Fit, SpaceError> {
         check_geometry(geometry.values(), self.vertex_count)?;
         let g = geometry.values().as_flattened();
-        let x: Vec<f64> = g.par_iter().zip(self.base0.par_iter()).map(|(a, b)| a - b).collect();
+        let x: Vec<f64> = g
+            .par_iter()
+            .zip(self.base0.par_iter())
+            .map(|(a, b)| a - b)
+            .collect();
         let c = self.affine.qt(&x);
         let u = self.affine.solve_r(&c);
         let mut weights = Vec::with_capacity(u.len() + 1);
@@ -242,10 +249,7 @@ impl Analysis {
 
 /// Packs a fit: the projection as points and its per-vertex distance to `g`.
 fn finish(weights: Vec<f64>, projection: Vec<f64>, g: &[f64]) -> Fit {
-    let points: Vec<Point3> = projection
-        .chunks_exact(3)
-        .map(|c| [c[0], c[1], c[2]])
-        .collect();
+    let points: Vec<Point3> = projection.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect();
     let residual = residual(&points, g);
     Fit {
         weights,
@@ -256,19 +260,20 @@ fn finish(weights: Vec<f64>, projection: Vec<f64>, g: &[f64]) -> Fit {
 
 /// RMS and largest distance between `points` and the flat coordinates `g`.
 pub(crate) fn residual(points: &[Point3], g: &[f64]) -> Residual {
-    let (sum, max, max_vertex) = points
-        .iter()
-        .zip(g.chunks_exact(3))
-        .enumerate()
-        .fold((0.0, 0.0, 0), |(s, m, mv), (v, (p, q))| {
-            let d2 = (p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2);
-            let d = d2.sqrt();
-            if d > m {
-                (s + d2, d, v)
-            } else {
-                (s + d2, m, mv)
-            }
-        });
+    let (sum, max, max_vertex) =
+        points
+            .iter()
+            .zip(g.chunks_exact(3))
+            .enumerate()
+            .fold((0.0, 0.0, 0), |(s, m, mv), (v, (p, q))| {
+                let d2 = (p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2);
+                let d = d2.sqrt();
+                if d > m {
+                    (s + d2, d, v)
+                } else {
+                    (s + d2, m, mv)
+                }
+            });
     Residual {
         rms: (sum / points.len().max(1) as f64).sqrt(),
         max,

@@ -28,7 +28,10 @@
 //! | `FEAT` | count (u32), that many vertex indices (u32) |
 //!
 //! # Reading
-//! Every count is checked against the bytes that remain before anything is allocated, so
+//! K is stored as its triangle list and read back as [`Topology::from_triangles`] of it:
+//! the same vertices, faces and corners in the same order (a K that was built another way
+//! may number its half-edges differently); names, origin, features and every coordinate's
+//! bits are kept. Every count is checked against the bytes that remain before anything is allocated, so
 //! a corrupted header cannot ask for gigabytes; every error is a [`FileError`] naming the
 //! part (header, table, a section by tag, a checksum), never a panic. The order of checks:
 //! magic, version, table bounds, each section's CRC, the whole file's CRC, then the
@@ -180,8 +183,12 @@ impl Space {
         };
         let mut orig = vec![kind];
         orig.extend_from_slice(&level.to_le_bytes());
-        let mut sections: Vec<([u8; 4], Vec<u8>)> =
-            vec![(*b"TOPO", topo), (*b"GEOM", geom), (*b"NAME", name), (*b"ORIG", orig)];
+        let mut sections: Vec<([u8; 4], Vec<u8>)> = vec![
+            (*b"TOPO", topo),
+            (*b"GEOM", geom),
+            (*b"NAME", name),
+            (*b"ORIG", orig),
+        ];
         if !self.features().is_empty() {
             let mut feat = Vec::with_capacity(4 + 4 * self.features().len());
             feat.extend_from_slice(&count_u32(self.features().len(), "features")?.to_le_bytes());
@@ -412,7 +419,10 @@ fn framing(bytes: &[u8]) -> Result<Vec<([u8; 4], &[u8])>, FileError> {
 
 /// A tag as text (non-printable bytes escaped).
 fn tag_name(tag: &[u8; 4]) -> String {
-    tag.iter().flat_map(|b| std::ascii::escape_default(*b)).map(char::from).collect()
+    tag.iter()
+        .flat_map(|b| std::ascii::escape_default(*b))
+        .map(char::from)
+        .collect()
 }
 
 /// A cursor over one section's bytes whose errors name the section.
@@ -424,7 +434,11 @@ struct Reader<'a> {
 
 impl<'a> Reader<'a> {
     fn new(bytes: &'a [u8], section: &'static str) -> Reader<'a> {
-        Reader { bytes, at: 0, section }
+        Reader {
+            bytes,
+            at: 0,
+            section,
+        }
     }
 
     fn error(&self, message: String) -> FileError {

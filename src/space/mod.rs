@@ -147,7 +147,9 @@ pub enum SpaceError {
     /// The bases are linearly dependent, so weights are not unique (typed error rather
     /// than a minimum-norm answer: a space with a redundant base is almost always a
     /// mistake, such as one file given twice).
-    #[error("base {base} ({name}) is a {kind} combination of the bases before it: weights would not be unique")]
+    #[error(
+        "base {base} ({name}) is a {kind} combination of the bases before it: weights would not be unique"
+    )]
     Dependent {
         /// The first base (in order) that depends on earlier ones.
         base: usize,
@@ -223,7 +225,10 @@ impl Space {
     pub fn with_features(mut self, features: Vec<VertexId>) -> Result<Space, SpaceError> {
         let vertices = self.shapes.vertex_count();
         if let Some(v) = features.iter().find(|v| v.index() >= vertices) {
-            return Err(SpaceError::FeatureRange { vertex: v.0, vertices });
+            return Err(SpaceError::FeatureRange {
+                vertex: v.0,
+                vertices,
+            });
         }
         self.features = features;
         Ok(self)
@@ -254,15 +259,16 @@ impl Space {
                 (soup.positions.len(), &soup.triangles),
             )?;
         }
-        let topology = Topology::from_triangles(first.positions.len(), &first.triangles).map_err(|source| {
-            SpaceError::Load {
-                index: 0,
-                source: LoadError::Mesh {
-                    path: paths[0].as_ref().to_path_buf(),
-                    source,
-                },
-            }
-        })?;
+        let topology =
+            Topology::from_triangles(first.positions.len(), &first.triangles).map_err(|source| {
+                SpaceError::Load {
+                    index: 0,
+                    source: LoadError::Mesh {
+                        path: paths[0].as_ref().to_path_buf(),
+                        source,
+                    },
+                }
+            })?;
         let names = paths
             .iter()
             .map(|p| {
@@ -522,10 +528,13 @@ pub(crate) fn check_geometry(g: &[Point3], vertices: usize) -> Result<(), SpaceE
             expected: vertices,
         });
     }
-    if let Some((vertex, p)) = g.iter().enumerate().find(|(_, p)| p.iter().any(|c| !c.is_finite())) {
+    if let Some((vertex, p)) = g
+        .iter()
+        .enumerate()
+        .find(|(_, p)| p.iter().any(|c| !c.is_finite()))
+    {
         let axis = p.iter().position(|c| !c.is_finite()).unwrap_or(0);
         return Err(SpaceError::NonFiniteCoordinate { vertex, axis });
     }
     Ok(())
 }
-

@@ -90,7 +90,10 @@ impl NonLinear {
         }
         let geoms = space.shapes().geometries();
         let v0 = geoms[0].values();
-        let corners: Vec<[u32; 3]> = topology.faces().map(|f| topology.triangle(f).map(|v| v.0)).collect();
+        let corners: Vec<[u32; 3]> = topology
+            .faces()
+            .map(|f| topology.triangle(f).map(|v| v.0))
+            .collect();
         let (_, areas) = hat_gradients_where_defined(topology, v0)?;
         let has_map: Vec<bool> = topology.faces().map(|f| areas[f] > 0.0).collect();
         let sums = |c: [Point3; 3]| {
@@ -114,10 +117,16 @@ impl NonLinear {
                             stretch: Matrix3::identity(),
                         });
                     }
-                    let j = triangle_map(at(v0, c), at(gi, c)).ok_or(SpaceError::Operator(OperatorError::DegenerateFace {
-                        face: FaceId(f as u32),
-                    }))?;
-                    let p = polar3(&j).map_err(|source| SpaceError::Polar { base: i, face: f, source })?;
+                    let j = triangle_map(at(v0, c), at(gi, c)).ok_or(SpaceError::Operator(
+                        OperatorError::DegenerateFace {
+                            face: FaceId(f as u32),
+                        },
+                    ))?;
+                    let p = polar3(&j).map_err(|source| SpaceError::Polar {
+                        base: i,
+                        face: f,
+                        source,
+                    })?;
                     Ok(FaceMap {
                         omega: rotation::log(&p.rotation),
                         stretch: p.stretch,
@@ -276,13 +285,16 @@ impl NonLinear {
         }
         self.raw(w, out)?;
         let corrections = &self.corrections;
-        out.par_iter_mut().enumerate().with_min_len(4096).for_each(|(v, o)| {
-            for (e, &wk) in corrections.iter().zip(w) {
-                for c in 0..3 {
-                    o[c] += wk * e[v][c];
+        out.par_iter_mut()
+            .enumerate()
+            .with_min_len(4096)
+            .for_each(|(v, o)| {
+                for (e, &wk) in corrections.iter().zip(w) {
+                    for c in 0..3 {
+                        o[c] += wk * e[v][c];
+                    }
                 }
-            }
-        });
+            });
         if let Some(i) = out.iter().position(|p| p.iter().any(|c| !c.is_finite())) {
             return Err(SpaceError::NotFinite(i));
         }
@@ -314,19 +326,21 @@ impl NonLinear {
                     self.incidence_offsets[v] as usize,
                     self.incidence_offsets[v + 1] as usize,
                 );
-                let sum = self.incidence[s..e].iter().fold(Vector3::zeros(), |acc, &(f, k)| {
-                    let (f, k) = (f as usize, k as usize);
-                    acc + match self.flat_index[f] {
-                        u32::MAX => maps[f] * self.edge_sums[f][k],
-                        i => {
-                            let per_base = &self.flat_faces[i as usize].1;
-                            per_base
-                                .iter()
-                                .zip(w)
-                                .fold(Vector3::zeros(), |a, (b, &wi)| a + b[k] * wi)
+                let sum = self.incidence[s..e]
+                    .iter()
+                    .fold(Vector3::zeros(), |acc, &(f, k)| {
+                        let (f, k) = (f as usize, k as usize);
+                        acc + match self.flat_index[f] {
+                            u32::MAX => maps[f] * self.edge_sums[f][k],
+                            i => {
+                                let per_base = &self.flat_faces[i as usize].1;
+                                per_base
+                                    .iter()
+                                    .zip(w)
+                                    .fold(Vector3::zeros(), |a, (b, &wi)| a + b[k] * wi)
+                            }
                         }
-                    }
-                });
+                    });
                 (self.unknown[v], sum.into())
             })
             .collect();
@@ -384,7 +398,11 @@ impl NonLinear {
         let mut x = vec![[0.0; 3]; self.unknown.len()];
         let residual_of = |w: &[f64], x: &mut Vec<Point3>| -> Result<f64, SpaceError> {
             self.synthesize_into(w, x)?;
-            Ok(x.as_flattened().iter().zip(g).map(|(a, b)| (a - b) * (a - b)).sum())
+            Ok(x.as_flattened()
+                .iter()
+                .zip(g)
+                .map(|(a, b)| (a - b) * (a - b))
+                .sum())
         };
         let mut energy = residual_of(&w, &mut x)?;
         let h = 1e-6;
