@@ -84,7 +84,10 @@ impl ThinQr {
             .iter()
             .map(|c| c.iter().map(|x| x * x).sum::<f64>().sqrt())
             .fold(0.0, f64::max);
-        if let Some(j) = (0..k).find(|&j| !(r[j * k + j].abs() > RANK_TOLERANCE * scale)) {
+        if let Some(j) = (0..k).find(|&j| {
+            let d = r[j * k + j].abs();
+            d.is_nan() || d <= RANK_TOLERANCE * scale
+        }) {
             return Err(Some(j));
         }
         let qm = qr.compute_thin_Q();
@@ -130,11 +133,14 @@ impl ThinQr {
         let k = self.k();
         let mut y = c.to_vec();
         for i in (0..k).rev() {
-            let mut s = y[i];
-            for j in i + 1..k {
-                s -= self.r[i * k + j] * y[j];
-            }
-            y[i] = s / self.r[i * k + i];
+            let row = &self.r[i * k..(i + 1) * k];
+            let s = y[i]
+                - row[i + 1..]
+                    .iter()
+                    .zip(&y[i + 1..])
+                    .map(|(a, b)| a * b)
+                    .sum::<f64>();
+            y[i] = s / row[i];
         }
         y
     }

@@ -337,8 +337,11 @@ impl Space {
     }
 }
 
-/// Checks magic, version, table and checksums; returns the sections as (tag, bytes).
-fn framing(bytes: &[u8]) -> Result<Vec<([u8; 4], &[u8])>, FileError> {
+/// A section: its tag and its bytes.
+type Section<'a> = ([u8; 4], &'a [u8]);
+
+/// Checks magic, version, table and checksums; returns the sections.
+fn framing(bytes: &[u8]) -> Result<Vec<Section<'_>>, FileError> {
     if bytes.len() < HEADER {
         return Err(FileError::Header(format!(
             "{} bytes, a header needs {HEADER}",
@@ -364,7 +367,7 @@ fn framing(bytes: &[u8]) -> Result<Vec<([u8; 4], &[u8])>, FileError> {
             ))
         })?;
     let body_end = bytes.len() - 4;
-    let mut sections: Vec<([u8; 4], &[u8])> = Vec::with_capacity(count);
+    let mut sections: Vec<Section<'_>> = Vec::with_capacity(count);
     let mut stored_crcs = Vec::with_capacity(count);
     for i in 0..count {
         let e = &bytes[HEADER + i * ENTRY..HEADER + (i + 1) * ENTRY];
