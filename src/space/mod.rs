@@ -15,7 +15,7 @@
 //! | synthesis | [`Space::synthesize_affine`], [`Space::synthesize`] (memory-bound, rayon) | [`NonLinear::synthesize`] (one sparse solve) |
 //! | analysis | [`Analysis::weights`], [`Analysis::general_weights`] (thin QR, factored once) | [`NonLinear::analyze`] (Gauss–Newton from the linear fit) |
 //!
-//! A space is stored as an `.ssp` file ([`file`]): binary, versioned, checksummed, f64
+//! A space is stored as an `.ssp` file ([`mod@file`]): binary, versioned, checksummed, f64
 //! positions kept bit-exactly.
 
 pub mod analysis;
