@@ -914,5 +914,40 @@ fn the_command_fails_in_one_line_with_exit_code_2_and_no_partial_output() {
         .map(|e| e.expect("entry").file_name().to_string_lossy().into_owned())
         .collect();
     names.sort();
-    assert_eq!(names, ["a.obj", "bad.ssp", "other.obj", "s.ssp"]);
+    assert_eq!(names, ["a.obj", "bad.ssp", "open.obj", "other.obj", "s.ssp"]);
+}
+
+#[test]
+fn the_command_builds_a_space_on_a_refined_icosahedron() {
+    // Two closed genus-0 bases with different connectivities: the common topology is the
+    // icosahedron refined twice, 10·4² + 2 vertices and 20·4² faces.
+    let dir = tempfile::tempdir().expect("dir");
+    let a = dir.path().join("a.obj");
+    let b = dir.path().join("b.obj");
+    let ma = random_sphere(200, 21).expect("sphere");
+    let mb = random_sphere(300, 22).expect("sphere");
+    let stretched = mb.positions.map(|p| [1.5 * p[0], p[1], 0.8 * p[2]]);
+    write_obj(&a, &ma.topology, &ma.positions).expect("write");
+    write_obj(&b, &mb.topology, &stretched).expect("write");
+    let ssp = dir.path().join("r.ssp");
+    let out = shapespace(&[
+        "space".as_ref(),
+        "build".as_ref(),
+        a.as_os_str(),
+        b.as_os_str(),
+        "--level".as_ref(),
+        "2".as_ref(),
+        "-o".as_ref(),
+        ssp.as_os_str(),
+    ]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let space = Space::read(&ssp).expect("read");
+    assert_eq!(space.origin(), Origin::Refinement { level: 2 });
+    assert_eq!(space.vertex_count(), 162);
+    assert_eq!(space.topology().face_count(), 320);
+    // Sampled on the unit sphere, base 0's points lie on it up to the chords' sag.
+    for p in space.shapes().geometries()[0].values() {
+        let r = (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt();
+        assert!(r > 0.8 && r <= 1.0 + 1e-12, "{r}");
+    }
 }

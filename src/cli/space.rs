@@ -44,10 +44,11 @@ pub struct BuildArgs {
     /// The bases already share one connectivity (checked exactly).
     #[arg(long)]
     pub same_connectivity: bool,
-    /// Common mesh by L refinements of a base domain (needs the remesh module).
+    /// Common mesh by L refinements of an icosahedron, every base (closed, genus 0)
+    /// embedded on the sphere, aligned to the first by principal axes and sampled.
     #[arg(long, value_name = "L")]
     pub level: Option<u32>,
-    /// Common mesh by repeated overlay (needs the remesh module).
+    /// Common mesh by repeated overlay (not available yet).
     #[arg(long)]
     pub overlay: bool,
     /// Output .ssp file.
@@ -117,13 +118,16 @@ pub fn run(args: &SpaceArgs) -> Result<(), CliError> {
 }
 
 fn run_build(a: &BuildArgs) -> Result<(), CliError> {
-    if a.level.is_some() || a.overlay {
+    if a.overlay {
         return Err(CliError::input(
-            "--level and --overlay need the remesh module, which this build does not have yet; \
-             use --same-connectivity for bases that share one connectivity",
+            "--overlay (a common mesh by repeated overlay) is not available yet; use --level L \
+             (refinement of an icosahedron) or --same-connectivity",
         ));
     }
-    let space = Space::from_same_connectivity(&a.bases).map_err(CliError::input)?;
+    let space = match a.level {
+        Some(level) => refined_space(&a.bases, level)?,
+        None => Space::from_same_connectivity(&a.bases).map_err(CliError::input)?,
+    };
     let bytes = space.to_bytes().map_err(CliError::input)?;
     crate::mesh::io::write::atomically(&a.output, |w| std::io::Write::write_all(w, &bytes))
         .map_err(CliError::input)?;
@@ -146,6 +150,34 @@ fn run_build(a: &BuildArgs) -> Result<(), CliError> {
         )
     };
     print_stdout(&text)
+}
+
+/// The bases sampled on the icosahedron refined `level` times (remesh), automatic
+/// correspondence by principal axes.
+fn refined_space(paths: &[PathBuf], level: u32) -> Result<Space, CliError> {
+    use rayon::prelude::*;
+    let meshes: Vec<crate::mesh::Mesh> = paths
+        .par_iter()
+        .map(crate::mesh::io::load)
+        .collect::<Result<_, _>>()
+        .map_err(CliError::input)?;
+    let names: Vec<String> = paths
+        .iter()
+        .map(|p| {
+            p.file_stem()
+                .map_or_else(String::new, |s| s.to_string_lossy().into_owned())
+        })
+        .collect();
+    let (shapes, _) = crate::remesh::refined_shapes(
+        &meshes,
+        &names,
+        level as usize,
+        &crate::remesh::Correspondence::Automatic,
+        &crate::remesh::RemeshOptions::default(),
+        &mut |_, _, _, _| {},
+    )
+    .map_err(CliError::input)?;
+    Ok(Space::new(shapes, crate::space::Origin::Refinement { level }))
 }
 
 fn read_space(path: &Path) -> Result<Space, CliError> {
