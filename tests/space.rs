@@ -877,7 +877,7 @@ fn the_command_fails_in_one_line_with_exit_code_2_and_no_partial_output() {
         None,
         "bring it onto the space's topology first",
     );
-    // Bases that differ, and the modes that need remeshing.
+    // Bases that differ, the mode not available, a base the refinement cannot take.
     let a = dir.path().join("a.obj");
     write_obj(&a, space.topology(), &space.shapes().geometries()[0]).expect("write");
     let s2 = dir.path().join("s2.ssp");
@@ -900,13 +900,30 @@ fn the_command_fails_in_one_line_with_exit_code_2_and_no_partial_output() {
             "build".as_ref(),
             a.as_os_str(),
             shape.as_os_str(),
-            "--level".as_ref(),
-            "3".as_ref(),
+            "--overlay".as_ref(),
             "-o".as_ref(),
             s2.as_os_str(),
         ],
         Some(&s2),
-        "remesh",
+        "not available",
+    );
+    // A base that is not closed cannot be refined onto the sphere.
+    let disk = shapespace::gen::random_plane(30, 2).expect("plane");
+    let open = dir.path().join("open.obj");
+    write_obj(&open, &disk.topology, &disk.positions).expect("write");
+    fails(
+        &[
+            "space".as_ref(),
+            "build".as_ref(),
+            a.as_os_str(),
+            open.as_os_str(),
+            "--level".as_ref(),
+            "2".as_ref(),
+            "-o".as_ref(),
+            s2.as_os_str(),
+        ],
+        Some(&s2),
+        "genus-0",
     );
     // Only the .ssp we wrote, and the inputs, are in the directory (no temporary files).
     let mut names: Vec<String> = std::fs::read_dir(dir.path())
