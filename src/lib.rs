@@ -27,5 +27,7 @@ pub mod morph;
 pub mod overlay;
 pub mod param;
 pub mod paths;
+pub mod remesh;
 pub mod render;
+pub mod space;
 pub mod sparse;

@@ -1,11 +1,12 @@
-//! `shapespace glyphs DATA.csv --bases A.obj B.obj … --examples EX.csv [--rbf KIND]
-//! -o sheet.png [--gltf scene.glb] [--columns c1,c2,…]`: one glyph per data row.
+//! `shapespace glyphs DATA.csv (--space S.ssp | --bases A.obj B.obj …) --examples EX.csv
+//! [--rbf KIND] -o sheet.png [--gltf scene.glb] [--columns c1,c2,…]`: one glyph per data row.
 //!
-//! The bases are mesh files on one connectivity (same vertex count and faces, e.g. the
-//! frames of a morph or the face poses); the glyph of a row is `Σ wᵢVᵢ`, its weights
-//! given by a map fitted to the examples (`glyph::Map`). The sheet and the optional
-//! scene are written to temporary files beside their targets and renamed only when both
-//! are complete, so a failure leaves no partial output.
+//! The bases come from a shape space file (`shapespace space build`) or from mesh files
+//! on one connectivity (same vertex count and faces, e.g. the face poses); the glyph of a
+//! row is `Σ wᵢVᵢ`, its weights given by a map fitted to the examples (`glyph::Map`).
+//! The sheet and the optional scene and weights file are written to temporary files
+//! beside their targets and renamed only when all are complete, so a failure leaves no
+//! partial output.
 
 use std::path::{Path, PathBuf};
 
@@ -16,15 +17,19 @@ use std::io::Write;
 use crate::mesh::io::load;
 use crate::mesh::io::write::atomically;
 use crate::mesh::ShapeSet;
+use crate::space::Space;
 
 /// Arguments of `shapespace glyphs`.
 #[derive(Debug, clap::Args)]
 pub struct GlyphsArgs {
     /// The data table (CSV: a header row; the first text column labels the rows).
     pub data: PathBuf,
-    /// The bases of the space: mesh files (OBJ/OFF/PLY) on one connectivity, in weight
-    /// order.
-    #[arg(long, num_args = 1.., required = true)]
+    /// The shape space (`.ssp`, from `shapespace space build`).
+    #[arg(long, required_unless_present = "bases", conflicts_with = "bases")]
+    pub space: Option<PathBuf>,
+    /// Instead of `--space`: the bases as mesh files (OBJ/OFF/PLY) on one connectivity,
+    /// in weight order.
+    #[arg(long, num_args = 1..)]
     pub bases: Vec<PathBuf>,
     /// The examples (CSV `label,w0,w1,…`: a data row's label and one weight per base).
     #[arg(long)]
@@ -127,7 +132,10 @@ pub fn run(args: &GlyphsArgs) -> Result<(), CliError> {
     if let Some(columns) = &args.columns {
         table = table.select(columns).map_err(|e| input(&args.data, e))?;
     }
-    let shapes = read_bases(&args.bases)?;
+    let shapes = match &args.space {
+        Some(path) => Space::read(path).map_err(|e| input(path, e))?.shapes().clone(),
+        None => read_bases(&args.bases)?,
+    };
     let examples =
         Examples::read(&args.examples, &table, shapes.len()).map_err(|e| input(&args.examples, e))?;
     let map = match args.rbf.as_deref() {

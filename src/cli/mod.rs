@@ -20,6 +20,7 @@ pub mod morph2d;
 pub mod orient;
 pub mod overlay;
 pub mod param;
+pub mod space;
 
 /// A failure of a subcommand: one line for the user and an exit code.
 #[derive(Debug)]
@@ -88,6 +89,8 @@ pub enum Command {
     Morph2d(morph2d::Morph2dArgs),
     /// Glyphs: map a data table to shape-space weights by examples; a sheet and a scene.
     Glyphs(glyphs::GlyphsArgs),
+    /// Shape spaces: build an .ssp from bases, synthesize from weights, analyse a shape.
+    Space(space::SpaceArgs),
 }
 
 /// Runs a parsed command line.
@@ -109,5 +112,6 @@ pub fn run(cli: &Cli) -> Result<(), CliError> {
         Command::Dissect(a) => dissect::run(a),
         Command::Morph2d(a) => morph2d::run(a),
         Command::Glyphs(a) => glyphs::run(a),
+        Command::Space(a) => space::run(a),
     }
 }
