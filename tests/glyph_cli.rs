@@ -137,6 +137,50 @@ fn glyphs_writes_a_sheet_a_scene_and_weights() {
             "w.csv"
         ]
     );
+    // The same bases as a shape space file give the same weights.
+    let before = std::fs::read_to_string(dir.path().join("w.csv")).expect("weights");
+    let built = Command::new(env!("CARGO_BIN_EXE_shapespace"))
+        .current_dir(dir.path())
+        .args([
+            "space",
+            "build",
+            "a.obj",
+            "b.obj",
+            "c.obj",
+            "--same-connectivity",
+            "-o",
+            "s.ssp",
+        ])
+        .output()
+        .expect("run shapespace");
+    assert!(
+        built.status.success(),
+        "{}",
+        String::from_utf8_lossy(&built.stderr)
+    );
+    let out = shapespace(
+        dir.path(),
+        &[
+            "data.csv",
+            "--space",
+            "s.ssp",
+            "--examples",
+            "ex.csv",
+            "--rbf",
+            "gaussian",
+            "-o",
+            "sheet.png",
+            "--weights",
+            "w.csv",
+            "--cell",
+            "48",
+        ],
+    );
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(
+        std::fs::read_to_string(dir.path().join("w.csv")).expect("weights"),
+        before
+    );
 }
 
 #[test]
