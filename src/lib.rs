@@ -43,6 +43,7 @@ pub mod bvh;
 pub mod cli;
 pub mod dissect;
 pub mod gen;
+pub mod glyph;
 pub mod kernel;
 pub mod mesh;
 pub mod morph;
@@ -51,6 +52,7 @@ pub mod param;
 pub mod paths;
 pub mod remesh;
 pub mod render;
+pub mod space;
 pub mod sparse;
 
 pub use align::{align, AlignError, AlignOptions, FeaturePair};

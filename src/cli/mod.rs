@@ -13,12 +13,14 @@ pub mod check_embedding;
 pub mod demo;
 pub mod dissect;
 pub mod gen;
+pub mod glyphs;
 pub mod info;
 pub mod morph;
 pub mod morph2d;
 pub mod orient;
 pub mod overlay;
 pub mod param;
+pub mod space;
 
 /// A failure of a subcommand: one line for the user and an exit code.
 #[derive(Debug)]
@@ -85,6 +87,10 @@ pub enum Command {
     Dissect(dissect::DissectArgs),
     /// Morph two simple polygons through their compatible triangulation (SVG, PNG, stats).
     Morph2d(morph2d::Morph2dArgs),
+    /// Glyphs: map a data table to shape-space weights by examples; a sheet and a scene.
+    Glyphs(glyphs::GlyphsArgs),
+    /// Shape spaces: build an .ssp from bases, synthesize from weights, analyse a shape.
+    Space(space::SpaceArgs),
 }
 
 /// Runs a parsed command line.
@@ -105,5 +111,7 @@ pub fn run(cli: &Cli) -> Result<(), CliError> {
         Command::Anim(a) => anim::run(a),
         Command::Dissect(a) => dissect::run(a),
         Command::Morph2d(a) => morph2d::run(a),
+        Command::Glyphs(a) => glyphs::run(a),
+        Command::Space(a) => space::run(a),
     }
 }
