@@ -133,6 +133,9 @@ pub fn render(
         corners.extend(topology.face_vertices(f).map(|v| projected[v.index()]));
         for k in 1..corners.len().saturating_sub(1) {
             let tri = [corners[0], corners[k], corners[k + 1]];
+            // Most triangles of a small image cover no sample centre: skip them before
+            // shading.
+            let Some(samples) = sample_range(tri, w, h) else { continue };
             // View space (x right, y up, z towards the viewer) for the normal.
             let view = tri.map(|p| [p[0], -p[1], -p[2]]);
             let (e1, e2) = (
@@ -153,7 +156,7 @@ pub fn render(
             };
             let light = (0.25 + 0.65 * dot(n, key).max(0.0) + 0.25 * dot(n, fill).max(0.0)).min(1.0);
             let shade = base.map(|c| (c as f64 * light) as f32);
-            fill_triangle(tri, w, h, &mut depth, &mut color, shade);
+            fill_triangle(tri, samples, w, &mut depth, &mut color, shade);
         }
     }
     if options.outline {
@@ -169,12 +172,32 @@ pub fn render(
     ))
 }
 
-/// Writes `shade` into every sample whose centre lies in the closed triangle and is
-/// nearer than what is there.
+/// The samples whose centres (i + ½, j + ½) lie in the triangle's bounding box, as
+/// `(i0..i1, j0..j1)`; `None` when there are none. Subtracting ½ from a pixel coordinate is
+/// exact (|x| < 2⁵²), so no covered sample is left out.
+fn sample_range(tri: [Point3; 3], w: usize, h: usize) -> Option<SampleRange> {
+    let [a, b, c] = tri;
+    let first = |lo: f64| (lo - 0.5).ceil().max(0.0);
+    let last = |hi: f64, n: usize| (hi - 0.5).floor().min(n as f64 - 1.0);
+    let (i0, i1) = (first(a[0].min(b[0]).min(c[0])), last(a[0].max(b[0]).max(c[0]), w));
+    let (j0, j1) = (first(a[1].min(b[1]).min(c[1])), last(a[1].max(b[1]).max(c[1]), h));
+    // NaN compares false, so a non-finite corner gives no samples.
+    if i0 <= i1 && j0 <= j1 {
+        Some(((i0 as usize, i1 as usize + 1), (j0 as usize, j1 as usize + 1)))
+    } else {
+        None
+    }
+}
+
+/// Half-open sample column and row ranges.
+type SampleRange = ((usize, usize), (usize, usize));
+
+/// Writes `shade` into every sample of `samples` whose centre lies in the closed triangle
+/// and is nearer than what is there.
 fn fill_triangle(
     tri: [Point3; 3],
+    ((x0, x1), (y0, y1)): SampleRange,
     w: usize,
-    h: usize,
     depth: &mut [f64],
     color: &mut [[f32; 3]],
     shade: [f32; 3],
@@ -185,15 +208,6 @@ fn fill_triangle(
     if area == 0.0 || !area.is_finite() {
         return;
     }
-    let clamp = |v: f64, n: usize| v.max(0.0).min(n as f64) as usize;
-    let (x0, x1) = (
-        clamp(a[0].min(b[0]).min(c[0]).floor(), w),
-        clamp(a[0].max(b[0]).max(c[0]).ceil(), w),
-    );
-    let (y0, y1) = (
-        clamp(a[1].min(b[1]).min(c[1]).floor(), h),
-        clamp(a[1].max(b[1]).max(c[1]).ceil(), h),
-    );
     for j in y0..y1 {
         let y = j as f64 + 0.5;
         for i in x0..x1 {
