@@ -29,7 +29,7 @@ use super::{check_output, endpoints, rotation, EndpointCorrection, PathError, Ve
 use crate::kernel::linalg::polar3;
 use crate::kernel::{vec, Point3};
 use crate::mesh::operators::hat_gradients_where_defined;
-use crate::mesh::{FaceId, ShapeSet, Topology};
+use crate::mesh::{ShapeSet, Topology};
 
 /// Per-face data of the path.
 #[derive(Clone, Copy, Debug)]
@@ -171,7 +171,7 @@ impl Arap {
                 })
             })
             .collect::<Result<_, PathError>>()?;
-        make_turns_consistent(topology, &mut faces);
+        rotation::make_turns_consistent(topology, &mut faces, |f| &mut f.omega);
 
         // Incidences of each vertex, for a deterministic parallel gather.
         let n = topology.vertex_count();
@@ -296,33 +296,6 @@ impl Arap {
     /// The rotation angle (radians, may exceed π) each face turns through from V0 to V1.
     pub fn face_angles(&self) -> Vec<f64> {
         self.faces.iter().map(|f| f.omega.norm()).collect()
-    }
-}
-
-/// Moves each face's rotation vector by whole turns to lie nearest its parent's, in
-/// breadth-first order from the least rotated face of each component.
-fn make_turns_consistent(topology: &Topology, faces: &mut [FaceMap]) {
-    let mut seen = vec![false; faces.len()];
-    let mut order: Vec<usize> = (0..faces.len()).collect();
-    order.sort_by(|&a, &b| faces[a].omega.norm().total_cmp(&faces[b].omega.norm()));
-    let mut queue = std::collections::VecDeque::new();
-    for seed in order {
-        if seen[seed] {
-            continue;
-        }
-        seen[seed] = true;
-        queue.push_back(seed);
-        while let Some(f) = queue.pop_front() {
-            let reference = faces[f].omega;
-            for h in topology.face_halfedges(FaceId(f as u32)) {
-                let g = topology.face(h.twin());
-                if g.is_some() && !seen[g.index()] {
-                    seen[g.index()] = true;
-                    faces[g.index()].omega = rotation::nearest_turn(&faces[g.index()].omega, &reference);
-                    queue.push_back(g.index());
-                }
-            }
-        }
     }
 }
 

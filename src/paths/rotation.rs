@@ -9,6 +9,8 @@
 use nalgebra::{Matrix3, Rotation3, UnitQuaternion, Vector3};
 use std::f64::consts::PI;
 
+use crate::mesh::{FaceId, Topology};
+
 /// The rotation vector of a proper rotation matrix, with angle in [0, π].
 ///
 /// Goes through the unit quaternion (robust at every angle, unlike the trace formula).
@@ -50,6 +52,40 @@ pub fn nearest_turn(omega: &Vector3<f64>, reference: &Vector3<f64>) -> Vector3<f
     let along = reference.dot(&axis);
     let k = ((along - theta) / (2.0 * PI)).round();
     axis * (theta + 2.0 * PI * k)
+}
+
+/// Moves each face's rotation vector (`omega` of its item) by whole turns to lie nearest
+/// its parent's, in breadth-first order over the dual graph from the least rotated face of
+/// each component: a twist beyond 180° across a shape is then followed, not undone.
+pub fn make_turns_consistent<T>(
+    topology: &Topology,
+    faces: &mut [T],
+    omega: impl Fn(&mut T) -> &mut Vector3<f64>,
+) {
+    let norms: Vec<f64> = faces.iter_mut().map(|f| omega(f).norm()).collect();
+    let mut order: Vec<usize> = (0..faces.len()).collect();
+    order.sort_by(|&a, &b| norms[a].total_cmp(&norms[b]));
+    let mut seen = vec![false; faces.len()];
+    let mut queue = std::collections::VecDeque::new();
+    for seed in order {
+        if seen[seed] {
+            continue;
+        }
+        seen[seed] = true;
+        queue.push_back(seed);
+        while let Some(f) = queue.pop_front() {
+            let reference = *omega(&mut faces[f]);
+            for h in topology.face_halfedges(FaceId(f as u32)) {
+                let g = topology.face(h.twin());
+                if g.is_some() && !seen[g.index()] {
+                    seen[g.index()] = true;
+                    let w = omega(&mut faces[g.index()]);
+                    *w = nearest_turn(w, &reference);
+                    queue.push_back(g.index());
+                }
+            }
+        }
+    }
 }
 
 #[cfg(test)]

@@ -135,7 +135,9 @@ pub fn render(
             let tri = [corners[0], corners[k], corners[k + 1]];
             // Most triangles of a small image cover no sample centre: skip them before
             // shading.
-            let Some(samples) = sample_range(tri, w, h) else { continue };
+            let Some(samples) = sample_range(tri, w, h) else {
+                continue;
+            };
             // View space (x right, y up, z towards the viewer) for the normal.
             let view = tri.map(|p| [p[0], -p[1], -p[2]]);
             let (e1, e2) = (

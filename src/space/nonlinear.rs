@@ -35,7 +35,7 @@ use super::{check_affine, check_geometry, Space, SpaceError};
 use crate::kernel::linalg::polar3;
 use crate::kernel::{vec, Point3};
 use crate::mesh::operators::{hat_gradients_where_defined, OperatorError};
-use crate::mesh::{FaceId, Topology, VertexData};
+use crate::mesh::{FaceId, VertexData};
 use crate::paths::{rotation, triangle_map};
 use crate::sparse::{CsrMatrix, Factor};
 
@@ -133,7 +133,7 @@ impl NonLinear {
                     })
                 })
                 .collect::<Result<_, SpaceError>>()?;
-            make_turns_consistent(topology, &mut m);
+            rotation::make_turns_consistent(topology, &mut m, |f| &mut f.omega);
             maps.push(m);
         }
         let mut flat_index = vec![u32::MAX; corners.len()];
@@ -467,31 +467,4 @@ impl NonLinear {
 
 fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
-}
-
-/// Moves each face's rotation vector by whole turns to lie nearest its parent's, in
-/// breadth-first order from the least rotated face of each component.
-fn make_turns_consistent(topology: &Topology, faces: &mut [FaceMap]) {
-    let mut seen = vec![false; faces.len()];
-    let mut order: Vec<usize> = (0..faces.len()).collect();
-    order.sort_by(|&a, &b| faces[a].omega.norm().total_cmp(&faces[b].omega.norm()));
-    let mut queue = std::collections::VecDeque::new();
-    for seed in order {
-        if seen[seed] {
-            continue;
-        }
-        seen[seed] = true;
-        queue.push_back(seed);
-        while let Some(f) = queue.pop_front() {
-            let reference = faces[f].omega;
-            for h in topology.face_halfedges(FaceId(f as u32)) {
-                let g = topology.face(h.twin());
-                if g.is_some() && !seen[g.index()] {
-                    seen[g.index()] = true;
-                    faces[g.index()].omega = rotation::nearest_turn(&faces[g.index()].omega, &reference);
-                    queue.push_back(g.index());
-                }
-            }
-        }
-    }
 }
