@@ -23,16 +23,13 @@ pub fn synthesize_into(shapes: &ShapeSet, weights: &[f64], out: &mut Vec<Point3>
             expected: shapes.len(),
         });
     }
-    out.clear();
     out.resize(shapes.vertex_count(), [0.0; 3]);
-    for (w, base) in weights.iter().zip(shapes.geometries()) {
-        for (o, p) in out.iter_mut().zip(base.values()) {
-            o[0] += w * p[0];
-            o[1] += w * p[1];
-            o[2] += w * p[2];
-        }
-    }
-    Ok(())
+    shapes
+        .blend_into(weights, out)
+        .map_err(|_| GlyphError::Dimension {
+            found: weights.len(),
+            expected: shapes.len(),
+        })
 }
 
 /// The shape `V(w) = Σ wᵢVᵢ` of the bases of `shapes` (a plain weighted sum: affine

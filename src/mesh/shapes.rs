@@ -6,6 +6,8 @@
 
 use std::sync::Arc;
 
+use rayon::prelude::*;
+
 use super::data::VertexData;
 use super::error::MeshError;
 use super::geometry::{check_finite, Mesh};
@@ -25,6 +27,18 @@ pub enum ShapeSetError {
         names: usize,
         /// Number of geometries.
         geometries: usize,
+    },
+    /// Weights or output buffer of [`ShapeSet::blend_into`] that do not fit the set.
+    #[error("{weights} weights and {points} points for {geometries} geometries of {vertices} vertices")]
+    Blend {
+        /// Weights given.
+        weights: usize,
+        /// Output points given.
+        points: usize,
+        /// Geometries in the set.
+        geometries: usize,
+        /// Vertices of the topology.
+        vertices: usize,
     },
     /// A geometry does not fit the topology (vertex count, or a non-finite coordinate).
     #[error("geometry {index} ({name}): {source}")]
@@ -114,6 +128,46 @@ impl ShapeSet {
     /// The shared topology, to share further without copying.
     pub fn topology_arc(&self) -> &Arc<Topology> {
         &self.topology
+    }
+
+    /// `out = Σ wᵢ Vᵢ`, the shape with weights `w` (an affine combination when they sum to
+    /// one), in parallel chunks of vertices: each chunk is written by the first geometry
+    /// and accumulated by the others, so every geometry is read once and the output stays
+    /// in cache (flat `f64` slices, which the compiler vectorises).
+    ///
+    /// # Errors
+    /// [`ShapeSetError::Blend`] unless there is one weight per geometry and one output
+    /// point per vertex.
+    pub fn blend_into(&self, w: &[f64], out: &mut [Point3]) -> Result<(), ShapeSetError> {
+        if w.len() != self.len() || out.len() != self.vertex_count() {
+            return Err(ShapeSetError::Blend {
+                weights: w.len(),
+                points: out.len(),
+                geometries: self.len(),
+                vertices: self.vertex_count(),
+            });
+        }
+        const CHUNK: usize = 3 * 2048;
+        out.as_flattened_mut()
+            .par_chunks_mut(CHUNK)
+            .enumerate()
+            .for_each(|(c, o)| {
+                let start = c * CHUNK;
+                let end = start + o.len();
+                for (i, (g, &wi)) in self.geometries.iter().zip(w).enumerate() {
+                    let src = &g.values().as_flattened()[start..end];
+                    if i == 0 {
+                        for (x, &s) in o.iter_mut().zip(src) {
+                            *x = wi * s;
+                        }
+                    } else {
+                        for (x, &s) in o.iter_mut().zip(src) {
+                            *x += wi * s;
+                        }
+                    }
+                }
+            });
+        Ok(())
     }
 
     /// Number of geometries (at least one).

@@ -381,8 +381,7 @@ impl Space {
                 expected: self.vertex_count(),
             });
         }
-        blend(self.shapes.geometries(), w, out);
-        Ok(())
+        Ok(self.shapes.blend_into(w, out)?)
     }
 
     /// `V(w)` for weights that sum to one (the affine morphing space of §5.4), *required*
@@ -463,35 +462,6 @@ pub(crate) fn check_affine(w: &[f64]) -> Result<(), SpaceError> {
     } else {
         Err(SpaceError::NotAffine { sum })
     }
-}
-
-/// Rows per parallel task of the blend: 2048 points are 48 KiB of output, which stays in
-/// the core's L2 while every base streams through it once.
-const BLEND_CHUNK: usize = 2048;
-
-/// `out = Σ wᵢ gᵢ`, in parallel chunks of rows: each chunk is written by the first base
-/// and accumulated by the others, so every base is read once and the output stays in
-/// cache (a flat slice of f64, which the compiler vectorises).
-fn blend(geometries: &[VertexData<Point3>], w: &[f64], out: &mut [Point3]) {
-    let flat = out.as_flattened_mut();
-    flat.par_chunks_mut(3 * BLEND_CHUNK)
-        .enumerate()
-        .for_each(|(c, o)| {
-            let start = c * 3 * BLEND_CHUNK;
-            let end = start + o.len();
-            for (i, (g, &wi)) in geometries.iter().zip(w).enumerate() {
-                let src = &g.values().as_flattened()[start..end];
-                if i == 0 {
-                    for (x, &s) in o.iter_mut().zip(src) {
-                        *x = wi * s;
-                    }
-                } else {
-                    for (x, &s) in o.iter_mut().zip(src) {
-                        *x += wi * s;
-                    }
-                }
-            }
-        });
 }
 
 /// Compares a base's vertex count and face list with the first base's.
