@@ -10,7 +10,7 @@
 
 use arbitrary::Arbitrary;
 use libfuzzer_sys::fuzz_target;
-use shapespace::mesh::Input;
+use shapespace::mesh::Input as Which;
 use shapespace::dissect::{
     compatible_triangulation, corresponding_boundaries, improve, parse_points, Correspondence, ImproveOptions, Polygon,
 };
@@ -32,12 +32,12 @@ fuzz_target!(|input: Input| {
     match input {
         Input::Text(bytes) => {
             if let Ok(points) = parse_points(&bytes) {
-                let _ = Polygon::new(points, Input::A);
+                let _ = Polygon::new(points, Which::A);
             }
         }
         Input::Grid { a, b, offset, pairs } => {
             let pts = |v: &[(i8, i8)]| v.iter().map(|&(x, y)| [x as f64, y as f64]).collect::<Vec<_>>();
-            let (Ok(pa), Ok(pb)) = (Polygon::new(pts(&a), Input::A), Polygon::new(pts(&b), Input::B)) else {
+            let (Ok(pa), Ok(pb)) = (Polygon::new(pts(&a), Which::A), Polygon::new(pts(&b), Which::B)) else {
                 return;
             };
             let corr = match pairs {
