@@ -67,31 +67,31 @@ impl ThinQr {
                 r: Vec::new(),
             });
         }
-        let rows = columns[0].len();
-        let mut m = faer::Mat::<f64>::zeros(rows, k);
-        for (j, c) in columns.iter().enumerate() {
-            m.col_as_slice_mut(j).copy_from_slice(c);
-        }
-        let qr = m.qr();
-        let r_ref = qr.thin_R();
+        // Classical Gram–Schmidt with one reorthogonalisation ("twice is enough"): as
+        // accurate as Householder for the few columns of a space, and a handful of
+        // streaming passes over 3V rows instead of a general dense factorization.
+        let mut q: Vec<Vec<f64>> = Vec::with_capacity(k);
         let mut r = vec![0.0; k * k];
-        for i in 0..k {
-            for j in i..k {
-                r[i * k + j] = r_ref[(i, j)];
+        let scale = columns.iter().map(|c| scaled_norm(c)).fold(0.0, f64::max);
+        for (j, c) in columns.iter().enumerate() {
+            let mut v = c.clone();
+            for _ in 0..2 {
+                let coefficients: Vec<f64> = q.par_iter().map(|qi| dot(qi, &v)).collect();
+                for (i, (qi, &rij)) in q.iter().zip(&coefficients).enumerate() {
+                    r[i * k + j] += rij;
+                    v.par_iter_mut()
+                        .zip(qi.par_iter())
+                        .for_each(|(x, &y)| *x -= rij * y);
+                }
             }
+            let d = scaled_norm(&v);
+            if d.is_nan() || d <= RANK_TOLERANCE * scale {
+                return Err(Some(j));
+            }
+            r[j * k + j] = d;
+            v.par_iter_mut().for_each(|x| *x /= d);
+            q.push(v);
         }
-        let scale = columns
-            .iter()
-            .map(|c| c.iter().map(|x| x * x).sum::<f64>().sqrt())
-            .fold(0.0, f64::max);
-        if let Some(j) = (0..k).find(|&j| {
-            let d = r[j * k + j].abs();
-            d.is_nan() || d <= RANK_TOLERANCE * scale
-        }) {
-            return Err(Some(j));
-        }
-        let qm = qr.compute_thin_Q();
-        let q = (0..k).map(|j| qm.col_as_slice(j).to_vec()).collect();
         Ok(ThinQr { q, r })
     }
 
@@ -285,4 +285,28 @@ pub(crate) fn residual(points: &[Point3], g: &[f64]) -> Residual {
         max,
         max_vertex,
     }
+}
+
+/// `a · b`, in parallel chunks.
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.par_chunks(4096)
+        .zip(b.par_chunks(4096))
+        .map(|(x, y)| x.iter().zip(y).map(|(p, q)| p * q).sum::<f64>())
+        .sum()
+}
+
+/// `|a|`, right over the whole finite range: the entries are scaled by a power of two
+/// that brings the largest to [1, 2) before squaring.
+fn scaled_norm(a: &[f64]) -> f64 {
+    let largest = a.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    if largest == 0.0 || !largest.is_finite() {
+        return largest;
+    }
+    let e = largest.log2().floor() as i32;
+    let s = 2f64.powi(-e.clamp(-1000, 1000));
+    let sum: f64 = a
+        .par_chunks(4096)
+        .map(|x| x.iter().map(|v| (v * s) * (v * s)).sum::<f64>())
+        .sum();
+    sum.sqrt() / s
 }
