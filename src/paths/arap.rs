@@ -196,35 +196,12 @@ impl Arap {
         // K: each triangle's edges once (faces without area too, their edges moving
         // linearly, so that every vertex stays connected), one vertex pinned per component.
         let components = Components::new(topology, v0, v1);
-        let mut pinned = vec![false; components.count];
-        let mut next = 0u32;
-        let unknown: Vec<u32> = components
-            .label
-            .iter()
-            .map(|&l| {
-                if std::mem::replace(&mut pinned[l as usize], true) {
-                    next += 1;
-                    next - 1
-                } else {
-                    u32::MAX
-                }
-            })
-            .collect();
-        let mut triplets = Vec::with_capacity(faces.len() * 12);
-        for f in &faces {
-            for k in 0..3 {
-                let (i, j) = (
-                    unknown[f.corners[k] as usize],
-                    unknown[f.corners[(k + 1) % 3] as usize],
-                );
-                for (r, c, w) in [(i, i, 1.0), (j, j, 1.0), (i, j, -1.0), (j, i, -1.0)] {
-                    if r != u32::MAX && c != u32::MAX {
-                        triplets.push((r, c, w));
-                    }
-                }
-            }
-        }
-        let factor = SpdFactor::new(next as usize, &triplets)?;
+        let (unknown, unknowns, triplets) = edge_graph_laplacian(
+            faces.iter().map(|f| f.corners),
+            &components.label,
+            components.count,
+        );
+        let factor = SpdFactor::new(unknowns, &triplets)?;
         let mut arap = Arap {
             faces,
             incidence_offsets: counts,
@@ -316,4 +293,38 @@ impl super::RawSolve for Arap {
     fn raw(&self, t: f64, out: &mut [Point3]) -> Result<(), PathError> {
         self.solve(t, out)
     }
+}
+/// The graph Laplacian that counts each triangle's edges once, with the first vertex of
+/// every component (by `label`, `components` of them) pinned: the unknown index of every
+/// vertex (`u32::MAX` when pinned), the number of unknowns, and the matrix as triplets.
+pub(crate) fn edge_graph_laplacian(
+    triangles: impl ExactSizeIterator<Item = [u32; 3]>,
+    label: &[u32],
+    components: usize,
+) -> (Vec<u32>, usize, Vec<(u32, u32, f64)>) {
+    let mut pinned = vec![false; components];
+    let mut next = 0u32;
+    let unknown: Vec<u32> = label
+        .iter()
+        .map(|&l| {
+            if std::mem::replace(&mut pinned[l as usize], true) {
+                next += 1;
+                next - 1
+            } else {
+                u32::MAX
+            }
+        })
+        .collect();
+    let mut triplets = Vec::with_capacity(triangles.len() * 12);
+    for t in triangles {
+        for k in 0..3 {
+            let (i, j) = (unknown[t[k] as usize], unknown[t[(k + 1) % 3] as usize]);
+            for (r, c, w) in [(i, i, 1.0), (j, j, 1.0), (i, j, -1.0), (j, i, -1.0)] {
+                if r != u32::MAX && c != u32::MAX {
+                    triplets.push((r, c, w));
+                }
+            }
+        }
+    }
+    (unknown, next as usize, triplets)
 }

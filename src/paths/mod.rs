@@ -23,6 +23,7 @@ mod solver;
 mod sweep;
 
 pub use affine::Affine;
+pub(crate) use arap::edge_graph_laplacian;
 pub use arap::{triangle_map, Arap};
 pub use laplacian::{Laplacian, LaplacianOptions};
 pub use linear::Linear;

@@ -169,31 +169,9 @@ impl NonLinear {
         // component.
         let comps = topology.components();
         let label = comps.vertex.into_vec();
-        let mut pinned = vec![false; comps.count];
-        let mut next = 0u32;
-        let unknown: Vec<u32> = label
-            .iter()
-            .map(|&l| {
-                if std::mem::replace(&mut pinned[l as usize], true) {
-                    next += 1;
-                    next - 1
-                } else {
-                    u32::MAX
-                }
-            })
-            .collect();
-        let mut triplets = Vec::with_capacity(corners.len() * 12);
-        for c in &corners {
-            for k in 0..3 {
-                let (i, j) = (unknown[c[k] as usize], unknown[c[(k + 1) % 3] as usize]);
-                for (r, col, w) in [(i, i, 1.0), (j, j, 1.0), (i, j, -1.0), (j, i, -1.0)] {
-                    if r != u32::MAX && col != u32::MAX {
-                        triplets.push((r, col, w));
-                    }
-                }
-            }
-        }
-        let a = CsrMatrix::from_triplets(next as usize, &triplets)?;
+        let (unknown, unknowns, triplets) =
+            crate::paths::edge_graph_laplacian(corners.iter().copied(), &label, comps.count);
+        let a = CsrMatrix::from_triplets(unknowns, &triplets)?;
         let factor = Factor::cholesky(&crate::sparse::Analysis::new(&a)?, &a)?;
         let centroids = geoms
             .iter()
@@ -220,7 +198,7 @@ impl NonLinear {
             incidence_offsets: offsets,
             incidence,
             factor,
-            unknowns: next as usize,
+            unknowns,
             unknown,
             label,
             centroids,
