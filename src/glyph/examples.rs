@@ -5,7 +5,7 @@ use std::io::Read;
 use std::path::Path;
 
 use super::error::GlyphError;
-use super::table::Table;
+use super::table::{csv_error, open_csv, Table};
 
 /// Rows of a [`Table`] pinned to weights: the user says "this item should look like
 /// that shape", and a [`super::Map`] fills in the rest.
@@ -18,11 +18,6 @@ pub struct Examples {
     rows: Vec<usize>,
     weights: Vec<Vec<f64>>,
     bases: usize,
-}
-
-fn csv_error(source: csv::Error) -> GlyphError {
-    let line = source.position().map(csv::Position::line);
-    GlyphError::Csv { line, source }
 }
 
 impl Examples {
@@ -48,17 +43,7 @@ impl Examples {
     /// [`GlyphError::NotFinite`] for a bad weight; [`GlyphError::UnknownLabel`],
     /// [`GlyphError::DuplicateExample`]; [`GlyphError::NoExamples`].
     pub fn from_reader(reader: impl Read, table: &Table, bases: usize) -> Result<Examples, GlyphError> {
-        let mut csv = csv::ReaderBuilder::new()
-            .has_headers(true)
-            .flexible(true)
-            .trim(csv::Trim::All)
-            .from_reader(reader);
-        let header: Vec<String> = csv
-            .headers()
-            .map_err(csv_error)?
-            .iter()
-            .map(str::to_string)
-            .collect();
+        let (mut csv, header) = open_csv(reader)?;
         if header.len().saturating_sub(1) != bases {
             return Err(GlyphError::WeightCount {
                 line: 1,

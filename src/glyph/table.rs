@@ -78,9 +78,26 @@ fn parse_number(cell: &str) -> Option<f64> {
     cell.trim().parse::<f64>().ok()
 }
 
-fn csv_error(source: csv::Error) -> GlyphError {
+pub(super) fn csv_error(source: csv::Error) -> GlyphError {
     let line = source.position().map(csv::Position::line);
     GlyphError::Csv { line, source }
+}
+
+/// A CSV reader as tables and examples files are read (a header row, rows of any length,
+/// cells trimmed) and its header.
+pub(super) fn open_csv<R: Read>(reader: R) -> Result<(csv::Reader<R>, Vec<String>), GlyphError> {
+    let mut csv = csv::ReaderBuilder::new()
+        .has_headers(true)
+        .flexible(true)
+        .trim(csv::Trim::All)
+        .from_reader(reader);
+    let header = csv
+        .headers()
+        .map_err(csv_error)?
+        .iter()
+        .map(str::to_string)
+        .collect();
+    Ok((csv, header))
 }
 
 impl Table {
@@ -107,17 +124,7 @@ impl Table {
     /// [`GlyphError::NotFinite`]; for labels [`GlyphError::EmptyLabel`] and
     /// [`GlyphError::DuplicateLabel`]. Cell errors name the 1-based line and the column.
     pub fn from_reader(reader: impl Read) -> Result<Table, GlyphError> {
-        let mut csv = csv::ReaderBuilder::new()
-            .has_headers(true)
-            .flexible(true)
-            .trim(csv::Trim::All)
-            .from_reader(reader);
-        let header: Vec<String> = csv
-            .headers()
-            .map_err(csv_error)?
-            .iter()
-            .map(str::to_string)
-            .collect();
+        let (mut csv, header) = open_csv(reader)?;
         let mut seen = HashMap::new();
         for (i, name) in header.iter().enumerate() {
             if name.is_empty() {
