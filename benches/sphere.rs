@@ -10,8 +10,8 @@
 use std::path::PathBuf;
 use std::time::Instant;
 
+use shapespace::embed::check_sphere;
 use shapespace::mesh::io;
-use shapespace::param::check::check_sphere;
 use shapespace::param::sphere::{embed_sphere, SphereMap, SphereMethod, SphereOptions};
 use shapespace::param::TopologySummary;
 
@@ -91,7 +91,7 @@ fn main() {
                             ..
                         } => format!("gnomonic({stereographic_defects})"),
                     };
-                    let valid = check_sphere(&mesh.topology, &e.directions).is_ok();
+                    let valid = check_sphere(&mesh.topology, e.embedding.directions()).is_ok();
                     let (a, g) = (e.distortion.area_summary, e.distortion.angle_summary);
                     println!(
                         "{name:<18} {:>7} {:>7} {secs:>9.3} {map:<22} {:>6} {:>5} {:>9.3}  {:<26} {:<26}",

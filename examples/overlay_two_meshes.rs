@@ -7,7 +7,7 @@
 //! ```
 //! Without arguments it overlays two built-in shapes: an octahedron and a turned copy.
 
-use shapespace::{embed_sphere, load, overlay_sphere, save, Mesh, SphereMethod};
+use shapespace::{embed_sphere, load, overlay_sphere_embeddings, save, Mesh, SphereMethod};
 
 fn main() {
     if let Err(e) = run() {
@@ -26,11 +26,8 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
     // Each input on the sphere: the directions are checked to be an exact embedding.
     let ea = embed_sphere(&a, SphereMethod::Stereo, &Default::default(), &mut |_, _| {})?;
     let eb = embed_sphere(&b, SphereMethod::Stereo, &Default::default(), &mut |_, _| {})?;
-    let on_sphere = |m: &Mesh, d: &shapespace::SphereEmbedding| Mesh {
-        topology: m.topology.clone(),
-        positions: d.directions.clone(),
-    };
-    let o = overlay_sphere(&on_sphere(&a, &ea), &on_sphere(&b, &eb))?;
+    // Checked embeddings go to the overlay as they are, without a second check.
+    let o = overlay_sphere_embeddings(&ea.embedding, &eb.embedding)?;
     let common = o.common_mesh()?;
     let crossings = o.provenance.values().iter().filter(|p| p.is_crossing()).count();
     println!(

@@ -5,7 +5,9 @@
 //! The module tree mirrors the pipeline (see `ARCHITECTURE.md`):
 //! [`mesh`] (K, V) → [`param`] (embed on disk or sphere) → [`align`](mod@align) (features)
 //! → [`overlay`] (exact map overlay, common mesh) → [`paths`] → [`morph`](mod@morph), [`anim`].
-//! Everything combinatorial rests on the exact predicates of [`kernel`].
+//! Everything combinatorial rests on the exact predicates of [`kernel`]; whether a drawing
+//! is an embedding is decided once, by [`embed`], and carried as a [`SphereEmbedding`] or
+//! [`DiskEmbedding`].
 //!
 //! The names most users need are re-exported here. The exact overlay of two embedded
 //! triangulations, with the provenance of every vertex:
@@ -42,6 +44,7 @@ pub mod bvh;
 #[cfg(feature = "cli")]
 pub mod cli;
 pub mod dissect;
+pub mod embed;
 pub mod gen;
 pub mod glyph;
 pub mod kernel;
@@ -56,10 +59,14 @@ pub mod space;
 pub mod sparse;
 
 pub use align::{align, AlignError, AlignOptions, FeaturePair};
+pub use embed::{check_disk, check_sphere, DiskEmbedding, EmbeddingDefect, SphereEmbedding};
 pub use kernel::{Point2, Point3, Sign};
 pub use mesh::io::{load, save, LoadError, WriteError};
 pub use mesh::{Mesh, MeshError, ShapeSet, ShapeSetError, Topology, VertexData, VertexId};
 pub use morph::{morph, Correspondence, Morph, MorphError, MorphOptions};
-pub use overlay::{overlay_plane, overlay_sphere, CommonMesh, Location, Overlay, OverlayError, Provenance};
-pub use param::sphere::{embed_sphere, SphereEmbedding, SphereMethod};
-pub use param::{check_disk, check_sphere, parameterize_disk, DiskParam, EmbeddingDefect, ParamError};
+pub use overlay::{
+    overlay_plane, overlay_sphere, overlay_sphere_embeddings, CommonMesh, Location, Overlay, OverlayError,
+    Provenance,
+};
+pub use param::sphere::{embed_sphere, SphereMethod, SphereParam};
+pub use param::{parameterize_disk, DiskParam, ParamError};

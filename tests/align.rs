@@ -12,9 +12,9 @@ use shapespace::align::{
     align, align_refining, parse_features, AlignError, AlignOptions, FeaturePair, Guide, Refined, Split,
     WarpOptions,
 };
+use shapespace::embed::{check_sphere, SphereEmbedding};
 use shapespace::kernel::{vec, Point3};
 use shapespace::mesh::{io, Facing, Mesh, VertexData, VertexId};
-use shapespace::param::check::check_sphere;
 use shapespace::param::sphere::{embed_sphere, SphereMethod, SphereOptions};
 
 /// Convex hull of `n` random unit vectors, radially displaced by up to `amp`.
@@ -57,7 +57,9 @@ fn random_genus0(seed: u64, n: usize, amp: f64) -> Mesh {
 fn embed(mesh: &Mesh, method: SphereMethod) -> VertexData<Point3> {
     embed_sphere(mesh, method, &SphereOptions::default(), &mut |_, _| {})
         .expect("embedding")
-        .directions
+        .embedding
+        .into_mesh()
+        .positions
 }
 
 /// `k` vertices of `dirs` spread by farthest-point sampling (deterministic).
@@ -751,10 +753,8 @@ fn an_inward_mesh_aligns_once_it_is_turned_outward() {
         "{plain:?}"
     );
     let (refined, report) = align_refining(
-        &outward.topology,
-        &da,
-        &bunny.topology,
-        &db,
+        &SphereEmbedding::new(outward.topology.clone(), da.clone()).expect("an embedding"),
+        &SphereEmbedding::new(bunny.topology.clone(), db.clone()).expect("an embedding"),
         &pairs,
         &short,
         &mut |_, _| {},
@@ -991,7 +991,8 @@ fn crowded_feature() -> (Mesh, Mesh, Vec<FeaturePair>) {
 /// Checks a refined alignment: a valid, finer B whose old vertices and faces' shape are
 /// kept, an exact embedding with the features bitwise on A's, merged in the overlay.
 fn assert_refined(a: &Mesh, da: &VertexData<Point3>, b: &Mesh, refined: &Refined, pairs: &[FeaturePair]) {
-    let t = &refined.topology;
+    let t = refined.embedding.topology();
+    let directions = refined.embedding.directions();
     assert_eq!(t.validate(), Ok(()));
     assert_eq!(t.vertex_count(), b.topology.vertex_count() + refined.splits.len());
     assert_eq!(t.face_count(), b.topology.face_count() + 2 * refined.splits.len());
@@ -999,9 +1000,9 @@ fn assert_refined(a: &Mesh, da: &VertexData<Point3>, b: &Mesh, refined: &Refined
         assert_eq!(s.vertex.index(), b.topology.vertex_count() + k);
         assert!(s.ends.iter().all(|e| t.neighbors(s.vertex).any(|x| x == *e)));
     }
-    check_sphere(t, &refined.directions).expect("refined B is an embedding");
-    assert_meets(da, &refined.directions, pairs);
-    assert_merged(&a.topology, da, t, &refined.directions, pairs);
+    check_sphere(t, directions).expect("refined B is an embedding");
+    assert_meets(da, directions, pairs);
+    assert_merged(&a.topology, da, t, directions, pairs);
 }
 
 /// `align --refine B_MESH --refined-mesh OUT_MESH`: B's embedding and its 3-D mesh come
@@ -1085,10 +1086,8 @@ fn a_crowded_feature_is_refined() {
         ..AlignOptions::default()
     };
     let (refined, report) = align_refining(
-        &a.topology,
-        &a.positions,
-        &b.topology,
-        &b.positions,
+        &SphereEmbedding::new(a.topology.clone(), a.positions.clone()).expect("an embedding"),
+        &SphereEmbedding::new(b.topology.clone(), b.positions.clone()).expect("an embedding"),
         &pairs,
         &opts,
         &mut |_, _| {},
@@ -1100,7 +1099,7 @@ fn a_crowded_feature_is_refined() {
     );
     assert_eq!(report.placed, pairs.len());
     assert_eq!(refined.splits.len(), 1);
-    assert_eq!(refined.topology.degree(VertexId(6)), 4);
+    assert_eq!(refined.embedding.topology().degree(VertexId(6)), 4);
     assert_refined(&a, &a.positions, &b, &refined, &pairs);
     // B's 3-D data follows the splits by midpoints.
     let mids = Split::midpoints(&b.positions, &refined.splits);
@@ -1112,10 +1111,8 @@ fn a_crowded_feature_is_refined() {
         ..opts.clone()
     };
     let r = align_refining(
-        &a.topology,
-        &a.positions,
-        &b.topology,
-        &b.positions,
+        &SphereEmbedding::new(a.topology.clone(), a.positions.clone()).expect("an embedding"),
+        &SphereEmbedding::new(b.topology.clone(), b.positions.clone()).expect("an embedding"),
         &pairs,
         &warp_only,
         &mut |_, _| {},

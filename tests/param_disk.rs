@@ -4,9 +4,9 @@
 mod common;
 
 use rand::{Rng, SeedableRng};
+use shapespace::embed::{check_disk, check_sphere, EmbeddingDefect};
 use shapespace::kernel::{plane::orient2d, Point2, Point3, Sign};
 use shapespace::mesh::{io, FaceId, Mesh, VertexData, VertexId};
-use shapespace::param::check::{check_disk, check_sphere, EmbeddingDefect};
 use shapespace::param::disk::{parameterize_disk, solve_fixed, DiskOptions, FlipPolicy, Spacing, Weights};
 use shapespace::param::distortion::disk_distortion;
 use shapespace::param::{ParamError, TopologySummary};

@@ -4,10 +4,10 @@
 mod common;
 
 use rug::Rational;
+use shapespace::embed::check_sphere;
 use shapespace::gen::{self, GenOptions};
 use shapespace::kernel::{sphere::orient, vec, Point3, Sign};
 use shapespace::mesh::{io, FaceId, Mesh, Topology, VertexData, VertexId};
-use shapespace::param::check_sphere;
 use shapespace::param::sphere::{embed_sphere, SphereMethod, SphereOptions};
 use shapespace::remesh::{
     refined_shapes, sample, Correspondence, Locator, Position, Refinement, RemeshError, RemeshOptions,
@@ -241,7 +241,7 @@ fn location_agrees_with_an_exact_scan_on_the_shared_meshes() {
             &mut |_, _| {},
         )
         .expect("embedding");
-        let kinds = check_embedding(&m.topology, &e.directions, 20);
+        let kinds = check_embedding(&m.topology, e.embedding.directions(), 20);
         assert!(kinds[2] >= 40, "{name}: {kinds:?}");
     }
 }
@@ -256,7 +256,7 @@ fn the_walk_terminates_from_every_start_and_says_when_it_scanned() {
         &mut |_, _| {},
     )
     .expect("embedding");
-    let loc = Locator::new(&m.topology, &e.directions).expect("locator");
+    let loc = Locator::new(&m.topology, e.embedding.directions()).expect("locator");
     let mut stats = shapespace::remesh::WalkStats::default();
     let q = directions(1, 7)[0];
     let reference = loc.scan(q).expect("scan");

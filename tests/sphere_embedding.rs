@@ -8,9 +8,9 @@ use proptest::prelude::*;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use shapespace::align::hull::convex_hull;
+use shapespace::embed::check_sphere;
 use shapespace::kernel::Point3;
 use shapespace::mesh::{io, Mesh, VertexData};
-use shapespace::param::check::check_sphere;
 use shapespace::param::sphere::{
     embed_sphere, relax_sphere, simultaneous_move_keeps_embedding, RelaxOptions, SphereError, SphereMap,
     SphereMethod, SphereOptions,
@@ -62,9 +62,9 @@ fn every_method_on_every_shared_genus0_mesh_is_an_exact_embedding() {
             let result = embed_sphere(&mesh, method, &fast_opts(), &mut |_, _| {});
             match result {
                 Ok(emb) => {
-                    check_sphere(&mesh.topology, &emb.directions)
+                    check_sphere(&mesh.topology, emb.embedding.directions())
                         .unwrap_or_else(|e| panic!("{file} {}: not an embedding: {e}", method.name()));
-                    assert_eq!(emb.directions.len(), mesh.positions.len());
+                    assert_eq!(emb.embedding.directions().len(), mesh.positions.len());
                     assert!(emb.distortion.area_summary.mean.is_finite());
                     let area_log = emb.distortion.area_log.mean;
                     match method {
@@ -284,7 +284,7 @@ proptest! {
         for method in METHODS {
             match embed_sphere(&mesh, method, &fast_opts(), &mut |_, _| {}) {
                 Ok(e) => {
-                    prop_assert!(check_sphere(&mesh.topology, &e.directions).is_ok());
+                    prop_assert!(check_sphere(&mesh.topology, e.embedding.directions()).is_ok());
                     // The relaxation never returns a larger mean area distortion than its start.
                     if let Some(r) = e.relax {
                         let (start, end) = (r.area_log_start.expect("geometry"), r.area_log_end.expect("geometry"));

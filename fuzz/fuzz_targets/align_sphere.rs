@@ -27,7 +27,7 @@ use shapespace::align::{
 };
 use shapespace::gen::{self, GenOptions};
 use shapespace::mesh::Mesh;
-use shapespace::param::check::check_sphere;
+use shapespace::embed::{check_sphere, SphereEmbedding};
 
 #[derive(Arbitrary, Debug)]
 struct Sphere {
@@ -159,16 +159,17 @@ fuzz_target!(|input: Input| {
         // Without `refine` this is `align` itself.
         max_refinements: if input.refine { MAX_REFINEMENTS } else { 0 },
     };
-    let result = align_refining(
-        &a.topology,
-        &a.positions,
-        &b.topology,
-        &b.positions,
-        &pairs,
-        &opts,
-        &mut |_, _| {},
-    )
-    .map(|(r, report)| (r.topology, r.directions, r.splits, report));
+    // Inputs that are not embeddings are refused before the alignment (the typed entry).
+    let (Ok(ea), Ok(eb)) = (
+        SphereEmbedding::new(a.topology.clone(), a.positions.clone()),
+        SphereEmbedding::new(b.topology.clone(), b.positions.clone()),
+    ) else {
+        return;
+    };
+    let result = align_refining(&ea, &eb, &pairs, &opts, &mut |_, _| {}).map(|(r, report)| {
+        let m = r.embedding.into_mesh();
+        (m.topology, m.positions, r.splits, report)
+    });
     let Ok((topology, dirs, splits, report)) = result else {
         return;
     };

@@ -24,8 +24,9 @@ use crate::align::warp::check_feature_order;
 use crate::align::{
     align_refining, rotation, AlignError, AlignOptions, AlignReport, FeaturePair, Refined, WarpOptions,
 };
+use crate::embed::SphereEmbedding;
 use crate::kernel::Point3;
-use crate::mesh::{Topology, VertexData, VertexId};
+use crate::mesh::{VertexData, VertexId};
 
 /// One candidate correspondence.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
@@ -213,18 +214,20 @@ pub struct AutomaticFailure {
 ///
 /// # Errors
 /// [`AutomaticFailure`] when no candidate aligns, with the first failure as its source.
-#[allow(clippy::too_many_arguments)]
 pub fn align_automatic(
-    a_topology: &Topology,
     a_positions: &VertexData<Point3>,
-    a_dirs: &VertexData<Point3>,
-    b_topology: &Topology,
+    a: &SphereEmbedding,
     b_positions: &VertexData<Point3>,
-    b_dirs: &VertexData<Point3>,
+    b: &SphereEmbedding,
     opts: &AlignOptions,
     progress: &mut dyn FnMut(usize, usize),
 ) -> Result<Automatic, AutomaticFailure> {
-    let all = candidates(a_positions.values(), b_positions.values(), a_dirs, b_dirs);
+    let all = candidates(
+        a_positions.values(),
+        b_positions.values(),
+        a.directions(),
+        b.directions(),
+    );
     let layout_only = AlignOptions {
         warp: WarpOptions {
             max_iterations: 0,
@@ -232,17 +235,8 @@ pub fn align_automatic(
         },
         ..opts.clone()
     };
-    let mut run = |pairs: &[FeaturePair], options: &AlignOptions| {
-        align_refining(
-            a_topology,
-            a_dirs,
-            b_topology,
-            b_dirs,
-            pairs,
-            options,
-            &mut *progress,
-        )
-    };
+    let mut run =
+        |pairs: &[FeaturePair], options: &AlignOptions| align_refining(a, b, pairs, options, &mut *progress);
     let mut first_error = None;
     for (failed, c) in all.iter().enumerate() {
         match run(&c.pairs, &layout_only) {

@@ -45,10 +45,10 @@ use std::collections::{BinaryHeap, HashMap};
 use super::hull::convex_hull;
 use super::rotation::angle;
 use super::warp::Target;
+use crate::embed::{check_sphere, flipped_faces_sphere};
 use crate::kernel::sphere::orient;
 use crate::kernel::{vec, Point2, Point3, Sign};
 use crate::mesh::{FaceId, HalfedgeId, Topology, VertexData, VertexId};
-use crate::param::check::check_sphere;
 use crate::param::disk::tutte_disk;
 use crate::param::sphere::{relax_sphere, RelaxOptions, Rings};
 
@@ -1543,13 +1543,7 @@ fn construct(
     let patches = patches(topology, &corners.targets, &corners.graph, &paths)?;
     let (directions, interior_vertices) = place(topology, guide, &corners.targets, &paths, &patches)?;
     if check_sphere(topology, &directions).is_err() {
-        let flipped = topology
-            .faces()
-            .filter(|&f| {
-                let [a, b, c] = topology.triangle(f);
-                orient(directions[a], directions[b], directions[c]) != Sign::Positive
-            })
-            .count();
+        let flipped = flipped_faces_sphere(topology, &directions).len();
         return Err(LayoutFailure::NotAnEmbedding { flipped });
     }
     Ok(Plan {

@@ -41,9 +41,9 @@ pub use layout::{Guide, LayoutFailure, LayoutOptions, LayoutReport};
 pub use refine::Split;
 pub use warp::{WarpOptions, WarpReport};
 
+use crate::embed::{check_sphere, SphereEmbedding};
 use crate::kernel::Point3;
 use crate::mesh::{Topology, VertexData, VertexId};
-use crate::param::check::check_sphere;
 use rotation::Rotation;
 use warp::Target;
 
@@ -131,6 +131,19 @@ pub fn align(
     for (mesh, topo, dirs) in [(Input::A, a_topology, a_dirs), (Input::B, b_topology, b_dirs)] {
         check_sphere(topo, dirs).map_err(|defect| AlignError::NotAnEmbedding { mesh, defect })?;
     }
+    align_embedded(a_dirs, b_topology, b_dirs, pairs, opts, progress)
+}
+
+/// [`align`] of inputs known to be sphere embeddings (checked by the caller or carried
+/// as [`SphereEmbedding`]s); only the result is checked.
+fn align_embedded(
+    a_dirs: &VertexData<Point3>,
+    b_topology: &Topology,
+    b_dirs: &VertexData<Point3>,
+    pairs: &[FeaturePair],
+    opts: &AlignOptions,
+    progress: &mut dyn FnMut(usize, usize),
+) -> Result<(VertexData<Point3>, AlignReport), AlignError> {
     validate_pairs(pairs, a_dirs.len(), b_dirs.len())?;
     if opts.check_order {
         warp::check_feature_order(pairs, a_dirs, b_dirs)?;
@@ -184,10 +197,10 @@ pub fn align(
             (Method::Warp, None, failure, Some(warp))
         }
     };
-    check_sphere(b_topology, &dirs).map_err(|defect| AlignError::NotAnEmbedding {
-        mesh: Input::B,
-        defect,
-    })?;
+    // Every step kept the embedding and said so by an exact check of its own: the
+    // rotation (tried fraction by fraction), the layout's plan and its guarded relaxation,
+    // each accepted warp step and sweep. So the result needs no check of its own.
+    debug_assert_eq!(check_sphere(b_topology, &dirs), Ok(()));
     let placed = targets.iter().filter(|t| dirs[t.vertex] == t.direction).count();
     Ok((
         dirs,
@@ -210,11 +223,9 @@ pub fn align(
 /// directions.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Refined {
-    /// B's topology: the input's, or the input's with `splits` applied (old vertex ids
-    /// kept, new ones appended).
-    pub topology: Topology,
-    /// The aligned directions, one per vertex of `topology`.
-    pub directions: VertexData<Point3>,
+    /// B's topology (the input's, or the input's with `splits` applied: old vertex ids
+    /// kept, new ones appended) with the aligned directions, checked.
+    pub embedding: SphereEmbedding,
     /// The edges split, in order; [`Split::midpoints`] carries B's 3-D positions over.
     pub splits: Vec<Split>,
 }
@@ -228,18 +239,20 @@ pub const MAX_REFINEMENTS: usize = 16;
 /// [`AlignOptions::max_refinements`] times. The layout is probed without the warp; the last attempt
 /// runs with `opts` as given, so the result (or error) is [`align`]'s on the refined B.
 ///
+/// The inputs arrive checked, as [`SphereEmbedding`]s, and are not checked again; only
+/// each construction's result is.
+///
 /// # Errors
-/// As [`align`].
+/// As [`align`], except [`AlignError::NotAnEmbedding`] for the inputs.
 pub fn align_refining(
-    a_topology: &Topology,
-    a_dirs: &VertexData<Point3>,
-    b_topology: &Topology,
-    b_dirs: &VertexData<Point3>,
+    a: &SphereEmbedding,
+    b: &SphereEmbedding,
     pairs: &[FeaturePair],
     opts: &AlignOptions,
     progress: &mut dyn FnMut(usize, usize),
 ) -> Result<(Refined, AlignReport), AlignError> {
-    let (mut topology, mut dirs, mut splits) = (b_topology.clone(), b_dirs.clone(), Vec::new());
+    let a_dirs = a.directions();
+    let (mut topology, mut dirs, mut splits) = (b.topology().clone(), b.directions().clone(), Vec::new());
     let probe = AlignOptions {
         warp: WarpOptions {
             max_iterations: 0,
@@ -251,20 +264,11 @@ pub fn align_refining(
         if opts.layout.is_none() {
             break;
         }
-        match align(
-            a_topology,
-            a_dirs,
-            &topology,
-            &dirs,
-            pairs,
-            &probe,
-            &mut |_, _| {},
-        ) {
+        match align_embedded(a_dirs, &topology, &dirs, pairs, &probe, &mut |_, _| {}) {
             Ok((directions, report)) if report.method == Method::Layout => {
                 progress(pairs.len(), pairs.len());
                 let refined = Refined {
-                    topology,
-                    directions,
+                    embedding: SphereEmbedding::trusted(topology, directions),
                     splits,
                 };
                 return Ok((refined, report));
@@ -287,10 +291,9 @@ pub fn align_refining(
             _ => break,
         }
     }
-    let (directions, report) = align(a_topology, a_dirs, &topology, &dirs, pairs, opts, progress)?;
+    let (directions, report) = align_embedded(a_dirs, &topology, &dirs, pairs, opts, progress)?;
     let refined = Refined {
-        topology,
-        directions,
+        embedding: SphereEmbedding::trusted(topology, directions),
         splits,
     };
     Ok((refined, report))

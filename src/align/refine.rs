@@ -13,9 +13,9 @@
 //! that any per-vertex data of B (its 3-D positions) can follow ([`Split::midpoints`]).
 
 use super::rotation::angle;
+use crate::embed::check_sphere;
 use crate::kernel::{vec, Point3};
 use crate::mesh::{Topology, VertexData, VertexId};
-use crate::param::check::check_sphere;
 
 /// A vertex added at the midpoint of the edge between `ends`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

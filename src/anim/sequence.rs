@@ -8,12 +8,10 @@
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-use rayon::prelude::*;
-
 use super::error::AnimError;
 use crate::kernel::Point3;
-use crate::mesh::io::{read_soup, Soup};
-use crate::mesh::{ShapeSet, Topology, VertexData};
+use crate::mesh::sequence::show_face;
+use crate::mesh::{read_same_connectivity, SequenceError, ShapeSet, Topology, VertexData};
 
 /// Reads `paths` as the frames of one animation (names: the file stems). One path ending
 /// in `.glb`/`.gltf` is read with [`super::gltf::read_gltf`].
@@ -28,65 +26,35 @@ pub fn read_frames<P: AsRef<Path> + Sync>(paths: &[P]) -> Result<ShapeSet, AnimE
             return super::gltf::read_gltf(one.as_ref());
         }
     }
-    if paths.is_empty() {
-        return Err(AnimError::NoFrames);
-    }
-    let soups: Vec<Soup> = paths
-        .par_iter()
-        .enumerate()
-        .map(|(frame, p)| read_soup(p.as_ref()).map_err(|source| AnimError::Load { frame, source }))
-        .collect::<Result<_, _>>()?;
-    let first = &soups[0];
-    let topology = Topology::from_triangles(first.positions.len(), &first.triangles).map_err(|source| {
-        AnimError::Load {
-            frame: 0,
-            source: crate::mesh::io::LoadError::Mesh {
-                path: paths[0].as_ref().to_path_buf(),
-                source,
-            },
-        }
-    })?;
-    for (frame, soup) in soups.iter().enumerate().skip(1) {
-        check_frame(frame, paths[frame].as_ref(), first, soup)?;
-    }
-    let names = paths
-        .iter()
-        .map(|p| {
-            p.as_ref()
-                .file_stem()
-                .map_or_else(String::new, |s| s.to_string_lossy().into_owned())
-        })
-        .collect();
-    let geometries = soups
-        .into_iter()
-        .map(|s| VertexData::from_vec(s.positions))
-        .collect();
-    Ok(ShapeSet::new(Arc::new(topology), names, geometries)?)
-}
-
-/// Checks that `soup` (frame `frame`, read from `path`) has the vertex count and the face
-/// list of `first`.
-fn check_frame(frame: usize, path: &Path, first: &Soup, soup: &Soup) -> Result<(), AnimError> {
-    if soup.positions.len() != first.positions.len() {
-        return Err(AnimError::VertexCount {
-            frame,
-            path: path.to_path_buf(),
-            vertices: soup.positions.len(),
-            expected: first.positions.len(),
-        });
-    }
-    let show = |t: Option<&[u32; 3]>| t.map_or_else(|| "missing".to_string(), |t| format!("{t:?}"));
-    let n = first.triangles.len().max(soup.triangles.len());
-    if let Some(face) = (0..n).find(|&f| first.triangles.get(f) != soup.triangles.get(f)) {
-        return Err(AnimError::Connectivity {
-            frame,
-            path: path.to_path_buf(),
+    read_same_connectivity(paths).map_err(|e| match e {
+        SequenceError::Empty => AnimError::NoFrames,
+        SequenceError::Load { index, source } => AnimError::Load { frame: index, source },
+        SequenceError::VertexCount {
+            index,
+            path,
+            vertices,
+            expected,
+        } => AnimError::VertexCount {
+            frame: index,
+            path,
+            vertices,
+            expected,
+        },
+        SequenceError::Connectivity {
+            index,
+            path,
             face,
-            found: show(soup.triangles.get(face)),
-            expected: show(first.triangles.get(face)),
-        });
-    }
-    Ok(())
+            found,
+            expected,
+        } => AnimError::Connectivity {
+            frame: index,
+            path,
+            face,
+            found: show_face(found),
+            expected: show_face(expected),
+        },
+        SequenceError::Shapes(e) => AnimError::from(e),
+    })
 }
 
 /// The frames of `set` as one `PathBuf`-free list of positions, for callers that build

@@ -25,8 +25,9 @@ use std::time::Instant;
 
 use crate::align::{align_refining, parse_features, AlignError, AlignOptions, AlignReport, Split};
 use crate::cli::CliError;
+use crate::embed::SphereEmbedding;
 use crate::mesh::io::{load, save, write_off};
-use crate::mesh::Mesh;
+use crate::mesh::{Input, Mesh};
 
 /// Arguments of `shapespace align`.
 #[derive(Debug, clap::Args)]
@@ -120,21 +121,18 @@ pub fn run(args: &AlignArgs) -> Result<(), CliError> {
         }
         None => None,
     };
+    let embedding = |mesh: Mesh, input: Input| {
+        SphereEmbedding::from_mesh(mesh)
+            .map_err(|defect| CliError::input(AlignError::NotAnEmbedding { mesh: input, defect }))
+    };
+    let (a, b) = (embedding(a, Input::A)?, embedding(b, Input::B)?);
     let bar = indicatif::ProgressBar::new(pairs.len() as u64);
     bar.set_style(
         indicatif::ProgressStyle::with_template("align {bar:40} {pos}/{len} features placed")
             .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
     );
     let mut progress = |done: usize, _total: usize| bar.set_position(done as u64);
-    let result = align_refining(
-        &a.topology,
-        &a.positions,
-        &b.topology,
-        &b.positions,
-        &pairs,
-        &opts,
-        &mut progress,
-    );
+    let result = align_refining(&a, &b, &pairs, &opts, &mut progress);
     bar.finish_and_clear();
     let (refined, report) = result.map_err(|e| match e {
         AlignError::WarpDidNotConverge { .. } => CliError::negative(e),
@@ -142,12 +140,13 @@ pub fn run(args: &AlignArgs) -> Result<(), CliError> {
     })?;
     if let (Some(mesh), Some(out_mesh)) = (b_mesh, &args.refined_mesh) {
         let refined_mesh = Mesh {
-            topology: refined.topology.clone(),
+            topology: refined.embedding.topology().clone(),
             positions: Split::midpoints(&mesh.positions, &refined.splits),
         };
         save(out_mesh, &refined_mesh).map_err(CliError::input)?;
     }
-    write_off(&args.output, &refined.topology, &refined.directions).map_err(CliError::input)?;
+    let out = refined.embedding.as_mesh();
+    write_off(&args.output, &out.topology, &out.positions).map_err(CliError::input)?;
     if args.stats {
         let stats = Stats {
             seconds: t0.elapsed().as_secs_f64(),

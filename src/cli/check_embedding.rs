@@ -3,14 +3,14 @@
 //! Exit 0 and "valid embedding" when it is, 1 with the first defect when it is not
 //! (folded triangles, a self-intersecting boundary, a double cover, or a mesh of the wrong
 //! topology for the domain), 2 when the file cannot be read or is not a valid mesh, or (disk)
-//! has a vertex off the plane z = 0. The decision is exact ([`crate::param::check`]).
+//! has a vertex off the plane z = 0. The decision is exact ([`crate::embed`]).
 
 use std::path::PathBuf;
 
 use crate::cli::param::Domain;
 use crate::cli::CliError;
+use crate::embed::{check_disk, check_sphere};
 use crate::mesh::io::load;
-use crate::param::{check_disk, check_sphere};
 
 /// Arguments of `shapespace check-embedding`.
 #[derive(Debug, clap::Args)]

@@ -14,12 +14,12 @@
 
 use super::triangulate::triangulate;
 use super::{DissectError, Polygon};
+use crate::embed::{check_disk, simple_polygon};
 use crate::kernel::plane::orient2d;
 use crate::kernel::{Point2, Point3, Sign};
 use crate::mesh::Input;
 use crate::mesh::{Mesh, Topology, VertexData};
 use crate::overlay::{overlay_plane, Location};
-use crate::param::check::{check_disk, simple_polygon};
 use rayon::prelude::*;
 use std::time::Instant;
 

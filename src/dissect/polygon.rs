@@ -2,11 +2,11 @@
 //! the exact simplicity check and the exact orientation.
 
 use super::DissectError;
+use crate::embed::simple_polygon;
 use crate::kernel::plane::{lex_cmp, orient2d};
 use crate::kernel::{Point2, Sign};
 use crate::mesh::io::load;
 use crate::mesh::Input;
-use crate::param::check::simple_polygon;
 use std::path::Path;
 
 /// A simple polygon, counterclockwise, as its vertices in order (the closing edge runs

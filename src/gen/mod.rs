@@ -25,9 +25,7 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
 use crate::kernel::plane::orient2d;
-use crate::kernel::sphere::orient;
 use crate::kernel::{Point3, Sign};
-use crate::mesh::cover::sphere_cover_count;
 use crate::mesh::{FaceId, Mesh, MeshError, Renumbering, VertexId};
 
 /// How many seed-derived streams a generator tries before giving up.
@@ -109,6 +107,9 @@ pub enum GenError {
     /// Positive faces that still cover the domain more than once (or not at all).
     #[error("not an embedding: {0}")]
     NotEmbedding(String),
+    /// The directions are not a sphere embedding, as the exact check found.
+    #[error("not a sphere embedding: {0}")]
+    NotASphereEmbedding(#[source] crate::embed::EmbeddingDefect),
     /// A midpoint that floating point cannot represent exactly on its edge.
     #[error(
         "the midpoint of edge {a}–{b} is not exactly representable, so the refinement would not be \
@@ -315,14 +316,12 @@ pub fn check_plane(mesh: &Mesh) -> Result<(), GenError> {
     Ok(())
 }
 
-/// Checks exactly that `mesh` is an embedded triangulation of the sphere: closed, genus 0
-/// (V − E + F = 2, no boundary), every face with det(a, b, c) > 0, and covering one generic
-/// direction exactly once. With every face positive the radial projection is a local
-/// homeomorphism except possibly at vertices (branch points); a degree of 1, counted at a
-/// direction on no edge, excludes branching, so the projection is a homeomorphism.
+/// Checks exactly that `mesh` is an embedded triangulation of the sphere: no zero
+/// direction, then [`crate::embed::check_sphere`] (closed genus 0, every face with
+/// det(a, b, c) > 0, one generic direction covered once).
 ///
 /// # Errors
-/// The first violation found.
+/// [`GenError::ZeroDirection`], or [`GenError::NotASphereEmbedding`] with the defect.
 pub fn check_sphere(mesh: &Mesh) -> Result<(), GenError> {
     let t = &mesh.topology;
     for v in t.vertices() {
@@ -330,37 +329,7 @@ pub fn check_sphere(mesh: &Mesh) -> Result<(), GenError> {
             return Err(GenError::ZeroDirection { vertex: v });
         }
     }
-    if let Some(h) = t.halfedges().find(|&h| t.is_boundary_halfedge(h)) {
-        return Err(GenError::Topology(format!(
-            "a sphere mesh must be closed, but edge {}–{} is on a boundary",
-            t.origin(h),
-            t.target(h)
-        )));
-    }
-    let chi = t.vertex_count() as i64 - t.edge_count() as i64 + t.face_count() as i64;
-    if chi != 2 {
-        return Err(GenError::Topology(format!("V − E + F = {chi}, a sphere has 2")));
-    }
-    let tris: Vec<[Point3; 3]> = t
-        .faces()
-        .map(|f| t.triangle(f).map(|v| mesh.position(v)))
-        .collect();
-    for (i, &[a, b, c]) in tris.iter().enumerate() {
-        let sign = orient(a, b, c);
-        if sign != Sign::Positive {
-            return Err(GenError::NotPositive {
-                face: FaceId(i as u32),
-                sign,
-            });
-        }
-    }
-    match sphere_cover_count(t, mesh.positions.values(), 64) {
-        Some((1, _)) => Ok(()),
-        Some((count, d)) => Err(GenError::NotEmbedding(format!(
-            "the faces cover the direction {d:?} {count} times"
-        ))),
-        None => Err(GenError::NotEmbedding("no generic test direction found".into())),
-    }
+    crate::embed::check_sphere(t, &mesh.positions).map_err(GenError::NotASphereEmbedding)
 }
 
 /// The mesh numbered in Z-order (vertices; edges and faces by their smallest vertex), as

@@ -5,7 +5,7 @@
 //! homeomorphism, so it is a covering and every direction is covered the same number of
 //! times: counting at one *regular* direction (on no triangle's boundary) gives that degree
 //! exactly, and degree 1 makes the directions an embedding. This is the last step of every
-//! sphere embedding check (`param::check`, the overlay's input validation, `gen`'s
+//! sphere embedding check (`embed`, the overlay's input validation, `gen`'s
 //! self-check), so it lives here, below all of them.
 
 use crate::kernel::sphere::orient;
@@ -68,42 +68,4 @@ pub fn sphere_cover_count(topology: &Topology, dirs: &[Point3], tries: usize) ->
         }
     }
     None
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn octahedron() -> (Topology, Vec<Point3>) {
-        let m = crate::gen::octahedron();
-        (m.topology, m.positions.values().to_vec())
-    }
-
-    #[test]
-    fn the_octahedron_covers_once_and_its_edges_are_not_regular() {
-        let (t, dirs) = octahedron();
-        let (count, d) = sphere_cover_count(&t, &dirs, 64).expect("a regular direction");
-        assert_eq!(count, 1, "at {d:?}");
-        assert_eq!(faces_covering(&t, &dirs, [1.0, 2.0, 3.0]), Some(1));
-        // On the arc between +x and +y (an edge), and at a vertex.
-        assert_eq!(faces_covering(&t, &dirs, [1.0, 1.0, 0.0]), None);
-        assert_eq!(faces_covering(&t, &dirs, [0.0, 0.0, 1.0]), None);
-    }
-
-    #[test]
-    fn two_copies_of_a_sphere_cover_twice() {
-        let (t, dirs) = octahedron();
-        let tris: Vec<[u32; 3]> = t
-            .faces()
-            .map(|f| t.triangle(f).map(|v| v.0))
-            .chain(t.faces().map(|f| t.triangle(f).map(|v| v.0 + 6)))
-            .collect();
-        let two = Topology::from_triangles(12, &tris).expect("two octahedra");
-        let dirs2: Vec<Point3> = dirs.iter().chain(&dirs).copied().collect();
-        assert_eq!(sphere_cover_count(&two, &dirs2, 64).map(|c| c.0), Some(2));
-        // Half of one: four faces around +z cover only the upper hemisphere.
-        let cap = Topology::from_triangles(5, &tris[..4]).expect("cap");
-        let (count, d) = sphere_cover_count(&cap, &dirs[..5], 64).expect("regular");
-        assert_eq!(count, usize::from(d[2] > 0.0), "at {d:?}");
-    }
 }

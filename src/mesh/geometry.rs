@@ -110,6 +110,23 @@ impl Mesh {
             .collect()
     }
 
+    /// The mesh with every inward-facing closed component reversed, and whether any was:
+    /// what a morph or a space wants of meshes whose files face the wrong way.
+    ///
+    /// # Errors
+    /// As [`Mesh::facings`].
+    pub fn outward(&self) -> Result<(Mesh, bool), MeshError> {
+        let inward: Vec<bool> = self.facings()?.iter().map(|&f| f == Facing::Inward).collect();
+        if !inward.contains(&true) {
+            return Ok((self.clone(), false));
+        }
+        let mesh = Mesh {
+            topology: self.topology.reversed_components(&inward),
+            positions: self.positions.clone(),
+        };
+        Ok((mesh, true))
+    }
+
     /// The faces of each component, and whether it is closed.
     fn component_faces(&self) -> (Vec<Vec<FaceId>>, Vec<bool>) {
         let t = &self.topology;

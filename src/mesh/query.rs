@@ -209,6 +209,51 @@ impl Topology {
     }
 }
 
+/// The topological invariants that decide which domain a mesh can be embedded on, counted
+/// once so that a caller testing several of them does not walk the mesh again.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct TopologySummary {
+    /// Vertex count V.
+    pub vertices: usize,
+    /// Edge count E.
+    pub edges: usize,
+    /// Face count F.
+    pub faces: usize,
+    /// Euler characteristic χ = V − E + F (1 for a disk, 2 for a sphere).
+    pub euler: i64,
+    /// Number of boundary loops.
+    pub boundary_loops: usize,
+    /// Number of connected components.
+    pub components: usize,
+}
+
+impl TopologySummary {
+    /// Counts V, E, F, boundary loops and components.
+    ///
+    /// # Complexity
+    /// O(V + H) time and memory.
+    pub fn of(topology: &Topology) -> TopologySummary {
+        TopologySummary {
+            vertices: topology.vertex_count(),
+            edges: topology.edge_count(),
+            faces: topology.face_count(),
+            euler: topology.euler_characteristic(),
+            boundary_loops: topology.boundary_loop_count(),
+            components: topology.component_count(),
+        }
+    }
+
+    /// True for a topological disk: one component, one boundary loop, χ = 1.
+    pub fn is_disk(&self) -> bool {
+        self.components == 1 && self.boundary_loops == 1 && self.euler == 1
+    }
+
+    /// True for a topological sphere: one component, no boundary, χ = 2.
+    pub fn is_sphere(&self) -> bool {
+        self.components == 1 && self.boundary_loops == 0 && self.euler == 2
+    }
+}
+
 /// g = (2C − B − χ) / 2, or `None` when that is negative or not an integer.
 pub(crate) fn genus_from_counts(chi: i64, components: usize, boundary_loops: usize) -> Option<u32> {
     let twice = 2 * components as i64 - boundary_loops as i64 - chi;

@@ -8,7 +8,7 @@
 //! Two domains:
 //! - **sphere**, for two closed genus-0 meshes: both embedded on the sphere, B's
 //!   embedding aligned to A's by feature pairs (given, or automatic: [`auto`]), overlaid
-//!   with [`overlay_sphere`];
+//!   with [`overlay_sphere_embeddings`];
 //! - **disk**, for two meshes with one boundary loop each: both parameterized over the
 //!   unit disk with their boundaries on the circle, B's turned so that a boundary feature
 //!   pair (or, without one, the smallest-index boundary vertices) meet, overlaid with
@@ -24,8 +24,8 @@ use std::time::Instant;
 
 use crate::align::{self, AlignError, AlignOptions, AlignReport, FeaturePair, Split};
 use crate::kernel::Point3;
-use crate::mesh::{Facing, Mesh, MeshError, ShapeSet, ShapeSetError, VertexData, VertexId};
-use crate::overlay::{overlay_plane, overlay_sphere, CommonMesh, OverlayError, OverlayStats};
+use crate::mesh::{Mesh, MeshError, ShapeSet, ShapeSetError, VertexData, VertexId};
+use crate::overlay::{overlay_plane, overlay_sphere_embeddings, CommonMesh, OverlayError, OverlayStats};
 use crate::param::sphere::{embed_sphere, SphereError, SphereMethod, SphereOptions};
 use crate::param::{parameterize_disk, DiskOptions, FlipPolicy, ParamError};
 
@@ -328,20 +328,8 @@ pub fn domain_of(a: &Mesh, b: &Mesh) -> Result<Domain, MorphError> {
 
 /// Turns an inward-facing closed mesh outward; reports whether it did.
 fn outward(mesh: &Mesh, input: Input) -> Result<(Mesh, bool), MorphError> {
-    let facings = mesh
-        .facings()
-        .map_err(|source| MorphError::Facing { input, source })?;
-    let inward: Vec<bool> = facings.iter().map(|&f| f == Facing::Inward).collect();
-    if !inward.contains(&true) {
-        return Ok((mesh.clone(), false));
-    }
-    Ok((
-        Mesh {
-            topology: mesh.topology.reversed_components(&inward),
-            positions: mesh.positions.clone(),
-        },
-        true,
-    ))
+    mesh.outward()
+        .map_err(|source| MorphError::Facing { input, source })
 }
 
 /// Builds the common mesh of `a` and `b` over the domain their topology calls for.
@@ -414,24 +402,18 @@ pub fn sphere_morph(
         Stage::Align,
         |p| -> Result<_, MorphError> {
             match correspondence {
-                Correspondence::Features(pairs) => align::align_refining(
-                    &a.topology,
-                    &ea.directions,
-                    &b.topology,
-                    &eb.directions,
-                    pairs,
-                    &opts.align,
-                    &mut |i, n| p(Stage::Align, i, n),
-                )
-                .map(|(refined, report)| (refined, report, None, 0))
-                .map_err(|source| MorphError::Align { source }),
+                Correspondence::Features(pairs) => {
+                    align::align_refining(&ea.embedding, &eb.embedding, pairs, &opts.align, &mut |i, n| {
+                        p(Stage::Align, i, n)
+                    })
+                    .map(|(refined, report)| (refined, report, None, 0))
+                    .map_err(|source| MorphError::Align { source })
+                }
                 Correspondence::Automatic => auto::align_automatic(
-                    &a.topology,
                     &a.positions,
-                    &ea.directions,
-                    &b.topology,
+                    &ea.embedding,
                     &b.positions,
-                    &eb.directions,
+                    &eb.embedding,
                     &opts.align,
                     &mut |i, n| p(Stage::Align, i, n),
                 )
@@ -447,19 +429,17 @@ pub fn sphere_morph(
     let (refined, report, candidate, candidates_failed) = aligned;
     let b_positions = Split::midpoints(&b.positions, &refined.splits);
 
-    let ma = Mesh {
-        topology: a.topology.clone(),
-        positions: ea.directions.clone(),
-    };
-    let mb = Mesh {
-        topology: refined.topology.clone(),
-        positions: refined.directions.clone(),
-    };
     let o = timed(&mut seconds, progress, Stage::Overlay, |_| {
-        overlay_sphere(&ma, &mb)
+        overlay_sphere_embeddings(&ea.embedding, &refined.embedding)
     })?;
     let (common, shapes) = timed(&mut seconds, progress, Stage::Common, |_| {
-        common_shapes(&o, &a.topology, &a.positions, &refined.topology, &b_positions)
+        common_shapes(
+            &o,
+            &a.topology,
+            &a.positions,
+            refined.embedding.topology(),
+            &b_positions,
+        )
     })?;
     let fidelity = timed(&mut seconds, progress, Stage::Measure, |_| {
         measure(&shapes, &a, &b)

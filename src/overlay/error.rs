@@ -1,5 +1,6 @@
 //! Errors of the overlay.
 
+use crate::embed::EmbeddingDefect;
 use crate::mesh::{FaceId, Input, MeshError, VertexId};
 
 /// Why two inputs could not be overlaid.
@@ -35,29 +36,16 @@ pub enum OverlayError {
         /// Flipped or degenerate.
         what: FaceDefect,
     },
-    /// An edge whose endpoints are antipodal (no unique minor arc).
-    #[error("mesh {mesh}: edge {from}–{to} joins antipodal points")]
-    AntipodalEdge {
+    /// On the sphere: the directions are not an embedding (not closed genus 0, a flipped
+    /// or degenerate triangle — which includes an edge with antipodal ends — or a cover
+    /// count other than 1), as [`crate::embed::check_sphere`] found.
+    #[error("mesh {mesh} is not an embedding on the sphere: {defect}")]
+    NotASphereEmbedding {
         /// Which input.
         mesh: Input,
-        /// One endpoint.
-        from: VertexId,
-        /// The other.
-        to: VertexId,
-    },
-    /// On the sphere: the triangles do not cover it exactly once.
-    #[error("mesh {mesh} is not an embedding on the sphere: it covers the sphere {count} times")]
-    CoverCount {
-        /// Which input.
-        mesh: Input,
-        /// How many faces contain a generic point.
-        count: usize,
-    },
-    /// On the sphere: the mesh is not closed.
-    #[error("mesh {mesh} is not closed: a sphere embedding needs a closed mesh")]
-    NotClosed {
-        /// Which input.
-        mesh: Input,
+        /// What the exact check found.
+        #[source]
+        defect: EmbeddingDefect,
     },
     /// In the plane: the boundary is not a set of simple, disjoint polygons.
     #[error(

@@ -11,9 +11,12 @@
 
 use super::domain::{Domain, Plane, Sphere};
 use super::error::{FaceDefect, OverlayError, Subdivision};
-use crate::kernel::{Point2, Point3, Sign};
+use crate::embed::check_sphere;
+use crate::kernel::{Point2, Sign};
 use crate::mesh::Input;
-use crate::mesh::{is_scattered, EdgeId, FaceId, HalfedgeId, Mesh, Renumbering, Topology, VertexId};
+use crate::mesh::{
+    is_scattered, EdgeId, FaceId, HalfedgeId, Mesh, Renumbering, Topology, VertexData, VertexId,
+};
 use spade::{ConstrainedDelaunayTriangulation, Point2 as SpadePoint, Triangulation};
 use std::borrow::Cow;
 
@@ -125,13 +128,22 @@ fn check_triangles<D: Domain>(
     Ok(())
 }
 
-/// Validates a sphere embedding: closed, every triangle positive, and exactly one face
-/// containing a generic direction (so the triangles cover the sphere once).
-pub(crate) fn prepare_sphere(mesh: &Mesh, name: Input) -> Result<Prepared<'_, Sphere>, OverlayError> {
+/// Validates a sphere embedding exactly ([`crate::embed::check_sphere`]), or trusts one
+/// that arrived as an [`crate::embed::SphereEmbedding`] (`checked`).
+pub(crate) fn prepare_sphere(
+    mesh: &Mesh,
+    name: Input,
+    checked: bool,
+) -> Result<Prepared<'_, Sphere>, OverlayError> {
     let pos = read_points::<Sphere>(mesh, name)?;
     let (ids, topo, pos) = renumbered_or_error(mesh, pos, |topo, pos| {
-        check_sphere(topo, &pos, name)?;
-        Ok(pos)
+        if checked {
+            return Ok(pos);
+        }
+        let dirs = VertexData::from_vec(pos);
+        check_sphere(topo, &dirs)
+            .map_err(|defect| OverlayError::NotASphereEmbedding { mesh: name, defect })?;
+        Ok(dirs.into_vec())
     })?;
     Ok(Prepared {
         real_vertices: topo.vertex_count(),
@@ -141,31 +153,6 @@ pub(crate) fn prepare_sphere(mesh: &Mesh, name: Input) -> Result<Prepared<'_, Sp
         pos,
         ids,
     })
-}
-
-fn check_sphere(topo: &Topology, pos: &[Point3], name: Input) -> Result<(), OverlayError> {
-    if !topo.halfedges().all(|h| !topo.is_boundary_halfedge(h)) {
-        return Err(OverlayError::NotClosed { mesh: name });
-    }
-    for e in topo.edges() {
-        let h = e.halfedge();
-        let (a, b) = (pos[topo.origin(h).index()], pos[topo.target(h).index()]);
-        if crate::kernel::sphere::antipodal(a, b) {
-            return Err(OverlayError::AntipodalEdge {
-                mesh: name,
-                from: topo.origin(h),
-                to: topo.target(h),
-            });
-        }
-    }
-    check_triangles::<Sphere>(topo, pos, name, 0)?;
-    // Cover count at a regular direction (on no arc of a face containing it): exact.
-    match crate::mesh::cover::sphere_cover_count(topo, pos, 64) {
-        Some((1, _)) => {}
-        Some((count, _)) => return Err(OverlayError::CoverCount { mesh: name, count }),
-        None => return Err(OverlayError::CoverCount { mesh: name, count: 0 }),
-    }
-    Ok(())
 }
 
 /// `2^k` as the product of two powers of two (one alone cannot reach 2^±1074).

@@ -38,6 +38,7 @@
 //! assert_eq!(o.common_mesh().unwrap().topology.face_count(), 4);
 //! ```
 
+use crate::embed::{EmbeddingDefect, SphereEmbedding};
 use crate::mesh::Input;
 mod build;
 mod common;
@@ -178,18 +179,32 @@ pub fn overlay_plane(a: &Mesh, b: &Mesh) -> Result<Overlay, OverlayError> {
 /// Overlays two triangulations embedded on the sphere (coordinates are directions).
 ///
 /// # Errors
-/// [`OverlayError`] when an input is not an embedding on the sphere (not closed, a
-/// flipped or degenerate triangle, an edge with antipodal ends, not covering the sphere
-/// exactly once) or has a zero or non-finite direction.
+/// [`OverlayError::NotASphereEmbedding`] when an input is not an embedding on the sphere
+/// (not closed genus 0, a flipped or degenerate triangle, an edge with antipodal ends,
+/// not covering the sphere exactly once), [`OverlayError::BadCoordinate`] for a zero or
+/// non-finite direction.
 ///
 /// # Complexity
 /// O(n + k) for n input elements and k crossings (one O(n) point location per input
 /// seeds the walks; the jump walks of the module doc take at most 2n steps, on random
 /// 1M-vertex pairs about 0.2n).
 pub fn overlay_sphere(a: &Mesh, b: &Mesh) -> Result<Overlay, OverlayError> {
+    overlay_sphere_with(a, b, false)
+}
+
+/// [`overlay_sphere`] of two embeddings checked already: the inputs are not checked again.
+///
+/// # Errors
+/// None in practice for valid embeddings; the same errors as [`overlay_sphere`] are kept for
+/// the impossible cases (e.g. an [`OverlayError::NonManifoldResult`] from a kernel fault).
+pub fn overlay_sphere_embeddings(a: &SphereEmbedding, b: &SphereEmbedding) -> Result<Overlay, OverlayError> {
+    overlay_sphere_with(a.as_mesh(), b.as_mesh(), true)
+}
+
+fn overlay_sphere_with(a: &Mesh, b: &Mesh, checked: bool) -> Result<Overlay, OverlayError> {
     let (pa, pb) = rayon::join(
-        || frame::prepare_sphere(a, Input::A),
-        || frame::prepare_sphere(b, Input::B),
+        || frame::prepare_sphere(a, Input::A, checked),
+        || frame::prepare_sphere(b, Input::B, checked),
     );
     let (pa, pb) = (pa?, pb?);
     let seed = |x: &frame::Prepared<'_, Sphere>, y: &frame::Prepared<'_, Sphere>, name: Input| {
@@ -200,7 +215,13 @@ pub fn overlay_sphere(a: &Mesh, b: &Mesh) -> Result<Overlay, OverlayError> {
         };
         w.locate_brute_force(x.pos[0])
             .map(|l| (VertexId(0), l))
-            .ok_or(OverlayError::CoverCount { mesh: name, count: 0 })
+            .ok_or(OverlayError::NotASphereEmbedding {
+                mesh: name,
+                defect: EmbeddingDefect::CoverCount {
+                    count: 0,
+                    point: x.pos[0],
+                },
+            })
     };
     let (sa, sb) = rayon::join(|| seed(&pa, &pb, Input::B), || seed(&pb, &pa, Input::A));
     let (sa, sb) = (sa?, sb?);

@@ -23,8 +23,9 @@
 use super::error::ParamError;
 use super::solve::{solve_assembled, Factorization, RowSystem, Structure};
 use super::TopologySummary;
+use crate::embed::flipped_faces_plane;
 use crate::kernel::vec::{cross, dot, norm, sub};
-use crate::kernel::{plane::orient2d, Point2, Point3, Sign};
+use crate::kernel::{Point2, Point3};
 use crate::mesh::{FaceId, HalfedgeId, Mesh, Topology, VertexData, VertexId};
 use crate::sparse::symbolic::{amd, restrict_ordering, Graph, Symbolic};
 use rayon::prelude::*;
@@ -180,7 +181,7 @@ pub fn parameterize_disk_ordered(
     }
     let (uv, factorization) =
         solve_fixed_ordered(topo, Some(&mesh.positions), opts.weights, &fixed, ordering)?;
-    let flipped = flipped_faces(topo, &uv);
+    let flipped = flipped_faces_plane(topo, &uv);
     let result = DiskParam {
         uv,
         flipped,
@@ -198,7 +199,7 @@ pub fn parameterize_disk_ordered(
         FlipPolicy::FallBackToMeanValue => {
             let (uv, factorization) =
                 solve_fixed_ordered(topo, Some(&mesh.positions), Weights::MeanValue, &fixed, ordering)?;
-            let flipped = flipped_faces(topo, &uv);
+            let flipped = flipped_faces_plane(topo, &uv);
             if !flipped.is_empty() {
                 return Err(flip_error(Weights::MeanValue, &flipped));
             }
@@ -523,21 +524,6 @@ pub fn circle_positions(
         walked += l;
     }
     Ok(out)
-}
-
-/// Faces whose image is not positively oriented (exact `orient2d`), in face order.
-///
-/// # Complexity
-/// O(F) orientation tests, in parallel (rayon).
-pub fn flipped_faces(topology: &Topology, uv: &VertexData<Point2>) -> Vec<FaceId> {
-    (0..topology.face_count() as u32)
-        .into_par_iter()
-        .map(FaceId)
-        .filter(|&f| {
-            let [a, b, c] = topology.triangle(f);
-            orient2d(uv[a], uv[b], uv[c]) != Sign::Positive
-        })
-        .collect()
 }
 
 fn require_triangles(topology: &Topology) -> Result<(), ParamError> {

@@ -20,7 +20,7 @@
 //!   geodesic embedding; it is checked exactly and, if it is not one, the gnomonic map
 //!   (central projection of the plane `z = 1`) is used instead, which maps segments to
 //!   great arcs and whose orientation determinants equal the planar ones *exactly* on the
-//!   stored coordinates (see [`SphereMap::Gnomonic`]). [`SphereEmbedding::map`] says
+//!   stored coordinates (see [`SphereMap::Gnomonic`]). [`SphereParam::map`] says
 //!   which one ran.
 //! - [`SphereMethod::Relax`]: Alexa's relaxation (each vertex toward the centroid of its
 //!   neighbours, back on the sphere) started from `stereo`, guarded so that no move ever
@@ -36,10 +36,10 @@
 
 use rayon::prelude::*;
 
-use super::check::{check_sphere, EmbeddingDefect};
 use super::disk::{boundary_loop, circle_positions, tutte_disk, Spacing};
 use super::distortion::{log_ratio, sphere_distortion, Distortion};
 use super::{ParamError, TopologySummary};
+use crate::embed::{check_sphere, EmbeddingDefect, SphereEmbedding};
 use crate::kernel::space::orient3d;
 use crate::kernel::sphere::orient;
 use crate::kernel::{vec, Point2, Point3, Sign};
@@ -238,11 +238,11 @@ pub struct RelaxReport {
 
 /// A sphere embedding and how it was made.
 #[derive(Clone, Debug, PartialEq)]
-pub struct SphereEmbedding {
-    /// One direction per vertex (unit length except for the gnomonic map, whose directions
-    /// are kept unnormalised so that they stay exact). Verified by
-    /// [`check_sphere`].
-    pub directions: VertexData<Point3>,
+pub struct SphereParam {
+    /// The mesh's topology with one direction per vertex (unit length except for the
+    /// gnomonic map, whose directions are kept unnormalised so that they stay exact),
+    /// checked by [`check_sphere`].
+    pub embedding: SphereEmbedding,
     /// The method asked for.
     pub method: SphereMethod,
     /// The map that produced the starting directions.
@@ -321,7 +321,7 @@ pub fn embed_sphere(
     method: SphereMethod,
     opts: &SphereOptions,
     progress: &mut dyn FnMut(usize, usize),
-) -> Result<SphereEmbedding, SphereError> {
+) -> Result<SphereParam, SphereError> {
     require_sphere(&mesh.topology)?;
     let (directions, map, relax) = match method {
         SphereMethod::Star => {
@@ -347,8 +347,9 @@ pub fn embed_sphere(
         }
     };
     let distortion = sphere_distortion(mesh, &directions);
-    Ok(SphereEmbedding {
-        directions,
+    // Every method's last step is the exact check of its result.
+    Ok(SphereParam {
+        embedding: SphereEmbedding::trusted(mesh.topology.clone(), directions),
         method,
         map,
         relax,

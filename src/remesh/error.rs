@@ -104,7 +104,7 @@ pub enum RemeshError {
     },
     /// The directions given as an embedding are not one.
     #[error("the directions are not a sphere embedding: {0}")]
-    NotAnEmbedding(String),
+    NotAnEmbedding(#[source] crate::embed::EmbeddingDefect),
     /// No face of the embedding contains a query direction (possible only when the
     /// directions are not an embedding).
     #[error("no face contains the direction {direction:?}: the directions do not cover the sphere")]

@@ -93,7 +93,7 @@ pub struct Locator<'a> {
 impl<'a> Locator<'a> {
     /// A locator over `topology` embedded by `dirs`. Checks the shape of the input (one
     /// valid direction per vertex, triangles, no boundary); that the directions *are* an
-    /// embedding is the caller's (`param::check_sphere` decides it). On directions that
+    /// embedding is the caller's (`embed::check_sphere` decides it). On directions that
     /// are not one, a query may fail with [`RemeshError::Uncovered`], never loop.
     ///
     /// # Errors

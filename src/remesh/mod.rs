@@ -30,8 +30,9 @@ pub use sample::{interpolate, locate_refinement, sample, sample_with};
 use std::time::Instant;
 
 use crate::align::{self, AlignOptions, AlignReport, Candidate, FeaturePair, Split};
+use crate::embed::SphereEmbedding;
 use crate::kernel::Point3;
-use crate::mesh::{Facing, Mesh, MeshInfo, ShapeSet, Topology, VertexData};
+use crate::mesh::{Mesh, MeshInfo, ShapeSet, VertexData};
 use crate::param::sphere::{embed_sphere, RelaxWeights, SphereMethod, SphereOptions};
 
 /// How bases 1..n are made to correspond to base 0.
@@ -137,23 +138,11 @@ pub struct Report {
 
 /// A base turned outward if it faces inward; whether it was.
 fn outward(mesh: &Mesh, index: usize, name: &str) -> Result<(Mesh, bool), RemeshError> {
-    let facings = mesh.facings().map_err(|source| RemeshError::Facing {
+    mesh.outward().map_err(|source| RemeshError::Facing {
         index,
         name: name.to_string(),
         source,
-    })?;
-    let inward: Vec<bool> = facings.iter().map(|&f| f == Facing::Inward).collect();
-    if !inward.contains(&true) {
-        return Ok((mesh.clone(), false));
-    }
-    let topology = mesh.topology.reversed_components(&inward);
-    Ok((
-        Mesh {
-            topology,
-            positions: mesh.positions.clone(),
-        },
-        true,
-    ))
+    })
 }
 
 /// Checks one base: a closed genus-0 triangle mesh.
@@ -184,11 +173,9 @@ fn check_base(mesh: &Mesh, index: usize, name: &str) -> Result<(), RemeshError> 
 /// and the 3-D positions on that topology.
 #[derive(Clone, Debug)]
 pub struct AlignedBase {
-    /// The base's topology (after outward turning and alignment splits).
-    pub topology: Topology,
-    /// Its sphere embedding, aligned to base 0's (checked exactly by the embedding and the
-    /// alignment).
-    pub directions: VertexData<Point3>,
+    /// The base's topology (after outward turning and alignment splits) with its sphere
+    /// embedding, aligned to base 0's (checked exactly by the embedding and the alignment).
+    pub embedding: SphereEmbedding,
     /// Its 3-D positions (split vertices at their edges' midpoints).
     pub positions: VertexData<Point3>,
     /// What happened to it (the walk counts are filled by [`sample_bases`]).
@@ -266,8 +253,7 @@ pub fn align_bases(
             // Base 0 as embedded: the others are aligned to it.
             report.seconds[1] = clock.elapsed().as_secs_f64();
             out.push(AlignedBase {
-                topology: mesh.topology,
-                directions: embedding.directions,
+                embedding: embedding.embedding,
                 positions: mesh.positions,
                 report,
             });
@@ -277,10 +263,8 @@ pub fn align_bases(
         let refined = match correspondence {
             Correspondence::Features(lists) => {
                 let (refined, r) = align::align_refining(
-                    &base0.topology,
-                    &base0.directions,
-                    &mesh.topology,
-                    &embedding.directions,
+                    &base0.embedding,
+                    &embedding.embedding,
                     &lists[index - 1],
                     &opts.align,
                     &mut p,
@@ -296,12 +280,10 @@ pub fn align_bases(
             Correspondence::Automatic => {
                 // Base 0's original positions: its topology was not refined.
                 let auto = align::align_automatic(
-                    &base0.topology,
                     &base0.positions,
-                    &base0.directions,
-                    &mesh.topology,
+                    &base0.embedding,
                     &mesh.positions,
-                    &embedding.directions,
+                    &embedding.embedding,
                     &opts.align,
                     &mut p,
                 )
@@ -320,8 +302,7 @@ pub fn align_bases(
         let positions = Split::midpoints(&mesh.positions, &refined.splits);
         report.seconds[1] = clock.elapsed().as_secs_f64();
         out.push(AlignedBase {
-            topology: refined.topology,
-            directions: refined.directions,
+            embedding: refined.embedding,
             positions,
             report,
         });
@@ -347,7 +328,7 @@ pub fn sample_bases(
     for (index, base) in bases.iter_mut().enumerate() {
         let clock = Instant::now();
         progress(Stage::Sample, index, 0, 0);
-        let locator = Locator::new(&base.topology, &base.directions)?;
+        let locator = Locator::new(base.embedding.topology(), base.embedding.directions())?;
         let (geometry, walk) = sample_with(refinement, &locator, &base.positions)?;
         geometries.push(geometry);
         base.report.walk = walk;

@@ -106,7 +106,7 @@ pub fn interpolate(
 /// vertex, on the base's surface.
 ///
 /// The directions must be a sphere embedding of the base; this is checked exactly
-/// (`param::check_sphere`) first.
+/// (`embed::check_sphere`) first.
 ///
 /// # Errors
 /// [`RemeshError::BadInput`] for count mismatches or a non-triangle / open base,
@@ -121,8 +121,7 @@ pub fn sample(
     base_positions: &VertexData<Point3>,
 ) -> Result<VertexData<Point3>, RemeshError> {
     let locator = Locator::new(base_topology, base_directions)?;
-    crate::param::check_sphere(base_topology, base_directions)
-        .map_err(|e| RemeshError::NotAnEmbedding(e.to_string()))?;
+    crate::embed::check_sphere(base_topology, base_directions).map_err(RemeshError::NotAnEmbedding)?;
     sample_with(refinement, &locator, base_positions).map(|(p, _)| p)
 }
 

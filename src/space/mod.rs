@@ -25,15 +25,16 @@ pub mod nonlinear;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-use rayon::prelude::*;
-
 pub use analysis::{Analysis, Fit, Residual};
 pub use file::FileError;
 pub use nonlinear::NonLinear;
 
 use crate::kernel::Point3;
-use crate::mesh::io::{read_soup, LoadError};
-use crate::mesh::{Mesh, ShapeSet, ShapeSetError, Topology, VertexData, VertexId};
+use crate::mesh::io::LoadError;
+use crate::mesh::sequence::{first_difference, show_face};
+use crate::mesh::{
+    read_same_connectivity, Mesh, SequenceError, ShapeSet, ShapeSetError, Topology, VertexData, VertexId,
+};
 
 /// How far `Σ wᵢ` may be from 1 for the affine variants ([`Space::synthesize_affine`],
 /// [`NonLinear::synthesize`]), relative to `max(1, Σ |wᵢ|)`: a few hundred roundings of
@@ -243,45 +244,33 @@ impl Space {
     /// [`SpaceError::VertexCount`] or [`SpaceError::Connectivity`] naming the first file
     /// that differs from the first one.
     pub fn from_same_connectivity<P: AsRef<Path> + Sync>(paths: &[P]) -> Result<Space, SpaceError> {
-        if paths.is_empty() {
-            return Err(SpaceError::NoBases);
-        }
-        let soups: Vec<_> = paths
-            .par_iter()
-            .enumerate()
-            .map(|(index, p)| read_soup(p.as_ref()).map_err(|source| SpaceError::Load { index, source }))
-            .collect::<Result<_, _>>()?;
-        let first = &soups[0];
-        for (soup, p) in soups.iter().zip(paths).skip(1) {
-            compare_faces(
-                p.as_ref(),
-                (first.positions.len(), &first.triangles),
-                (soup.positions.len(), &soup.triangles),
-            )?;
-        }
-        let topology =
-            Topology::from_triangles(first.positions.len(), &first.triangles).map_err(|source| {
-                SpaceError::Load {
-                    index: 0,
-                    source: LoadError::Mesh {
-                        path: paths[0].as_ref().to_path_buf(),
-                        source,
-                    },
-                }
-            })?;
-        let names = paths
-            .iter()
-            .map(|p| {
-                p.as_ref()
-                    .file_stem()
-                    .map_or_else(String::new, |s| s.to_string_lossy().into_owned())
-            })
-            .collect();
-        let geometries = soups
-            .into_iter()
-            .map(|s| VertexData::from_vec(s.positions))
-            .collect();
-        let shapes = ShapeSet::new(Arc::new(topology), names, geometries)?;
+        let shapes = read_same_connectivity(paths).map_err(|e| match e {
+            SequenceError::Empty => SpaceError::NoBases,
+            SequenceError::Load { index, source } => SpaceError::Load { index, source },
+            SequenceError::VertexCount {
+                path,
+                vertices,
+                expected,
+                ..
+            } => SpaceError::VertexCount {
+                path,
+                vertices,
+                expected,
+            },
+            SequenceError::Connectivity {
+                path,
+                face,
+                found,
+                expected,
+                ..
+            } => SpaceError::Connectivity {
+                path,
+                face,
+                found: show_face(found),
+                expected: show_face(expected),
+            },
+            SequenceError::Shapes(e) => SpaceError::Shapes(e),
+        })?;
         Ok(Space::new(shapes, Origin::SameConnectivity))
     }
 
@@ -299,11 +288,24 @@ impl Space {
         for (i, m) in meshes.iter().enumerate().skip(1) {
             if m.topology != first.topology {
                 let name = names.get(i).cloned().unwrap_or_else(|| i.to_string());
-                compare_faces(
-                    Path::new(&name),
-                    (first.topology.vertex_count(), &first.topology.triangles()),
-                    (m.topology.vertex_count(), &m.topology.triangles()),
-                )?;
+                let (vertices, expected) = (m.topology.vertex_count(), first.topology.vertex_count());
+                if vertices != expected {
+                    return Err(SpaceError::VertexCount {
+                        path: PathBuf::from(name),
+                        vertices,
+                        expected,
+                    });
+                }
+                if let Some((face, found, expected)) =
+                    first_difference(&first.topology.triangles(), &m.topology.triangles())
+                {
+                    return Err(SpaceError::Connectivity {
+                        path: PathBuf::from(name),
+                        face,
+                        found: show_face(found),
+                        expected: show_face(expected),
+                    });
+                }
                 // Same triangles but another topology cannot happen (the topology is built
                 // from the triangles); report the first face anyway.
                 return Err(SpaceError::Connectivity {
@@ -465,31 +467,6 @@ pub(crate) fn check_affine(w: &[f64]) -> Result<(), SpaceError> {
 }
 
 /// Compares a base's vertex count and face list with the first base's.
-fn compare_faces(
-    path: &Path,
-    (first_vertices, first): (usize, &[[u32; 3]]),
-    (vertices, faces): (usize, &[[u32; 3]]),
-) -> Result<(), SpaceError> {
-    if vertices != first_vertices {
-        return Err(SpaceError::VertexCount {
-            path: path.to_path_buf(),
-            vertices,
-            expected: first_vertices,
-        });
-    }
-    let show = |t: Option<&[u32; 3]>| t.map_or_else(|| "missing".to_string(), |t| format!("{t:?}"));
-    let n = first.len().max(faces.len());
-    if let Some(face) = (0..n).find(|&f| first.get(f) != faces.get(f)) {
-        return Err(SpaceError::Connectivity {
-            path: path.to_path_buf(),
-            face,
-            found: show(faces.get(face)),
-            expected: show(first.get(face)),
-        });
-    }
-    Ok(())
-}
-
 /// Checks that `g` has one finite point per vertex.
 pub(crate) fn check_geometry(g: &[Point3], vertices: usize) -> Result<(), SpaceError> {
     if g.len() != vertices {

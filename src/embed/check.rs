@@ -1,96 +1,11 @@
-//! Exact embedding checks (thesis §2.1, §2.2): is a planar or spherical straight-line
-//! drawing of a triangle mesh an embedding?
-//!
-//! Both checks rest on one degree argument. A piecewise-linear map that is orientation
-//! preserving on every triangle covers every generic point (one on no edge image) by as
-//! many triangles as its degree; so it is a homeomorphism onto its image exactly when that
-//! count is 1 everywhere, and it suffices to know it at one generic point:
-//!
-//! - **disk**: every triangle positively oriented (`orient2d`) and the boundary polygon
-//!   simple. The count at a generic point is then the winding number of the boundary
-//!   curve, 1 inside and 0 outside — no point is covered twice;
-//! - **sphere**: every spherical triangle positively oriented (`det(a, b, c) > 0`,
-//!   [`crate::kernel::sphere::orient`]) and exactly one triangle containing a chosen
-//!   direction `d`. `d` lies in the cone of `a b c` iff `det(a, b, d)`, `det(b, c, d)` and
-//!   `det(c, a, d)` are all ≥ 0 (they are the barycentric signs times `det(a, b, c)`); a
-//!   `d` making any of them zero lies on an arc, so a new random `d` is drawn.
-//!
-//! Every decision is an exact predicate or a comparison of input coordinates; nothing is
-//! computed and then compared.
+//! The exact checks of disk and sphere drawings (see the [module doc](super) for why they
+//! suffice), and the one flipped-face scan they and their callers share.
 
-use super::TopologySummary;
+use super::defect::{EmbeddingDefect, MAX_LISTED};
 use crate::kernel::{plane::orient2d, sphere, Point2, Point3, Sign};
 use crate::mesh::cover::sphere_cover_count;
-use crate::mesh::{FaceId, Topology, VertexData, VertexId};
-
-/// How many offending faces a defect lists at most.
-pub const MAX_LISTED: usize = 8;
-
-/// Why a drawing is not an embedding. Names the first offending elements.
-#[derive(Clone, Debug, PartialEq, thiserror::Error)]
-pub enum EmbeddingDefect {
-    /// Coordinates and topology disagree on the vertex count.
-    #[error("{given} coordinates for a topology of {vertices} vertices")]
-    CountMismatch {
-        /// Number of coordinates.
-        given: usize,
-        /// Number of vertices.
-        vertices: usize,
-    },
-    /// A face is not a triangle.
-    #[error("face {face} is not a triangle")]
-    NotTriangle {
-        /// The face.
-        face: FaceId,
-    },
-    /// A coordinate is NaN or infinite.
-    #[error("vertex {vertex} has a non-finite coordinate")]
-    NonFinite {
-        /// The vertex.
-        vertex: VertexId,
-    },
-    /// The mesh is not a disk (resp. sphere).
-    #[error(
-        "wrong topology for this domain: Euler characteristic {euler}, {boundary_loops} boundary loop(s), \
-         {components} component(s)"
-    )]
-    WrongTopology {
-        /// χ.
-        euler: i64,
-        /// Boundary loops.
-        boundary_loops: usize,
-        /// Components.
-        components: usize,
-    },
-    /// Triangles that are clockwise or degenerate.
-    #[error("{count} triangle(s) not positively oriented, first {faces:?}")]
-    Flipped {
-        /// How many.
-        count: usize,
-        /// The first [`MAX_LISTED`] of them, in face order.
-        faces: Vec<FaceId>,
-    },
-    /// Two boundary edges meet other than at a shared endpoint (or an edge has length 0).
-    #[error("boundary is not a simple polygon: edges {}–{} and {}–{} intersect", .edges[0].0, .edges[0].1, .edges[1].0, .edges[1].1)]
-    BoundaryNotSimple {
-        /// The two boundary edges (as vertex pairs in walk order).
-        edges: [(VertexId, VertexId); 2],
-    },
-    /// A generic direction is covered by `count` ≠ 1 triangles.
-    #[error("direction {point:?} is covered by {count} triangles (an embedding covers it once)")]
-    CoverCount {
-        /// Number of triangles containing `point`.
-        count: usize,
-        /// The direction.
-        point: Point3,
-    },
-    /// No generic direction was found (every try lay on an arc's great circle).
-    #[error("no generic test direction found in {tries} tries")]
-    NoGenericPoint {
-        /// Tries made.
-        tries: usize,
-    },
-}
+use crate::mesh::{FaceId, Topology, TopologySummary, VertexData, VertexId};
+use rayon::prelude::*;
 
 fn check_common<P: Copy>(
     topology: &Topology,
@@ -116,22 +31,39 @@ fn check_common<P: Copy>(
     Ok(())
 }
 
-fn flipped(topology: &Topology, positive: impl Fn([VertexId; 3]) -> bool) -> Result<(), EmbeddingDefect> {
-    let mut count = 0;
-    let mut faces = Vec::new();
-    for f in topology.faces() {
-        if !positive(topology.triangle(f)) {
-            count += 1;
-            if faces.len() < MAX_LISTED {
-                faces.push(f);
-            }
-        }
+fn flipped(faces: Vec<FaceId>) -> Result<(), EmbeddingDefect> {
+    if faces.is_empty() {
+        return Ok(());
     }
-    if count == 0 {
-        Ok(())
-    } else {
-        Err(EmbeddingDefect::Flipped { count, faces })
-    }
+    let count = faces.len();
+    let faces = faces.into_iter().take(MAX_LISTED).collect();
+    Err(EmbeddingDefect::Flipped { count, faces })
+}
+
+/// Faces whose image in the plane is not counterclockwise (exact `orient2d`: clockwise or
+/// degenerate), in face order. The one flipped-face scan of planar drawings.
+///
+/// # Complexity
+/// O(F) orientation tests, in parallel (rayon).
+pub fn flipped_faces_plane(topology: &Topology, uv: &VertexData<Point2>) -> Vec<FaceId> {
+    flipped_faces(topology, |[a, b, c]| orient2d(uv[a], uv[b], uv[c]))
+}
+
+/// Faces whose spherical image is not positively oriented (exact `det(a, b, c)`), in face
+/// order. The one flipped-face scan of sphere drawings.
+///
+/// # Complexity
+/// O(F) orientation tests, in parallel (rayon).
+pub fn flipped_faces_sphere(topology: &Topology, dirs: &VertexData<Point3>) -> Vec<FaceId> {
+    flipped_faces(topology, |[a, b, c]| sphere::orient(dirs[a], dirs[b], dirs[c]))
+}
+
+fn flipped_faces(topology: &Topology, orient: impl Fn([VertexId; 3]) -> Sign + Sync) -> Vec<FaceId> {
+    (0..topology.face_count() as u32)
+        .into_par_iter()
+        .map(FaceId)
+        .filter(|&f| orient(topology.triangle(f)) != Sign::Positive)
+        .collect()
 }
 
 /// Checks exactly that `uv` embeds a triangulated disk in the plane: every triangle
@@ -156,9 +88,7 @@ pub fn check_disk(topology: &Topology, uv: &VertexData<Point2>) -> Result<(), Em
             components: s.components,
         });
     }
-    flipped(topology, |[a, b, c]| {
-        orient2d(uv[a], uv[b], uv[c]) == Sign::Positive
-    })?;
+    flipped(flipped_faces_plane(topology, uv))?;
     let start = topology.vertices().find(|&v| topology.is_boundary_vertex(v));
     let Some(start) = start else {
         return Ok(());
@@ -270,9 +200,7 @@ pub fn check_sphere(topology: &Topology, dirs: &VertexData<Point3>) -> Result<()
             components: s.components,
         });
     }
-    flipped(topology, |[a, b, c]| {
-        sphere::orient(dirs[a], dirs[b], dirs[c]) == Sign::Positive
-    })?;
+    flipped(flipped_faces_sphere(topology, dirs))?;
     match sphere_cover_count(topology, dirs.values(), GENERIC_TRIES) {
         Some((1, _)) => Ok(()),
         Some((count, point)) => Err(EmbeddingDefect::CoverCount { count, point }),
