@@ -8,12 +8,11 @@ use proptest::prelude::*;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use shapespace::align::hull::convex_hull;
-use shapespace::embed::check_sphere;
+use shapespace::embed::{check_sphere, simultaneous_move_keeps_embedding};
 use shapespace::kernel::Point3;
 use shapespace::mesh::{io, Mesh, VertexData};
 use shapespace::param::sphere::{
-    embed_sphere, relax_sphere, simultaneous_move_keeps_embedding, RelaxOptions, SphereError, SphereMap,
-    SphereMethod, SphereOptions,
+    embed_sphere, relax_sphere, RelaxOptions, SphereError, SphereMap, SphereMethod, SphereOptions,
 };
 use shapespace::param::ParamError;
 

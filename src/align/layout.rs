@@ -45,12 +45,13 @@ use std::collections::{BinaryHeap, HashMap};
 use super::hull::convex_hull;
 use super::rotation::angle;
 use super::warp::Target;
+use crate::embed::Rings;
 use crate::embed::{check_sphere, flipped_faces_sphere};
 use crate::kernel::sphere::orient;
 use crate::kernel::{vec, Point2, Point3, Sign};
 use crate::mesh::{FaceId, HalfedgeId, Topology, VertexData, VertexId};
 use crate::param::disk::tutte_disk;
-use crate::param::sphere::{relax_sphere, RelaxOptions, Rings};
+use crate::param::sphere::{relax_sphere, RelaxOptions};
 
 /// Options of [`layout`].
 #[derive(Clone, Debug, PartialEq)]

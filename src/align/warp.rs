@@ -43,12 +43,13 @@ use super::error::AlignError;
 use super::features::FeaturePair;
 use super::hull::convex_hull;
 use super::rotation::angle;
+use crate::embed::Rings;
 use crate::embed::{check_sphere, EmbeddingDefect};
 use crate::kernel::sphere::orient;
 use crate::kernel::{vec, Point3, Sign};
 use crate::mesh::Input;
 use crate::mesh::{Topology, VertexData, VertexId};
-use crate::param::sphere::{relax_sphere, RelaxOptions, Rings};
+use crate::param::sphere::{relax_sphere, RelaxOptions};
 
 /// Options of [`warp_features`].
 #[derive(Clone, Debug, PartialEq)]

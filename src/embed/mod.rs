@@ -20,11 +20,14 @@
 //! computed and then compared.
 //!
 //! [`SphereEmbedding`] and [`DiskEmbedding`] carry a positive answer as a type, so that a
-//! pipeline (embed, align, overlay) checks each drawing once.
+//! pipeline (embed, align, overlay) checks each drawing once. The guarded moves
+//! ([`simultaneous_move_keeps_embedding`] and the vertex rings behind the relaxation and
+//! the alignment) decide which steps keep one.
 
 mod check;
 mod defect;
 mod embedding;
+pub(crate) mod moves;
 
 pub use check::{
     check_disk, check_sphere, flipped_faces_plane, flipped_faces_sphere, segments_meet, simple_polygon,
@@ -32,3 +35,5 @@ pub use check::{
 };
 pub use defect::{EmbeddingDefect, MAX_LISTED};
 pub use embedding::{DiskEmbedding, SphereEmbedding};
+pub use moves::simultaneous_move_keeps_embedding;
+pub(crate) use moves::Rings;

@@ -38,10 +38,9 @@ mod relax;
 mod star;
 mod stereo;
 
-pub(crate) use relax::Rings;
 pub use relax::{
-    relax_sphere, relax_sphere_with, simultaneous_move_keeps_embedding, RelaxOptions, RelaxReport,
-    RelaxWeights, DISTORTION_CHECK_EVERY, RECENTER_EVERY,
+    relax_sphere, relax_sphere_with, RelaxOptions, RelaxReport, RelaxWeights, DISTORTION_CHECK_EVERY,
+    RECENTER_EVERY,
 };
 pub use star::star;
 pub use stereo::stereo;
