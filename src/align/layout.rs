@@ -51,7 +51,7 @@ use crate::kernel::sphere::orient;
 use crate::kernel::{vec, Point2, Point3, Sign};
 use crate::mesh::{FaceId, HalfedgeId, Topology, VertexData, VertexId};
 use crate::param::disk::tutte_disk;
-use crate::param::sphere::{relax_sphere, RelaxOptions};
+use crate::param::sphere::{relax_sphere_embedded, RelaxOptions};
 
 /// Options of [`layout`].
 #[derive(Clone, Debug, PartialEq)]
@@ -1593,7 +1593,7 @@ pub fn layout(
             ..RelaxOptions::default()
         };
         let mut relaxed = out.clone();
-        if let Ok(r) = relax_sphere(topology, &mut relaxed, &pinned, &relax_opts, &mut |_, _| {}) {
+        if let Ok(r) = relax_sphere_embedded(topology, &mut relaxed, &pinned, &relax_opts, &mut |_, _| {}) {
             // Pinned vertices never move; the relaxation verified the embedding.
             out = relaxed;
             report.relax_sweeps = r.iterations;

@@ -49,7 +49,7 @@ use crate::kernel::sphere::orient;
 use crate::kernel::{vec, Point3, Sign};
 use crate::mesh::Input;
 use crate::mesh::{Topology, VertexData, VertexId};
-use crate::param::sphere::{relax_sphere, RelaxOptions};
+use crate::param::sphere::{relax_sphere_embedded, RelaxOptions};
 
 /// Options of [`warp_features`].
 #[derive(Clone, Debug, PartialEq)]
@@ -493,7 +493,7 @@ pub fn warp_features(
         // 3. Relax the others.
         if opts.relax_sweeps > 0 {
             let mut d = VertexData::from_vec(cur);
-            relax_sphere(topology, &mut d, &is_feature, &relax_opts, &mut |_, _| {})
+            relax_sphere_embedded(topology, &mut d, &is_feature, &relax_opts, &mut |_, _| {})
                 .map_err(AlignError::Relax)?;
             cur = d.into_vec();
         }

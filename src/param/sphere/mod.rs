@@ -38,6 +38,7 @@ mod relax;
 mod star;
 mod stereo;
 
+pub(crate) use relax::{relax_embedded, relax_sphere_embedded};
 pub use relax::{
     relax_sphere, relax_sphere_with, RelaxOptions, RelaxReport, RelaxWeights, DISTORTION_CHECK_EVERY,
     RECENTER_EVERY,
@@ -237,7 +238,7 @@ pub fn embed_sphere(
         SphereMethod::Relax => {
             let (mut d, m) = stereo(&mesh.topology, opts.pole)?;
             let pinned = vec![false; mesh.topology.vertex_count()];
-            let r = relax_sphere_with(
+            let r = relax_embedded(
                 &mesh.topology,
                 Some(&mesh.positions),
                 &mut d,

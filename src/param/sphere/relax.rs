@@ -132,6 +132,17 @@ pub fn relax_sphere(
     relax_sphere_with(topology, None, directions, pinned, opts, progress)
 }
 
+/// [`relax_sphere`] from directions known to be an embedding (not checked again).
+pub(crate) fn relax_sphere_embedded(
+    topology: &Topology,
+    directions: &mut VertexData<Point3>,
+    pinned: &[bool],
+    opts: &RelaxOptions,
+    progress: &mut dyn FnMut(usize, usize),
+) -> Result<RelaxReport, SphereError> {
+    relax_embedded(topology, None, directions, pinned, opts, progress)
+}
+
 /// The mesh data [`relax_sphere_with`] needs for stretch weights and the distortion
 /// measure: per ring entry the inverse scaled 3-D edge length, per face its share of the
 /// surface.
@@ -246,6 +257,55 @@ pub fn relax_sphere_with(
     opts: &RelaxOptions,
     progress: &mut dyn FnMut(usize, usize),
 ) -> Result<RelaxReport, SphereError> {
+    relax(
+        topology,
+        positions,
+        directions,
+        pinned,
+        opts,
+        progress,
+        Start::Unchecked,
+    )
+}
+
+/// [`relax_sphere_with`] from directions the caller has just checked (or built by steps
+/// that keep an embedding): the start is not checked again.
+pub(crate) fn relax_embedded(
+    topology: &Topology,
+    positions: Option<&VertexData<Point3>>,
+    directions: &mut VertexData<Point3>,
+    pinned: &[bool],
+    opts: &RelaxOptions,
+    progress: &mut dyn FnMut(usize, usize),
+) -> Result<RelaxReport, SphereError> {
+    debug_assert_eq!(check_sphere(topology, directions), Ok(()));
+    relax(
+        topology,
+        positions,
+        directions,
+        pinned,
+        opts,
+        progress,
+        Start::Embedding,
+    )
+}
+
+/// Whether the relaxation's start is known to be an embedding.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Start {
+    Unchecked,
+    Embedding,
+}
+
+fn relax(
+    topology: &Topology,
+    positions: Option<&VertexData<Point3>>,
+    directions: &mut VertexData<Point3>,
+    pinned: &[bool],
+    opts: &RelaxOptions,
+    progress: &mut dyn FnMut(usize, usize),
+    start: Start,
+) -> Result<RelaxReport, SphereError> {
     let n = topology.vertex_count();
     if directions.len() != n || pinned.len() != n || positions.is_some_and(|p| p.len() != n) {
         return Err(SphereError::CountMismatch {
@@ -256,8 +316,10 @@ pub fn relax_sphere_with(
             vertices: n,
         });
     }
-    require_sphere(topology)?;
-    check_sphere(topology, directions).map_err(SphereError::InvalidStart)?;
+    if start == Start::Unchecked {
+        require_sphere(topology)?;
+        check_sphere(topology, directions).map_err(SphereError::InvalidStart)?;
+    }
     let rings = Rings::new(topology);
     let classes = rings.colour_classes(pinned);
     let recenter = opts.recenter && !pinned.iter().any(|&p| p);
