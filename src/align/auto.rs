@@ -208,7 +208,7 @@ pub struct AutomaticFailure {
     pub source: AlignError,
 }
 
-/// Aligns B's embedding to A's by the automatic [`candidates`]: first the patch layout
+/// Aligns B's embedding to A's by the automatic `candidates`: first the patch layout
 /// alone (with refinement, no warp) for every candidate, best first; then the best
 /// candidate once more with `opts` as given (the warp as the fallback).
 ///

@@ -1,7 +1,7 @@
 //! Feature alignment of sphere embeddings (thesis §2.4).
 //!
 //! Given sphere embeddings of meshes A and B and corresponding vertex pairs (a features
-//! file, [`features`]), B's embedding is changed so that each of B's feature vertices has
+//! file, `features`), B's embedding is changed so that each of B's feature vertices has
 //! *bitwise* the direction of its A partner, which lets the overlay merge them into one
 //! vertex. Two steps:
 //! 1. [`rotation`]: the proper rotation that aligns B's features to A's in least squares
@@ -17,7 +17,7 @@
 //!    while every intermediate state stays an embedding, with a bounded number of
 //!    iterations.
 //!
-//! 4. [`refine`] (only through [`align_refining`]): where the layout finds a feature with
+//! 4. `refine` (only through [`align_refining`]): where the layout finds a feature with
 //!    fewer edges in B than paths to send out, edges of its link are split and the layout
 //!    is tried again, so B comes back finer (same shape) with the splits listed.
 //!
@@ -25,12 +25,12 @@
 //! B made only of features); see [`warp`] for what those checks mean.
 
 use crate::mesh::Input;
-pub mod auto;
-pub mod error;
-pub mod features;
+pub(crate) mod auto;
+pub(crate) mod error;
+pub(crate) mod features;
 pub mod hull;
 pub mod layout;
-pub mod refine;
+pub(crate) mod refine;
 pub mod rotation;
 pub mod warp;
 
@@ -235,7 +235,7 @@ pub const MAX_REFINEMENTS: usize = 16;
 
 /// [`align`], but where the patch layout stops at a feature with too few edges in B
 /// ([`LayoutFailure::CrowdedFeature`]), edges of that feature's link are split
-/// ([`refine::split_link_edges`]) and the layout is tried again, up to
+/// (`refine::split_link_edges`) and the layout is tried again, up to
 /// [`AlignOptions::max_refinements`] times. The layout is probed without the warp; the last attempt
 /// runs with `opts` as given, so the result (or error) is [`align`]'s on the refined B.
 ///

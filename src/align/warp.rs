@@ -19,7 +19,7 @@
 //!    (every triangle positive, cover count 1: an embedding by definition); otherwise
 //!    the step is halved, a bounded number of times.
 //! 3. **Relax.** A few guarded relaxation sweeps of the non-feature vertices
-//!    ([`relax_sphere`] with the features pinned) restore the triangles' shape.
+//!    ([`relax_sphere`](crate::param::sphere::relax_sphere) with the features pinned) restore the triangles' shape.
 //!
 //! The number of iterations is bounded; when features remain unplaced the result is
 //! [`AlignError::WarpDidNotConverge`] with how far it got (the input is left unchanged).

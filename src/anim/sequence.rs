@@ -5,7 +5,7 @@
 //! The first frame's faces are validated as a mesh; every other frame must have the same
 //! face list, face by face, so a mismatch names the frame and its first differing face.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::sync::Arc;
 
 use super::error::AnimError;
@@ -66,10 +66,4 @@ pub fn from_frames(topology: Arc<Topology>, frames: Vec<Vec<Point3>>) -> Result<
     let names = (1..=frames.len()).map(|i| format!("{i:04}")).collect();
     let geometries = frames.into_iter().map(VertexData::from_vec).collect();
     Ok(ShapeSet::new(topology, names, geometries)?)
-}
-
-/// `PathBuf`s of the frames `DIR/0001.obj …` for `count` frames (the layout
-/// `anim decompress` writes).
-pub fn frame_paths(dir: &Path, count: usize) -> Vec<PathBuf> {
-    (1..=count).map(|i| dir.join(format!("{i:04}.obj"))).collect()
 }

@@ -6,7 +6,7 @@
 //! boxes of its own, so no answer depends on `f32` rounding. Distances are float
 //! constructions, computed with power-of-two scaling so that they neither overflow nor
 //! underflow for any finite mesh. Self-intersection is a combinatorial question and is
-//! decided exactly, by orientation signs of the kernel only ([`intersect`] states the
+//! decided exactly, by orientation signs of the kernel only (`intersect` states the
 //! rule for faces that share a vertex or an edge).
 //!
 //! # Example

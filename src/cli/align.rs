@@ -11,7 +11,7 @@
 //!
 //! `--refine B_MESH --refined-mesh OUT_MESH`: B's 3-D mesh (the one B_EMB embeds, same
 //! faces) may be refined where the patch layout needs more edges at a feature (see
-//! [`crate::align::refine`]: edges split at their midpoints, so the shape is the same).
+//! `crate::align::refine`: edges split at their midpoints, so the shape is the same).
 //! Then B_ALIGNED has B's faces with those splits, and OUT_MESH is B's mesh with the same
 //! splits, written even when none was needed, so that the pair always matches. `--stats`
 //! then also has `splits`.

@@ -11,9 +11,9 @@
 //! that the floating-point construction gets wrong is retried with another seed-derived
 //! stream, never returned.
 
-pub mod degenerate;
-pub mod disk;
-pub mod plane;
+pub(crate) mod degenerate;
+pub(crate) mod disk;
+pub(crate) mod plane;
 pub mod sphere;
 
 pub use degenerate::{refine_plane, refine_sphere, rotate_plane, rotate_sphere};

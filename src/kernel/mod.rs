@@ -53,12 +53,12 @@
 //! ([`sphere::same_direction`], the crossing classifications) count each determinant they
 //! evaluate, so the fallback rate is the filter failure rate.
 
-pub mod crossing;
-pub mod error;
+pub(crate) mod crossing;
+pub(crate) mod error;
 pub mod exact;
 pub mod linalg;
 pub mod plane;
-pub mod sign;
+pub(crate) mod sign;
 pub mod space;
 pub mod sphere;
 pub mod stats;

@@ -3,20 +3,20 @@
 //! [`VertexData`] and friends. A shape space is one topology with many geometries.
 
 pub mod cover;
-pub mod data;
-pub mod error;
-pub mod geometry;
-pub mod handles;
-pub mod info;
+pub(crate) mod data;
+pub(crate) mod error;
+pub(crate) mod geometry;
+pub(crate) mod handles;
+pub(crate) mod info;
 mod input;
 pub mod io;
 pub mod operators;
-pub mod query;
-pub mod reorder;
-pub mod sequence;
-pub mod shapes;
-pub mod surgery;
-pub mod topology;
+pub(crate) mod query;
+pub(crate) mod reorder;
+pub(crate) mod sequence;
+pub(crate) mod shapes;
+pub(crate) mod surgery;
+pub(crate) mod topology;
 mod validate;
 
 pub use data::{EdgeData, FaceData, HalfedgeData, VertexData};

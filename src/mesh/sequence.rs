@@ -57,12 +57,12 @@ pub enum SequenceError {
     Shapes(#[from] ShapeSetError),
 }
 
-/// The first face at which two face lists differ, with the two faces there (`None` past
-/// the end of a list); `None` when they are equal.
-pub fn first_difference(
-    first: &[[u32; 3]],
-    other: &[[u32; 3]],
-) -> Option<(usize, Option<[u32; 3]>, Option<[u32; 3]>)> {
+/// Where two face lists first differ: the face index, the other list's face and the
+/// first list's face there (`None` past the end of a list).
+pub type FaceDifference = (usize, Option<[u32; 3]>, Option<[u32; 3]>);
+
+/// The first face at which two face lists differ; `None` when they are equal.
+pub fn first_difference(first: &[[u32; 3]], other: &[[u32; 3]]) -> Option<FaceDifference> {
     let n = first.len().max(other.len());
     (0..n)
         .find(|&f| first.get(f) != other.get(f))

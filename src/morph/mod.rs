@@ -7,7 +7,7 @@
 //!
 //! Two domains:
 //! - **sphere**, for two closed genus-0 meshes: both embedded on the sphere, B's
-//!   embedding aligned to A's by feature pairs (given, or automatic: [`auto`]), overlaid
+//!   embedding aligned to A's by feature pairs (given, or automatic: `auto`), overlaid
 //!   with [`overlay_sphere_embeddings`];
 //! - **disk**, for two meshes with one boundary loop each: both parameterized over the
 //!   unit disk with their boundaries on the circle, B's turned so that a boundary feature
@@ -29,9 +29,9 @@ use crate::overlay::{overlay_plane, overlay_sphere_embeddings, CommonMesh, Overl
 use crate::param::sphere::{embed_sphere, SphereError, SphereMethod, SphereOptions};
 use crate::param::{parameterize_disk, DiskOptions, FlipPolicy, ParamError};
 
-/// The automatic correspondence, shared with `remesh` (it lives in [`align`] now).
-pub use crate::align::auto;
-pub use auto::Candidate;
+use crate::align::auto;
+/// The automatic correspondence's candidate feature sets (shared with `remesh`).
+pub use crate::align::Candidate;
 
 pub use crate::mesh::Input;
 
@@ -153,7 +153,7 @@ pub enum Correspondence {
     /// These vertex pairs coincide (sphere: placed exactly by [`align`]; disk: the first
     /// pair turns B's boundary onto A's).
     Features(Vec<FeaturePair>),
-    /// Sphere: principal axes and their extreme vertices ([`auto`]); disk: the
+    /// Sphere: principal axes and their extreme vertices (`auto`); disk: the
     /// smallest-index boundary vertices meet.
     Automatic,
 }

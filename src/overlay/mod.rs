@@ -42,7 +42,7 @@ use crate::embed::{EmbeddingDefect, SphereEmbedding};
 use crate::mesh::Input;
 mod build;
 mod common;
-pub mod domain;
+pub(crate) mod domain;
 mod error;
 mod frame;
 mod provenance;

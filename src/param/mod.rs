@@ -4,12 +4,12 @@
 //! Every morph starts by embedding each mesh on a common domain: the unit disk for meshes
 //! with one boundary loop ([`disk`]), the unit sphere for closed genus-0 meshes ([`sphere`]).
 //! The embeddings are floating-point constructions; whether one *is* an embedding is decided
-//! exactly by [`check`] (kernel predicates only), because the overlay downstream relies on it.
+//! exactly by [`check`](crate::embed) (kernel predicates only), because the overlay downstream relies on it.
 //! [`distortion`] measures how far an embedding is from the mesh's own metric.
 
 pub mod disk;
 pub mod distortion;
-pub mod error;
+pub(crate) mod error;
 pub mod solve;
 pub mod sphere;
 

@@ -14,7 +14,7 @@
 //!   safe);
 //! - anything else, and as the fallback whenever a pivot of the above fails or the
 //!   residual stays large after one step of iterative refinement: faer's sparse LU with
-//!   partial pivoting ([`PivotingLu`]). The result is never worse than that LU alone.
+//!   partial pivoting (`PivotingLu`). The result is never worse than that LU alone.
 //!
 //! [`Factorization`] records which one solved the system.
 

@@ -18,7 +18,7 @@ mod affine;
 mod arap;
 mod laplacian;
 mod linear;
-pub mod rotation;
+pub(crate) mod rotation;
 mod solver;
 mod sweep;
 

@@ -15,7 +15,7 @@
 //!
 //! [`refined_shapes`] is the driver: validate, turn inward bases outward, embed each base
 //! ([`embed_sphere`]), align bases 1..n to base 0 (given features, or the automatic
-//! principal-axes candidates of [`crate::align::auto`], as the morph does), sample.
+//! principal-axes candidates of `crate::align::auto`, as the morph does), sample.
 
 mod error;
 mod locate;

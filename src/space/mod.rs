@@ -18,9 +18,9 @@
 //! A space is stored as an `.ssp` file ([`mod@file`]): binary, versioned, checksummed, f64
 //! positions kept bit-exactly.
 
-pub mod analysis;
+pub(crate) mod analysis;
 pub mod file;
-pub mod nonlinear;
+pub(crate) mod nonlinear;
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;

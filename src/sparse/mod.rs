@@ -19,10 +19,10 @@
 //! matrices, and LU *without pivoting* for matrices with a symmetric pattern whose pivots
 //! stay positive (M-matrices, such as mean value weights give), both on one symbolic
 //! analysis of the matrix graph; faer's sparse LU with partial pivoting takes over when a
-//! pivot of the LU fails. Files by responsibility: [`symbolic`] (ordering, elimination
-//! tree, supernodes), [`matrix`] (the matrix as the factorization reads it), [`numeric`]
-//! (the factorization), [`triangular`] (the solves), [`pivoting`] (the fallback);
-//! [`csr`] and [`factor`] are the public face: [`CsrMatrix`], [`Analysis`], [`Factor`].
+//! pivot of the LU fails. Files by responsibility: `symbolic` (ordering, elimination
+//! tree, supernodes), `matrix` (the matrix as the factorization reads it), `numeric`
+//! (the factorization), `triangular` (the solves), `pivoting` (the fallback);
+//! `csr` and `factor` are the public face: [`CsrMatrix`], [`Analysis`], [`Factor`].
 //!
 //! # Why not faer's sparse factorizations
 //! On a 100k-vertex disk the factor has about 50k supernodes, 46k of them tiny (front
@@ -42,26 +42,26 @@
 //! next to the boundary) stays one under any symmetric permutation `P M Pᵀ`. Gaussian
 //! elimination without pivoting keeps every Schur complement of such a matrix an M-matrix:
 //! pivots stay positive and the entries do not grow. Pivots are checked anyway: one that
-//! is not positive and finite makes [`numeric::factor`] fail, and the caller falls back to
+//! is not positive and finite makes `numeric::factor` fail, and the caller falls back to
 //! a pivoting LU.
 //!
 //! # Layout
-//! [`symbolic::Symbolic`] holds a fill-reducing permutation (AMD from faer, or one given),
+//! `symbolic::Symbolic` holds a fill-reducing permutation (AMD from faer, or one given),
 //! the elimination tree in postorder, relaxed supernodes and their row structures.
-//! [`numeric::factor`] runs the multifrontal method in postorder with the update matrices
+//! `numeric::factor` runs the multifrontal method in postorder with the update matrices
 //! on one stack. Per supernode of `k` columns and `r` rows below its diagonal block the
 //! factor keeps the `(k + r) × k` column panel of `L` (column-major; its top `k × k` block
 //! holds `L₁₁` and, for LU, `U₁₁` above the diagonal) and, for LU, the `k × r` row panel
 //! of `U` (column-major).
 
-pub mod csr;
-pub mod error;
-pub mod factor;
-pub mod matrix;
-pub mod numeric;
-pub mod pivoting;
-pub mod symbolic;
-pub mod triangular;
+pub(crate) mod csr;
+pub(crate) mod error;
+pub(crate) mod factor;
+pub(crate) mod matrix;
+pub(crate) mod numeric;
+pub(crate) mod pivoting;
+pub(crate) mod symbolic;
+pub(crate) mod triangular;
 
 #[cfg(test)]
 mod tests;

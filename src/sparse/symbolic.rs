@@ -22,11 +22,6 @@ impl Graph {
         self.ptr.len().saturating_sub(1)
     }
 
-    /// True without vertices.
-    pub fn is_empty(&self) -> bool {
-        self.len() == 0
-    }
-
     #[inline]
     pub(super) fn nbrs(&self, i: usize) -> &[u32] {
         &self.idx[self.ptr[i]..self.ptr[i + 1]]
@@ -384,11 +379,6 @@ impl Symbolic {
     /// Number of unknowns.
     pub fn len(&self) -> usize {
         self.n
-    }
-
-    /// True without unknowns.
-    pub fn is_empty(&self) -> bool {
-        self.n == 0
     }
 
     /// Number of supernodes.

@@ -234,7 +234,7 @@ impl Geometry {
 /// class), so every accepted move is a single-vertex move against fixed neighbours; since
 /// the determinant is linear in the moving vertex, the whole segment of the move is valid
 /// and the cover count cannot change. The optional re-centring is checked by
-/// [`simultaneous_move_keeps_embedding`]. With `positions` the mean area distortion is
+/// [`simultaneous_move_keeps_embedding`](crate::embed::simultaneous_move_keeps_embedding). With `positions` the mean area distortion is
 /// measured every [`DISTORTION_CHECK_EVERY`] sweeps and the run stops once it improves by
 /// less than `distortion_tolerance` (relative). The result is verified by
 /// [`check_sphere`] at the end.
