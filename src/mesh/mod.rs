@@ -31,3 +31,4 @@ pub use sequence::{read_same_connectivity, SequenceError};
 pub use shapes::{ShapeSet, ShapeSetError};
 pub use surgery::{FaceRemap, Submesh, VertexRemap};
 pub use topology::Topology;
+pub use validate::TopologyDefect;

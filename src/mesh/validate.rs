@@ -6,12 +6,159 @@
 //! from tests and fuzz targets. It is cheap (O(V + H log d)) and always compiled, so a
 //! caller may also use it as a post-condition check in debug builds.
 
-use super::handles::{FaceId, HalfedgeId, VertexId};
+use super::handles::{EdgeId, FaceId, HalfedgeId, VertexId};
 use super::topology::Topology;
 
+/// The first invariant of a [`Topology`] that [`Topology::validate`] found broken.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum TopologyDefect {
+    /// The half-edge arrays differ in length.
+    #[error("half-edge arrays differ in length: next {next}, prev {prev}, origin {origin}, face {face}")]
+    ArrayLengths {
+        /// `next` entries.
+        next: usize,
+        /// `prev` entries.
+        prev: usize,
+        /// `origin` entries.
+        origin: usize,
+        /// `face` entries.
+        face: usize,
+    },
+    /// Half-edges come in twins, so their count is even.
+    #[error("odd half-edge count {0}")]
+    OddHalfedgeCount(usize),
+    /// A half-edge's `next` or `prev` is out of range.
+    #[error("{0}: next or prev out of range")]
+    NeighbourOutOfRange(HalfedgeId),
+    /// A half-edge's origin is out of range.
+    #[error("{halfedge}: origin {vertex} out of range")]
+    OriginOutOfRange {
+        /// The half-edge.
+        halfedge: HalfedgeId,
+        /// Its origin.
+        vertex: VertexId,
+    },
+    /// A half-edge's face is out of range.
+    #[error("{halfedge}: face {face} out of range")]
+    FaceOutOfRange {
+        /// The half-edge.
+        halfedge: HalfedgeId,
+        /// Its face.
+        face: FaceId,
+    },
+    /// A vertex's half-edge is out of range.
+    #[error("{0}: vertex half-edge out of range")]
+    VertexHalfedgeOutOfRange(VertexId),
+    /// A face's half-edge is out of range.
+    #[error("{0}: face half-edge out of range")]
+    FaceHalfedgeOutOfRange(FaceId),
+    /// `next` and `prev` are not inverse at a half-edge.
+    #[error("next and prev are not inverse at {0}")]
+    NotInverse(HalfedgeId),
+    /// `next(h)` does not start where `h` ends.
+    #[error("{halfedge} ends at {end} but its next starts at {next_start}")]
+    Disconnected {
+        /// The half-edge.
+        halfedge: HalfedgeId,
+        /// Where it ends.
+        end: VertexId,
+        /// Where its next starts.
+        next_start: VertexId,
+    },
+    /// A half-edge starts and ends at one vertex.
+    #[error("{halfedge} is a loop at {vertex}")]
+    Loop {
+        /// The half-edge.
+        halfedge: HalfedgeId,
+        /// The vertex.
+        vertex: VertexId,
+    },
+    /// A half-edge and its next name different faces.
+    #[error("{halfedge} in face {face} but its next in face {next_face}")]
+    FaceMismatch {
+        /// The half-edge.
+        halfedge: HalfedgeId,
+        /// Its face.
+        face: FaceId,
+        /// Its next's face.
+        next_face: FaceId,
+    },
+    /// An edge with no face on either side.
+    #[error("edge {0} has no face on either side")]
+    Faceless(EdgeId),
+    /// `face_halfedge(f)` belongs to another face.
+    #[error("face_halfedge({face}) belongs to face {other}")]
+    FaceHalfedgeElsewhere {
+        /// The face.
+        face: FaceId,
+        /// The face its half-edge names.
+        other: FaceId,
+    },
+    /// A face with fewer than 3 sides.
+    #[error("{face} has {sides} sides")]
+    TooFewSides {
+        /// The face.
+        face: FaceId,
+        /// Its sides.
+        sides: usize,
+    },
+    /// A face's loop and the half-edges naming it disagree.
+    #[error("{face} loop has {looped} half-edges but {named} half-edges name it")]
+    LoopCount {
+        /// The face.
+        face: FaceId,
+        /// Half-edges on its loop.
+        looped: usize,
+        /// Half-edges naming it.
+        named: usize,
+    },
+    /// `vertex_halfedge(v)` does not leave `v`.
+    #[error("vertex_halfedge({vertex}) = {halfedge} leaves {other}")]
+    VertexHalfedgeElsewhere {
+        /// The vertex.
+        vertex: VertexId,
+        /// Its half-edge.
+        halfedge: HalfedgeId,
+        /// Where that half-edge starts.
+        other: VertexId,
+    },
+    /// A vertex no half-edge leaves.
+    #[error("{0} is isolated")]
+    Isolated(VertexId),
+    /// More than one boundary half-edge leaves a vertex.
+    #[error("{vertex} has {count} outgoing boundary half-edges")]
+    BoundaryFan {
+        /// The vertex.
+        vertex: VertexId,
+        /// Outgoing boundary half-edges.
+        count: usize,
+    },
+    /// A boundary vertex whose `vertex_halfedge` is not its boundary half-edge.
+    #[error("{vertex} is on the boundary but vertex_halfedge {halfedge} is not")]
+    BoundaryNotFirst {
+        /// The vertex.
+        vertex: VertexId,
+        /// Its half-edge.
+        halfedge: HalfedgeId,
+    },
+    /// Rotation about a vertex misses some of its outgoing half-edges (more than one fan).
+    #[error("rotation about {vertex} visits {visited} of its {outgoing} outgoing half-edges")]
+    NotOneFan {
+        /// The vertex.
+        vertex: VertexId,
+        /// Half-edges the rotation visits.
+        visited: usize,
+        /// Outgoing half-edges.
+        outgoing: usize,
+    },
+    /// Two edges join the same pair of vertices.
+    #[error("two edges join {0} and {1}")]
+    DoubleEdge(VertexId, VertexId),
+}
+
 impl Topology {
-    /// Checks every invariant of the half-edge structure and returns a description of the
-    /// first one violated:
+    /// Checks every invariant of the half-edge structure and returns the first one
+    /// violated:
     ///
     /// - array lengths agree and the half-edge count is even;
     /// - every stored handle is in range;
@@ -27,7 +174,7 @@ impl Topology {
     /// This is a development check: a topology from the builder always passes.
     ///
     /// # Errors
-    /// A human-readable description of the first violated invariant.
+    /// The first violated invariant, as a [`TopologyDefect`].
     ///
     /// # Complexity
     /// O(V + H log d) for maximal vertex degree d.
@@ -39,21 +186,20 @@ impl Topology {
     /// assert_eq!(t.validate(), Ok(()));
     /// # Ok::<(), shapespace::mesh::MeshError>(())
     /// ```
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), TopologyDefect> {
         let nh = self.he_next.len();
         let nv = self.v_halfedge.len();
         let nf = self.f_halfedge.len();
         if self.he_prev.len() != nh || self.he_origin.len() != nh || self.he_face.len() != nh {
-            return Err(format!(
-                "half-edge arrays differ in length: next {}, prev {}, origin {}, face {}",
-                nh,
-                self.he_prev.len(),
-                self.he_origin.len(),
-                self.he_face.len()
-            ));
+            return Err(TopologyDefect::ArrayLengths {
+                next: nh,
+                prev: self.he_prev.len(),
+                origin: self.he_origin.len(),
+                face: self.he_face.len(),
+            });
         }
         if nh % 2 != 0 {
-            return Err(format!("odd half-edge count {nh}"));
+            return Err(TopologyDefect::OddHalfedgeCount(nh));
         }
         let in_h = |h: HalfedgeId| h.index() < nh;
         let in_v = |v: VertexId| v.index() < nv;
@@ -61,23 +207,29 @@ impl Topology {
         for h in self.halfedges() {
             let i = h.index();
             if !in_h(self.he_next[i]) || !in_h(self.he_prev[i]) {
-                return Err(format!("{h}: next or prev out of range"));
+                return Err(TopologyDefect::NeighbourOutOfRange(h));
             }
             if !in_v(self.he_origin[i]) {
-                return Err(format!("{h}: origin {} out of range", self.he_origin[i]));
+                return Err(TopologyDefect::OriginOutOfRange {
+                    halfedge: h,
+                    vertex: self.he_origin[i],
+                });
             }
             if self.he_face[i].is_some() && !in_f(self.he_face[i]) {
-                return Err(format!("{h}: face {} out of range", self.he_face[i]));
+                return Err(TopologyDefect::FaceOutOfRange {
+                    halfedge: h,
+                    face: self.he_face[i],
+                });
             }
         }
         for v in self.vertices() {
             if !in_h(self.v_halfedge[v.index()]) {
-                return Err(format!("{v}: vertex half-edge out of range"));
+                return Err(TopologyDefect::VertexHalfedgeOutOfRange(v));
             }
         }
         for f in self.faces() {
             if !in_h(self.f_halfedge[f.index()]) {
-                return Err(format!("{f}: face half-edge out of range"));
+                return Err(TopologyDefect::FaceHalfedgeOutOfRange(f));
             }
         }
 
@@ -85,30 +237,33 @@ impl Topology {
         for h in self.halfedges() {
             let n = self.next(h);
             if self.prev(n) != h {
-                return Err(format!("prev(next({h})) = {} ≠ {h}", self.prev(n)));
+                return Err(TopologyDefect::NotInverse(h));
             }
             if self.next(self.prev(h)) != h {
-                return Err(format!("next(prev({h})) ≠ {h}"));
+                return Err(TopologyDefect::NotInverse(h));
             }
             if self.origin(n) != self.target(h) {
-                return Err(format!(
-                    "{h} ends at {} but next {n} starts at {}",
-                    self.target(h),
-                    self.origin(n)
-                ));
+                return Err(TopologyDefect::Disconnected {
+                    halfedge: h,
+                    end: self.target(h),
+                    next_start: self.origin(n),
+                });
             }
             if self.origin(h) == self.target(h) {
-                return Err(format!("{h} is a loop at {}", self.origin(h)));
+                return Err(TopologyDefect::Loop {
+                    halfedge: h,
+                    vertex: self.origin(h),
+                });
             }
             if self.face(n) != self.face(h) {
-                return Err(format!(
-                    "{h} in face {} but next {n} in face {}",
-                    self.face(h),
-                    self.face(n)
-                ));
+                return Err(TopologyDefect::FaceMismatch {
+                    halfedge: h,
+                    face: self.face(h),
+                    next_face: self.face(n),
+                });
             }
             if h.0 & 1 == 0 && self.is_boundary_halfedge(h) && self.is_boundary_halfedge(h.twin()) {
-                return Err(format!("edge {} has no face on either side", h.edge()));
+                return Err(TopologyDefect::Faceless(h.edge()));
             }
         }
 
@@ -123,20 +278,21 @@ impl Topology {
         for f in self.faces() {
             let h0 = self.face_halfedge(f);
             if self.face(h0) != f {
-                return Err(format!(
-                    "face_halfedge({f}) = {h0} belongs to face {}",
-                    self.face(h0)
-                ));
+                return Err(TopologyDefect::FaceHalfedgeElsewhere {
+                    face: f,
+                    other: self.face(h0),
+                });
             }
             let len = self.loop_from(h0).take(nh + 1).count();
             if len < 3 {
-                return Err(format!("{f} has {len} sides"));
+                return Err(TopologyDefect::TooFewSides { face: f, sides: len });
             }
             if len != per_face[f.index()] {
-                return Err(format!(
-                    "{f} loop has {len} half-edges but {} half-edges name it",
-                    per_face[f.index()]
-                ));
+                return Err(TopologyDefect::LoopCount {
+                    face: f,
+                    looped: len,
+                    named: per_face[f.index()],
+                });
             }
         }
 
@@ -155,19 +311,26 @@ impl Topology {
             let i = v.index();
             let h0 = self.vertex_halfedge(v);
             if self.origin(h0) != v {
-                return Err(format!("vertex_halfedge({v}) = {h0} leaves {}", self.origin(h0)));
+                return Err(TopologyDefect::VertexHalfedgeElsewhere {
+                    vertex: v,
+                    halfedge: h0,
+                    other: self.origin(h0),
+                });
             }
             if out_count[i] == 0 {
-                return Err(format!("{v} is isolated"));
+                return Err(TopologyDefect::Isolated(v));
             }
             if boundary_out[i] > 1 {
-                return Err(format!(
-                    "{v} has {} outgoing boundary half-edges",
-                    boundary_out[i]
-                ));
+                return Err(TopologyDefect::BoundaryFan {
+                    vertex: v,
+                    count: boundary_out[i],
+                });
             }
             if boundary_out[i] == 1 && !self.is_boundary_halfedge(h0) {
-                return Err(format!("{v} is on the boundary but vertex_halfedge {h0} is not"));
+                return Err(TopologyDefect::BoundaryNotFirst {
+                    vertex: v,
+                    halfedge: h0,
+                });
             }
             ring.clear();
             let mut h = h0;
@@ -179,15 +342,15 @@ impl Topology {
                 }
             }
             if ring.len() != out_count[i] {
-                return Err(format!(
-                    "rotation about {v} visits {} of its {} outgoing half-edges",
-                    ring.len().min(out_count[i]),
-                    out_count[i]
-                ));
+                return Err(TopologyDefect::NotOneFan {
+                    vertex: v,
+                    visited: ring.len().min(out_count[i]),
+                    outgoing: out_count[i],
+                });
             }
             ring.sort_unstable();
             if let Some(w) = ring.windows(2).find(|w| w[0] == w[1]) {
-                return Err(format!("two edges join {v} and {}", w[0]));
+                return Err(TopologyDefect::DoubleEdge(v, w[0]));
             }
         }
         Ok(())
@@ -221,7 +384,7 @@ mod tests {
         let h = t.v_halfedge[0];
         t.v_halfedge[0] = h.twin();
         let e = t.validate().expect_err("corrupt");
-        assert!(e.contains("vertex_halfedge"), "{e}");
+        assert!(matches!(e, TopologyDefect::VertexHalfedgeElsewhere { .. }), "{e}");
     }
 
     #[test]
@@ -234,7 +397,7 @@ mod tests {
             .expect("interior");
         t.v_halfedge[0] = interior;
         let e = t.validate().expect_err("corrupt");
-        assert!(e.contains("on the boundary"), "{e}");
+        assert!(matches!(e, TopologyDefect::BoundaryNotFirst { .. }), "{e}");
     }
 
     #[test]
@@ -250,6 +413,12 @@ mod tests {
         let mut t = square();
         t.he_origin[3] = VertexId(99);
         let e = t.validate().expect_err("corrupt");
-        assert!(e.contains("out of range"), "{e}");
+        assert_eq!(
+            e,
+            TopologyDefect::OriginOutOfRange {
+                halfedge: HalfedgeId(3),
+                vertex: VertexId(99)
+            }
+        );
     }
 }
