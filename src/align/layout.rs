@@ -624,25 +624,7 @@ impl Tracer<'_> {
         let lo = (1..k).find_map(|d| exit_of(rot[(pos + k - d) % k]).map(|e| (d - 1, e)));
         let hi = (1..k).find_map(|d| exit_of(rot[(pos + d) % k]).map(|e| (d - 1, e)));
         match (lo, hi) {
-            (Some((before, lo)), Some((after, hi))) => {
-                let (Some(ilo), Some(ihi)) = (
-                    ring.iter().position(|&w| w == lo),
-                    ring.iter().position(|&w| w == hi),
-                ) else {
-                    return Vec::new();
-                };
-                let d = ring.len();
-                let mut between = Vec::new();
-                let mut i = (ilo + 1) % d;
-                while i != ihi {
-                    between.push(ring[i]);
-                    i = (i + 1) % d;
-                }
-                if between.len() < before + after + 1 {
-                    return Vec::new();
-                }
-                between[before..between.len() - after].to_vec()
-            }
+            (Some((before, lo)), Some((after, hi))) => spare_between(ring, (lo, before), (hi, after)),
             _ => ring.to_vec(),
         }
     }
@@ -704,25 +686,7 @@ impl Tracer<'_> {
         let lo = (0..k).find_map(|d| traced((ix + k - d) % k).map(|e| (d, e)));
         let hi = (0..k).find_map(|d| traced((iy + d) % k).map(|e| (d, e)));
         match (lo, hi) {
-            (Some((before, lo)), Some((after, hi))) => {
-                let (Some(ilo), Some(ihi)) = (
-                    ring.iter().position(|&w| w == lo),
-                    ring.iter().position(|&w| w == hi),
-                ) else {
-                    return Vec::new();
-                };
-                let d = ring.len();
-                let mut between = Vec::new();
-                let mut i = (ilo + 1) % d;
-                while i != ihi {
-                    between.push(ring[i]);
-                    i = (i + 1) % d;
-                }
-                if between.len() < before + after + 1 {
-                    return Vec::new();
-                }
-                between[before..between.len() - after].to_vec()
-            }
+            (Some((before, lo)), Some((after, hi))) => spare_between(ring, (lo, before), (hi, after)),
             // No path of h traced yet: a spare neighbour is needed.
             _ if ring.len() > k => ring.to_vec(),
             _ => Vec::new(),
@@ -1601,6 +1565,30 @@ pub fn layout(
     }
     debug_assert!(targets.iter().all(|t| out[t.vertex] == t.direction));
     Ok((out, report))
+}
+
+/// The neighbours in `ring` strictly between `lo` and `hi` (counterclockwise), less
+/// `before` of them next to `lo` and `after` next to `hi`, which untraced paths on those
+/// sides will need; empty when `lo` or `hi` is not in the ring or the room is too small
+/// for one more path.
+fn spare_between(ring: &[u32], (lo, before): (u32, usize), (hi, after): (u32, usize)) -> Vec<u32> {
+    let (Some(ilo), Some(ihi)) = (
+        ring.iter().position(|&w| w == lo),
+        ring.iter().position(|&w| w == hi),
+    ) else {
+        return Vec::new();
+    };
+    let d = ring.len();
+    let mut between = Vec::new();
+    let mut i = (ilo + 1) % d;
+    while i != ihi {
+        between.push(ring[i]);
+        i = (i + 1) % d;
+    }
+    if between.len() < before + after + 1 {
+        return Vec::new();
+    }
+    between[before..between.len() - after].to_vec()
 }
 
 #[cfg(test)]
