@@ -77,6 +77,8 @@ fn parse_json(out: &Output) -> serde_json::Map<String, Value> {
     };
     let keys: Vec<&str> = map.keys().map(String::as_str).collect();
     let mut expected = KEYS.to_vec();
+    // `--json` adds what reading did (the human form does not).
+    expected.push("ear_clipped_faces");
     expected.sort_unstable();
     let mut got = keys.clone();
     got.sort_unstable();

@@ -5,7 +5,9 @@
 mod common;
 
 use shapespace::kernel::Point3;
-use shapespace::mesh::io::{self, Format, IoError, LoadError, Location, PolygonDefect, Soup};
+use shapespace::mesh::io::{
+    self, FacePolicy, Format, IoError, LoadError, Location, PolygonDefect, ReadOptions, Soup,
+};
 use shapespace::mesh::{Mesh, MeshError, Topology, VertexData};
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -695,11 +697,28 @@ fn bad_ply_types() {
     );
 }
 
+/// Reading with `--strict-faces`: only convex planar polygons.
+const STRICT: ReadOptions = ReadOptions {
+    faces: FacePolicy::Strict,
+    drop_unreferenced_vertices: false,
+};
+
+fn parse_err_strict(format: Format, text: &str) -> IoError {
+    parse_err_with(format, text.as_bytes(), &STRICT)
+}
+
+fn parse_err_with(format: Format, bytes: &[u8], options: &ReadOptions) -> IoError {
+    match io::from_bytes_with(format, bytes, options) {
+        Ok((s, _)) => panic!("expected an error, got {} triangles", s.triangles.len()),
+        Err(e) => e,
+    }
+}
+
 #[test]
-fn non_convex_and_non_planar_polygons_are_refused_with_face_and_line() {
+fn strict_faces_refuse_non_convex_and_non_planar_polygons_with_face_and_line() {
     // Face 1 (line 10) is an arrow head: reflex at corner 2.
     let text = "OFF\n# c\n5 2 0\n0 0 0\n2 1 0\n0.5 1 0\n2 3 0\n9 9 9\n3 0 1 4\n4 0 1 2 3\n";
-    match parse_err(Format::Off, text) {
+    match parse_err_strict(Format::Off, text) {
         IoError::Polygon {
             face: 1,
             at: Location::Line(10),
@@ -710,7 +729,7 @@ fn non_convex_and_non_planar_polygons_are_refused_with_face_and_line() {
     }
     // A quad with one corner lifted off the plane (OBJ, face 0 on line 5).
     let obj = "v 0 0 0\nv 1 0 0\nv 1 1 0.001\nv 0 1 0\nf 1 2 3 4\n";
-    let e = parse_err(Format::Obj, obj);
+    let e = parse_err_strict(Format::Obj, obj);
     assert!(
         matches!(
             e,
@@ -747,13 +766,186 @@ fn non_convex_and_non_planar_polygons_are_refused_with_face_and_line() {
     for i in 0u32..4 {
         b.extend_from_slice(&i.to_le_bytes());
     }
-    match io::from_bytes(Format::Ply, &b) {
-        Err(IoError::Polygon {
+    match parse_err_with(Format::Ply, &b, &STRICT) {
+        IoError::Polygon {
             face: 0,
             at: Location::Byte(off),
             ..
-        }) => assert_eq!(off, header + 48),
+        } => assert_eq!(off, header + 48),
         other => panic!("expected a polygon error, got {other:?}"),
+    }
+    // By default the lifted quad is ear-clipped; the arrow head (its last edge crosses
+    // the edge 1–2) is simple in no projection, which is the error then.
+    let (soup, report) =
+        io::from_bytes_with(Format::Obj, obj.as_bytes(), &ReadOptions::default()).expect("read");
+    assert_eq!((report.ear_clipped_faces, soup.triangles.len()), (1, 2));
+    assert!(matches!(
+        parse_err(Format::Off, text),
+        IoError::NotSimplePolygon {
+            face: 1,
+            at: Location::Line(10),
+            corners: 4
+        }
+    ));
+    match parse_err_with(Format::Ply, &b, &ReadOptions::default()) {
+        IoError::NotSimplePolygon {
+            face: 0,
+            at: Location::Byte(off),
+            ..
+        } => assert_eq!(off, header + 48),
+        other => panic!("expected a not-simple polygon error, got {other:?}"),
+    }
+}
+
+/// Twice the area of a triangle of the plane z = 0 (exact for the small integers used).
+fn doubled_area_xy(p: &[Point3], t: [u32; 3]) -> f64 {
+    let [a, b, c] = t.map(|i| p[i as usize]);
+    (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
+}
+
+#[test]
+fn l_shaped_hexagon_is_ear_clipped_into_four_triangles_of_its_area() {
+    // An L: the 4 × 3 rectangle without its 3 × 2 upper right part, counter-clockwise,
+    // each face listed from a different corner (the reflex corner first, last, …).
+    let l = [[0, 0], [4, 0], [4, 1], [1, 1], [1, 3], [0, 3]];
+    let area = 4.0 * 3.0 - 3.0 * 2.0;
+    for start in 0..6 {
+        let mut text = String::from("OFF\n6 1 0\n");
+        for [x, y] in l {
+            text += &format!("{x} {y} 0\n");
+        }
+        text += "6";
+        for k in 0..6 {
+            text += &format!(" {}", (start + k) % 6);
+        }
+        text += "\n";
+        let (soup, report) =
+            io::from_bytes_with(Format::Off, text.as_bytes(), &ReadOptions::default()).expect("L");
+        assert_eq!(report.ear_clipped_faces, 1);
+        assert_eq!(soup.triangles.len(), 4, "an n-gon has n - 2 triangles");
+        let areas: Vec<f64> = soup
+            .triangles
+            .iter()
+            .map(|&t| doubled_area_xy(&soup.positions, t))
+            .collect();
+        assert!(
+            areas.iter().all(|&a| a > 0.0),
+            "start {start}: every triangle counter-clockwise: {areas:?}"
+        );
+        assert_eq!(areas.iter().sum::<f64>(), 2.0 * area, "start {start}");
+        // And it is a valid disk.
+        Mesh::from_triangles(soup.positions, &soup.triangles).expect("a disk");
+        assert!(matches!(
+            parse_err_strict(Format::Off, &text),
+            IoError::Polygon {
+                defect: PolygonDefect::NonConvex | PolygonDefect::Degenerate,
+                ..
+            }
+        ));
+    }
+    // The same L on the tilted plane z = x + 2y: the area scales by |(−1, −2, 1)| = √6.
+    let mut text = String::from("OFF\n6 1 0\n");
+    for [x, y] in l {
+        text += &format!("{x} {y} {}\n", x + 2 * y);
+    }
+    text += "6 0 1 2 3 4 5\n";
+    let soup = io::from_bytes(Format::Off, text.as_bytes()).expect("tilted L");
+    let sum: f64 = soup
+        .triangles
+        .iter()
+        .map(|t| {
+            let [a, b, c] = t.map(|i| soup.positions[i as usize]);
+            let (u, v) = (
+                [b[0] - a[0], b[1] - a[1], b[2] - a[2]],
+                [c[0] - a[0], c[1] - a[1], c[2] - a[2]],
+            );
+            let n = [
+                u[1] * v[2] - u[2] * v[1],
+                u[2] * v[0] - u[0] * v[2],
+                u[0] * v[1] - u[1] * v[0],
+            ];
+            0.5 * (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt()
+        })
+        .sum();
+    let want = area * 6f64.sqrt();
+    assert!((sum - want).abs() <= 4.0 * f64::EPSILON * want, "{sum} vs {want}");
+}
+
+#[test]
+fn convex_planar_polygons_keep_their_fan() {
+    // A regular-ish convex pentagon on z = x + 2y and a square: the fan from corner 0,
+    // exactly as before ear clipping existed.
+    let text = "OFF\n9 2 0\n0 0 0\n2 0 2\n3 1 5\n1 3 7\n-1 1 1\n5 5 0\n6 5 0\n6 6 0\n5 6 0\n\
+                5 0 1 2 3 4\n4 5 6 7 8\n";
+    let (soup, report) =
+        io::from_bytes_with(Format::Off, text.as_bytes(), &ReadOptions::default()).expect("read");
+    assert_eq!(report.ear_clipped_faces, 0);
+    assert_eq!(
+        soup.triangles,
+        vec![[0, 1, 2], [0, 2, 3], [0, 3, 4], [5, 6, 7], [5, 7, 8]]
+    );
+}
+
+#[test]
+fn non_planar_quad_torus_reads_as_a_closed_genus_one_surface() {
+    // A torus of n × m quads whose meridians twist by a quarter step per ring, so no quad
+    // is planar even in exact arithmetic.
+    let (n, m) = (12usize, 8usize);
+    let mut text = String::new();
+    for i in 0..n {
+        for j in 0..m {
+            let u = std::f64::consts::TAU * i as f64 / n as f64;
+            let v = std::f64::consts::TAU * (j as f64 + 0.25 * i as f64) / m as f64;
+            let r = 2.0 + v.cos();
+            text += &format!("v {} {} {}\n", r * u.cos(), r * u.sin(), v.sin());
+        }
+    }
+    let id = |i: usize, j: usize| (i % n) * m + (j % m) + 1;
+    for i in 0..n {
+        for j in 0..m {
+            // The seam ring i = n − 1 → 0 twists by n/4 whole steps: shift j to match.
+            let shift = if i + 1 == n { n / 4 } else { 0 };
+            text += &format!(
+                "f {} {} {} {}\n",
+                id(i, j),
+                id(i + 1, j + shift),
+                id(i + 1, j + 1 + shift),
+                id(i, j + 1)
+            );
+        }
+    }
+    assert!(matches!(
+        parse_err_strict(Format::Obj, &text),
+        IoError::Polygon {
+            face: 0,
+            defect: PolygonDefect::NonPlanar,
+            ..
+        }
+    ));
+    let (soup, report) =
+        io::from_bytes_with(Format::Obj, text.as_bytes(), &ReadOptions::default()).expect("torus");
+    assert_eq!(report.ear_clipped_faces, n * m);
+    let mesh = Mesh::from_triangles(soup.positions, &soup.triangles).expect("a closed manifold");
+    // Closed form: V = nm, E = 3nm, F = 2nm, so χ = 0 and the genus is 1.
+    let t = &mesh.topology;
+    assert_eq!(
+        (t.vertex_count(), t.edge_count(), t.face_count()),
+        (n * m, 3 * n * m, 2 * n * m)
+    );
+    assert!(t.boundary_loops().is_empty());
+}
+
+#[test]
+fn bow_tie_polygon_is_refused_in_every_projection() {
+    // A planar bow-tie on z = x + 2y (no axis projection flattens it: all three cross).
+    let text = "OFF\n5 2 0\n0 0 0\n1 1 3\n1 0 1\n0 1 2\n5 5 5\n3 0 2 4\n4 0 1 2 3\n";
+    match parse_err(Format::Off, text) {
+        IoError::NotSimplePolygon {
+            face: 1,
+            at: Location::Line(9),
+            corners: 4,
+        } => {}
+        other => panic!("expected a not-simple polygon error, got {other}"),
     }
 }
 
@@ -1190,4 +1382,307 @@ fn off_face_lines_beyond_the_header_count_are_refused() {
     let soup = io::from_bytes(Format::Off, format!("{tet}\n  \n# end\n").as_bytes())
         .expect("trailing blank lines and comments");
     assert_eq!(soup.triangles.len(), 4);
+}
+
+/// Runs the `shapespace` binary; panics only if it cannot be started.
+fn shapespace(args: &[&std::ffi::OsStr]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_shapespace"))
+        .args(args)
+        .output()
+        .expect("run shapespace")
+}
+
+/// Runs `shapespace` with `args` and demands exit code 0; returns stdout and stderr.
+#[track_caller]
+fn shapespace_ok(args: &[&std::ffi::OsStr]) -> (String, String) {
+    let out = shapespace(args);
+    let (stdout, stderr) = (
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    );
+    assert_eq!(out.status.code(), Some(0), "{args:?}: {stderr}");
+    (stdout, stderr)
+}
+
+/// The number of triangles an OFF file's polygon faces make (`Σ (n − 2)`), counted from
+/// its text independently of the reader.
+fn off_triangle_count(path: &Path) -> usize {
+    let text = std::fs::read_to_string(path).expect("read OFF");
+    let mut lines = text
+        .lines()
+        .filter(|l| !l.trim().is_empty() && !l.starts_with('#'));
+    assert_eq!(lines.next(), Some("OFF"));
+    let counts: Vec<usize> = lines
+        .next()
+        .expect("counts")
+        .split_whitespace()
+        .map(|t| t.parse().expect("count"))
+        .collect();
+    let faces: Vec<usize> = lines
+        .skip(counts[0])
+        .map(|l| {
+            l.split_whitespace()
+                .next()
+                .expect("corner count")
+                .parse::<usize>()
+                .expect("n")
+        })
+        .collect();
+    assert_eq!(faces.len(), counts[1]);
+    faces.iter().map(|n| n - 2).sum()
+}
+
+/// The vertex count in an OFF header.
+fn off_vertex_count(path: &Path) -> usize {
+    let text = std::fs::read_to_string(path).expect("read OFF");
+    let line = text.lines().nth(1).expect("counts");
+    line.split_whitespace().next().expect("V").parse().expect("V")
+}
+
+#[test]
+fn info_reads_what_overlay_writes_on_the_sphere_and_in_the_plane() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let p = |name: &str| dir.path().join(name);
+    for (domain, n1, n2) in [("sphere", "40", "50"), ("plane", "40", "50")] {
+        let (a, b, o) = (
+            p(&format!("{domain}-a.off")),
+            p(&format!("{domain}-b.off")),
+            p(&format!("{domain}-o.off")),
+        );
+        shapespace_ok(&[
+            "gen".as_ref(),
+            domain.as_ref(),
+            n1.as_ref(),
+            "1".as_ref(),
+            "-o".as_ref(),
+            a.as_os_str(),
+        ]);
+        shapespace_ok(&[
+            "gen".as_ref(),
+            domain.as_ref(),
+            n2.as_ref(),
+            "2".as_ref(),
+            "-o".as_ref(),
+            b.as_os_str(),
+        ]);
+        let (stats, _) = shapespace_ok(&[
+            "overlay".as_ref(),
+            "--domain".as_ref(),
+            domain.as_ref(),
+            a.as_os_str(),
+            b.as_os_str(),
+            "-o".as_ref(),
+            o.as_os_str(),
+            "--stats".as_ref(),
+        ]);
+        let stats: serde_json::Value = serde_json::from_str(&stats).expect("stats JSON");
+        let (json, warning) = shapespace_ok(&["info".as_ref(), o.as_os_str(), "--json".as_ref()]);
+        let info: serde_json::Value = serde_json::from_str(&json).expect("info JSON");
+        // Independent sources: the overlay's own counts and the file's face lines.
+        assert_eq!(info["vertices"], stats["vertices"], "{domain}");
+        assert_eq!(
+            info["faces"].as_u64(),
+            Some(off_triangle_count(&o) as u64),
+            "{domain}"
+        );
+        assert_eq!(info["manifold"], true, "{domain}");
+        assert_eq!(info["genus"], 0, "{domain}");
+        assert_eq!(info["components"], 1, "{domain}");
+        // The sphere's overlay is closed; the square's is a disk.
+        let closed = domain == "sphere";
+        assert_eq!(info["closed"], closed, "{domain}");
+        assert_eq!(info["boundary_loops"], u64::from(!closed), "{domain}");
+        let clipped = info["ear_clipped_faces"].as_u64().expect("ear_clipped_faces");
+        assert!(
+            clipped > 0,
+            "{domain}: polygon faces that are not convex and planar"
+        );
+        assert!(warning.contains(&format!("{clipped} polygon faces")), "{warning}");
+        // --strict-faces gives the old refusal: exit 2, one line.
+        let strict = shapespace(&["info".as_ref(), o.as_os_str(), "--strict-faces".as_ref()]);
+        assert_eq!(strict.status.code(), Some(2), "{domain}");
+        assert!(strict.stdout.is_empty());
+        assert_eq!(String::from_utf8_lossy(&strict.stderr).lines().count(), 1);
+    }
+}
+
+/// The OFF file at `from` with one more vertex, used by no face, inserted as vertex `k`
+/// at `position` (later vertices and the faces' indices shift up by one).
+fn with_isolated_vertex(from: &Path, to: &Path, k: usize, position: &str) {
+    let text = std::fs::read_to_string(from).expect("read OFF");
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some("OFF"));
+    let counts: Vec<usize> = lines
+        .next()
+        .expect("counts")
+        .split_whitespace()
+        .map(|t| t.parse().expect("count"))
+        .collect();
+    let mut out = format!("OFF\n{} {} 0\n", counts[0] + 1, counts[1]);
+    let body: Vec<&str> = lines.collect();
+    for (i, line) in body[..counts[0]].iter().enumerate() {
+        if i == k {
+            out += position;
+            out += "\n";
+        }
+        out += line;
+        out += "\n";
+    }
+    for line in &body[counts[0]..counts[0] + counts[1]] {
+        let mut toks = line.split_whitespace();
+        out += toks.next().expect("n");
+        for t in toks {
+            let i: usize = t.parse().expect("index");
+            out += &format!(" {}", if i >= k { i + 1 } else { i });
+        }
+        out += "\n";
+    }
+    std::fs::write(to, out).expect("write OFF");
+}
+
+#[test]
+fn isolated_vertex_no_longer_blocks_param_and_keeps_the_input_numbering() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let p = |name: &str| dir.path().join(name);
+    let (clean, isolated) = (p("clean.off"), p("isolated.off"));
+    shapespace_ok(&[
+        "gen".as_ref(),
+        "plane".as_ref(),
+        "30".as_ref(),
+        "3".as_ref(),
+        "-o".as_ref(),
+        clean.as_os_str(),
+    ]);
+    let k = 5;
+    with_isolated_vertex(&clean, &isolated, k, "0.25 7 -3");
+    for method in ["tutte", "mean-value"] {
+        let (e_clean, e_isolated) = (
+            p(&format!("{method}-clean.off")),
+            p(&format!("{method}-isolated.off")),
+        );
+        shapespace_ok(&[
+            "param".as_ref(),
+            "--domain".as_ref(),
+            "disk".as_ref(),
+            "--method".as_ref(),
+            method.as_ref(),
+            clean.as_os_str(),
+            "-o".as_ref(),
+            e_clean.as_os_str(),
+        ]);
+        let (_, warning) = shapespace_ok(&[
+            "param".as_ref(),
+            "--domain".as_ref(),
+            "disk".as_ref(),
+            "--method".as_ref(),
+            method.as_ref(),
+            isolated.as_os_str(),
+            "-o".as_ref(),
+            e_isolated.as_os_str(),
+        ]);
+        assert!(
+            warning.contains("dropped 1 vertex that no face uses (0-based 5)"),
+            "{warning}"
+        );
+        // The output has the input's numbering: vertex k at the origin, and the clean
+        // input's embedding, byte for byte, once vertex k is taken out again.
+        assert_eq!(off_vertex_count(&e_isolated), off_vertex_count(&clean) + 1);
+        let back = p(&format!("{method}-back.off"));
+        let text = std::fs::read_to_string(&e_isolated).expect("read");
+        let origin: Vec<f64> = text
+            .lines()
+            .nth(2 + k)
+            .expect("vertex line")
+            .split_whitespace()
+            .map(|t| t.parse().expect("coordinate"))
+            .collect();
+        assert_eq!(origin, [0.0; 3], "vertex {k} is written at the origin");
+        let mut lines: Vec<&str> = text.lines().collect();
+        lines.remove(2 + k);
+        let nv = off_vertex_count(&clean);
+        let mut rebuilt = String::new();
+        for (i, line) in lines.iter().enumerate() {
+            if i == 1 {
+                let mut counts = line.split_whitespace();
+                let _ = counts.next();
+                rebuilt += &format!("{nv} {}", counts.collect::<Vec<_>>().join(" "));
+            } else if i >= 2 + nv {
+                let mut toks = line.split_whitespace();
+                rebuilt += toks.next().expect("n");
+                for t in toks {
+                    let i: usize = t.parse().expect("index");
+                    rebuilt += &format!(" {}", if i > k { i - 1 } else { i });
+                }
+            } else {
+                rebuilt += line;
+            }
+            rebuilt += "\n";
+        }
+        std::fs::write(&back, &rebuilt).expect("write");
+        assert_eq!(
+            rebuilt,
+            std::fs::read_to_string(&e_clean).expect("read"),
+            "{method}"
+        );
+        // And check-embedding, which drops the unused vertex too, decides it exactly.
+        let (verdict, _) = shapespace_ok(&[
+            "check-embedding".as_ref(),
+            "--domain".as_ref(),
+            "disk".as_ref(),
+            e_isolated.as_os_str(),
+        ]);
+        assert_eq!(verdict.trim(), "valid embedding");
+    }
+}
+
+#[test]
+fn isolated_vertex_no_longer_blocks_overlay() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let p = |name: &str| dir.path().join(name);
+    for domain in ["plane", "sphere"] {
+        let (a, b, a_iso) = (
+            p(&format!("{domain}-a.off")),
+            p(&format!("{domain}-b.off")),
+            p(&format!("{domain}-ai.off")),
+        );
+        shapespace_ok(&[
+            "gen".as_ref(),
+            domain.as_ref(),
+            "25".as_ref(),
+            "4".as_ref(),
+            "-o".as_ref(),
+            a.as_os_str(),
+        ]);
+        shapespace_ok(&[
+            "gen".as_ref(),
+            domain.as_ref(),
+            "35".as_ref(),
+            "5".as_ref(),
+            "-o".as_ref(),
+            b.as_os_str(),
+        ]);
+        // An unused vertex first, and one inside the domain (where it would matter if used).
+        with_isolated_vertex(&a, &a_iso, 0, "0.5 0.5 0");
+        let (o_clean, o_iso) = (p(&format!("{domain}-o.off")), p(&format!("{domain}-oi.off")));
+        let run = |a: &Path, o: &Path| {
+            shapespace_ok(&[
+                "overlay".as_ref(),
+                "--domain".as_ref(),
+                domain.as_ref(),
+                a.as_os_str(),
+                b.as_os_str(),
+                "-o".as_ref(),
+                o.as_os_str(),
+            ])
+        };
+        run(&a, &o_clean);
+        let (_, warning) = run(&a_iso, &o_iso);
+        assert!(warning.contains("dropped 1 vertex"), "{warning}");
+        // The overlay numbers its own vertices: the same file as without the unused vertex.
+        assert_eq!(
+            std::fs::read(&o_iso).expect("read"),
+            std::fs::read(&o_clean).expect("read"),
+            "{domain}"
+        );
+    }
 }

@@ -25,7 +25,7 @@ use std::time::Instant;
 
 use crate::align::{align_refining, parse_features, AlignError, AlignOptions, AlignReport, Split};
 use crate::cli::CliError;
-use crate::mesh::io::{load, save, write_off};
+use crate::mesh::io::{save, write_off};
 use crate::mesh::Mesh;
 
 /// Arguments of `shapespace align`.
@@ -61,6 +61,9 @@ pub struct AlignArgs {
     /// Print one JSON line of statistics.
     #[arg(long)]
     pub stats: bool,
+    /// How the mesh files are read.
+    #[command(flatten)]
+    pub read: crate::cli::ReadArgs,
 }
 
 #[derive(serde::Serialize)]
@@ -79,8 +82,8 @@ struct Stats {
 /// See the module doc for the exit codes.
 pub fn run(args: &AlignArgs) -> Result<(), CliError> {
     let t0 = Instant::now();
-    let a = load(&args.a).map_err(CliError::input)?;
-    let b = load(&args.b).map_err(CliError::input)?;
+    let a = args.read.load(&args.a)?;
+    let b = args.read.load(&args.b)?;
     let text = std::fs::read_to_string(&args.features)
         .map_err(|e| CliError::input(format!("{}: {e}", args.features.display())))?;
     let pairs = parse_features(&text, a.topology.vertex_count(), b.topology.vertex_count())
@@ -106,7 +109,7 @@ pub fn run(args: &AlignArgs) -> Result<(), CliError> {
     // B's 3-D mesh, read before the work so that a mismatch fails early.
     let b_mesh = match &args.refine {
         Some(path) => {
-            let mesh = load(path).map_err(CliError::input)?;
+            let mesh = args.read.load(path)?;
             let same = mesh.topology.vertex_count() == b.topology.vertex_count()
                 && mesh.topology.triangles() == b.topology.triangles();
             if !same {

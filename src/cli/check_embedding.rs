@@ -8,8 +8,7 @@
 use std::path::PathBuf;
 
 use crate::cli::param::Domain;
-use crate::cli::CliError;
-use crate::mesh::io::load;
+use crate::cli::{CliError, ReadArgs};
 use crate::param::{check_disk, check_sphere};
 
 /// Arguments of `shapespace check-embedding`.
@@ -19,7 +18,12 @@ pub struct CheckEmbeddingArgs {
     #[arg(long, value_enum)]
     pub domain: Domain,
     /// Embedding file: positions (u, v, 0) for the disk, directions for the sphere.
+    /// Vertices no face uses are dropped with a warning (`param` writes them, so that its
+    /// output keeps the input's numbering).
     pub embedding: PathBuf,
+    /// How the file is read.
+    #[command(flatten)]
+    pub read: ReadArgs,
 }
 
 /// Runs `shapespace check-embedding`.
@@ -27,13 +31,23 @@ pub struct CheckEmbeddingArgs {
 /// # Errors
 /// [`CliError::negative`] with the defect; [`CliError::input`] for bad input.
 pub fn run(args: &CheckEmbeddingArgs) -> Result<(), CliError> {
-    let mesh = load(&args.embedding).map_err(CliError::input)?;
+    let loaded = args.read.load_dropping_unreferenced(&args.embedding)?;
+    let mesh = loaded.mesh;
+    // Name vertices as the file numbers them.
+    let file_vertex = |v: usize| {
+        loaded
+            .remap
+            .as_ref()
+            .and_then(|r| r.input_index(v))
+            .map_or(v, |k| k as usize)
+    };
     let name = args.embedding.display();
     let verdict = match args.domain {
         Domain::Disk => {
             if let Some((v, p)) = mesh.positions.iter().find(|(_, p)| p[2] != 0.0) {
                 return Err(CliError::input(format!(
-                    "{name}: vertex {v} has z = {:?}; a disk embedding has z = 0",
+                    "{name}: vertex {} has z = {:?}; a disk embedding has z = 0",
+                    file_vertex(v.index()),
                     p[2]
                 )));
             }

@@ -10,9 +10,9 @@
 use std::io::Write;
 use std::path::PathBuf;
 
-use crate::cli::CliError;
+use crate::cli::{CliError, ReadArgs};
 use crate::mesh::geometry::check_finite;
-use crate::mesh::io::read_soup;
+use crate::mesh::io::ReadReport;
 use crate::mesh::MeshInfo;
 
 /// Arguments of `shapespace info`.
@@ -22,9 +22,21 @@ pub struct InfoArgs {
     pub mesh: PathBuf,
     /// Print one line of JSON with exactly the keys vertices, edges, faces,
     /// boundary_loops, components, genus, closed, manifold (boundary_loops and genus are
-    /// null for a non-manifold mesh).
+    /// null for a non-manifold mesh), ear_clipped_faces (polygon faces not convex and
+    /// planar, triangulated by ear clipping; the counts are of the triangles).
     #[arg(long)]
     pub json: bool,
+    /// How the mesh is read.
+    #[command(flatten)]
+    pub read: ReadArgs,
+}
+
+/// The JSON line of `info`: the counts, then what reading did.
+#[derive(serde::Serialize)]
+struct InfoJson<'a> {
+    #[serde(flatten)]
+    info: &'a MeshInfo,
+    ear_clipped_faces: usize,
 }
 
 /// Runs `shapespace info`.
@@ -33,8 +45,17 @@ pub struct InfoArgs {
 /// [`CliError::input`] (`<path>: <reason>`) when the file cannot be read or parsed or has
 /// a non-finite coordinate, or when standard output cannot be written.
 pub fn run(args: &InfoArgs) -> Result<(), CliError> {
-    let info = mesh_info(&args.mesh)?;
-    let text = if args.json { json(&info)? } else { human(&info) };
+    let (info, report) = mesh_info_with(&args.mesh, &args.read)?;
+    let text = if args.json {
+        serde_json::to_string(&InfoJson {
+            info: &info,
+            ear_clipped_faces: report.ear_clipped_faces,
+        })
+        .map(|s| s + "\n")
+        .map_err(|e| CliError::input(format!("cannot format JSON: {e}")))?
+    } else {
+        human(&info)
+    };
     print_stdout(&text)
 }
 
@@ -43,7 +64,15 @@ pub fn run(args: &InfoArgs) -> Result<(), CliError> {
 /// # Errors
 /// [`CliError::input`] naming the path, as for [`run`].
 pub fn mesh_info(path: &std::path::Path) -> Result<MeshInfo, CliError> {
-    let soup = read_soup(path).map_err(CliError::input)?;
+    mesh_info_with(path, &ReadArgs::default()).map(|(info, _)| info)
+}
+
+/// Reads `path` as `read` says and counts it; also what reading did.
+///
+/// # Errors
+/// [`CliError::input`] naming the path, as for [`run`].
+pub fn mesh_info_with(path: &std::path::Path, read: &ReadArgs) -> Result<(MeshInfo, ReadReport), CliError> {
+    let (soup, report) = read.read_soup(path)?;
     let fail = |reason: String| CliError::input(format!("{}: {reason}", path.display()));
     check_finite(&soup.positions).map_err(|e| fail(e.to_string()))?;
     // A corner naming a vertex the file does not have is a broken file, not a
@@ -59,7 +88,7 @@ pub fn mesh_info(path: &std::path::Path) -> Result<MeshInfo, CliError> {
             "triangle {t} refers to vertex {index}, but the file has only {n} vertices"
         )));
     }
-    Ok(MeshInfo::from_triangles(n, &soup.triangles))
+    Ok((MeshInfo::from_triangles(n, &soup.triangles), report))
 }
 
 /// One JSON line (with a trailing newline); keys in [`MeshInfo`]'s field order.

@@ -49,6 +49,103 @@ impl CliError {
     }
 }
 
+/// How the subcommands that read meshes read them: one set of flags for all.
+#[derive(Clone, Copy, Debug, Default, clap::Args)]
+pub struct ReadArgs {
+    /// Refuse polygon faces that are not convex and planar, instead of triangulating them
+    /// by exact ear clipping (the count of such faces is reported on stderr).
+    #[arg(long)]
+    pub strict_faces: bool,
+}
+
+impl ReadArgs {
+    /// The library's reading options for these flags.
+    pub fn options(&self) -> crate::mesh::io::ReadOptions {
+        crate::mesh::io::ReadOptions {
+            faces: if self.strict_faces {
+                crate::mesh::io::FacePolicy::Strict
+            } else {
+                crate::mesh::io::FacePolicy::Triangulate
+            },
+            drop_unreferenced_vertices: false,
+        }
+    }
+
+    /// Reads `path` as a soup, warning on stderr about ear-clipped faces.
+    ///
+    /// # Errors
+    /// [`CliError::input`] naming the path.
+    pub fn read_soup(
+        &self,
+        path: &std::path::Path,
+    ) -> Result<(crate::mesh::io::Soup, crate::mesh::io::ReadReport), CliError> {
+        let (soup, report) =
+            crate::mesh::io::read_soup_with(path, &self.options()).map_err(CliError::input)?;
+        warn_ear_clipped(path, &report);
+        Ok((soup, report))
+    }
+
+    /// Reads and validates the mesh at `path`, warning on stderr about ear-clipped faces.
+    /// Unreferenced vertices are refused (the mesh is not a manifold), for subcommands
+    /// whose outputs are numbered like the input's vertices.
+    ///
+    /// # Errors
+    /// [`CliError::input`] naming the path.
+    pub fn load(&self, path: &std::path::Path) -> Result<crate::mesh::Mesh, CliError> {
+        let loaded = crate::mesh::io::load_with(path, &self.options()).map_err(CliError::input)?;
+        warn_ear_clipped(path, &loaded.report);
+        Ok(loaded.mesh)
+    }
+
+    /// As [`ReadArgs::load`], but vertices no face uses are dropped with a warning; the
+    /// returned map leads back to the file's numbering.
+    ///
+    /// # Errors
+    /// [`CliError::input`] naming the path.
+    pub fn load_dropping_unreferenced(
+        &self,
+        path: &std::path::Path,
+    ) -> Result<crate::mesh::io::Loaded, CliError> {
+        let options = crate::mesh::io::ReadOptions {
+            drop_unreferenced_vertices: true,
+            ..self.options()
+        };
+        let loaded = crate::mesh::io::load_with(path, &options).map_err(CliError::input)?;
+        warn_ear_clipped(path, &loaded.report);
+        if let Some(remap) = &loaded.remap {
+            warn_dropped(path, remap);
+        }
+        Ok(loaded)
+    }
+}
+
+/// One stderr line when reading ear-clipped polygon faces.
+fn warn_ear_clipped(path: &std::path::Path, report: &crate::mesh::io::ReadReport) {
+    let n = report.ear_clipped_faces;
+    if n > 0 {
+        eprintln!(
+            "shapespace: warning: {}: {n} polygon face{} not convex and planar, triangulated by ear \
+             clipping (--strict-faces refuses them)",
+            path.display(),
+            if n == 1 { " is" } else { "s are" }
+        );
+    }
+}
+
+/// One stderr line naming (the first few of) the dropped unreferenced vertices.
+pub(crate) fn warn_dropped(path: &std::path::Path, remap: &crate::mesh::io::VertexRemap) {
+    let dropped = remap.dropped();
+    let shown: Vec<String> = dropped.iter().take(5).map(u32::to_string).collect();
+    let more = if dropped.len() > shown.len() { ", …" } else { "" };
+    eprintln!(
+        "shapespace: warning: {}: dropped {} {} that no face uses (0-based {}{more})",
+        path.display(),
+        dropped.len(),
+        if dropped.len() == 1 { "vertex" } else { "vertices" },
+        shown.join(", ")
+    );
+}
+
 /// shapespace: exact map overlay, parameterization and morphing of triangle meshes.
 #[derive(Debug, Parser)]
 #[command(name = "shapespace", version, about)]

@@ -19,7 +19,6 @@ use std::time::Instant;
 use crate::align::{parse_features, AlignError};
 use crate::cli::info::print_stdout;
 use crate::cli::CliError;
-use crate::mesh::io::load;
 use crate::morph::output::{write_dir, OutputOptions};
 use crate::morph::{domain_of, morph, Correspondence, Input, MorphError, MorphOptions, Stage};
 use crate::param::sphere::SphereMethod;
@@ -62,6 +61,9 @@ pub struct MorphArgs {
     /// Print the statistics as one JSON line instead of the summary.
     #[arg(long)]
     pub json: bool,
+    /// How the mesh files are read.
+    #[command(flatten)]
+    pub read: crate::cli::ReadArgs,
 }
 
 fn kind_of(name: &str) -> PathKind {
@@ -194,8 +196,8 @@ pub fn run(args: &MorphArgs) -> Result<(), CliError> {
             args.output.display()
         )));
     }
-    let a = load(&args.a).map_err(CliError::input)?;
-    let b = load(&args.b).map_err(CliError::input)?;
+    let a = args.read.load(&args.a)?;
+    let b = args.read.load(&args.b)?;
     // Everything a user can get wrong is checked before the first progress line, so a bad
     // input gives exactly one line on stderr.
     domain_of(&a, &b).map_err(CliError::input)?;

@@ -22,7 +22,7 @@ use std::path::PathBuf;
 use crate::cli::info::print_stdout;
 use crate::cli::CliError;
 use crate::kernel::Sign;
-use crate::mesh::io::{load, save, Format, LoadError};
+use crate::mesh::io::{save, Format, LoadError};
 use crate::mesh::{Facing, Mesh};
 
 /// Arguments of `shapespace orient`.
@@ -39,6 +39,9 @@ pub struct OrientArgs {
     /// Print one line of JSON instead of the per-component lines.
     #[arg(long)]
     pub json: bool,
+    /// How the mesh files are read.
+    #[command(flatten)]
+    pub read: crate::cli::ReadArgs,
 }
 
 #[derive(serde::Serialize)]
@@ -62,7 +65,7 @@ pub fn run(args: &OrientArgs) -> Result<(), CliError> {
     // stores positions as f32, and this command keeps them bit for bit.)
     Format::from_path(&args.output)
         .map_err(|e| CliError::input(format!("{}: {e}", args.output.display())))?;
-    let mesh = load(&args.mesh).map_err(CliError::input)?;
+    let mesh = args.read.load(&args.mesh)?;
     let fail = |source| {
         CliError::input(LoadError::Mesh {
             path: args.mesh.clone(),

@@ -4,8 +4,8 @@
 use std::io::Write;
 use std::path::PathBuf;
 
-use crate::cli::CliError;
-use crate::mesh::io::{load, write_off};
+use crate::cli::{CliError, ReadArgs};
+use crate::mesh::io::write_off;
 use crate::overlay::{overlay_plane, overlay_sphere};
 
 /// The domain both inputs are embedded in.
@@ -39,6 +39,10 @@ pub struct OverlayArgs {
     /// plane), crossings, exact_fallbacks, seconds (overlay only, no I/O).
     #[arg(long)]
     pub stats: bool,
+    /// How the inputs are read (vertices no face uses are dropped with a warning: the
+    /// overlay numbers its own vertices).
+    #[command(flatten)]
+    pub read: ReadArgs,
 }
 
 /// Runs `shapespace overlay`.
@@ -48,9 +52,12 @@ pub struct OverlayArgs {
 /// embeddings in the domain; also when an output cannot be written.
 pub fn run(args: &OverlayArgs) -> Result<(), CliError> {
     // The two files are independent: read them on both cores.
-    let (a, b) = rayon::join(|| load(&args.a), || load(&args.b));
-    let a = a.map_err(CliError::input)?;
-    let b = b.map_err(CliError::input)?;
+    let read = &args.read;
+    let (a, b) = rayon::join(
+        || read.load_dropping_unreferenced(&args.a),
+        || read.load_dropping_unreferenced(&args.b),
+    );
+    let (a, b) = (a?.mesh, b?.mesh);
     let result = match args.domain {
         OverlayDomain::Plane => overlay_plane(&a, &b),
         OverlayDomain::Sphere => overlay_sphere(&a, &b),

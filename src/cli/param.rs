@@ -16,9 +16,11 @@ use std::path::PathBuf;
 use std::sync::{Mutex, OnceLock};
 use std::time::Instant;
 
-use crate::cli::CliError;
+use crate::cli::{warn_dropped, CliError, ReadArgs};
 use crate::kernel::Point3;
-use crate::mesh::io::{read_soup, write_off, write_off_with_faces, LoadError, OffFaces, Soup};
+use crate::mesh::io::{
+    write_off, write_off_in_input_numbering, write_off_with_faces, LoadError, OffFaces, Soup,
+};
 use crate::mesh::Mesh;
 use crate::param::disk::{parameterize_disk_ordered, vertex_ordering, VertexOrdering};
 use crate::param::distortion::{disk_distortion, Summary};
@@ -94,6 +96,10 @@ pub struct ParamArgs {
     /// Print one JSON line of statistics.
     #[arg(long)]
     pub stats: bool,
+    /// How the mesh is read. Vertices no face uses are dropped with a warning and written
+    /// at the origin, so that vertex `i` of the output is vertex `i` of the input.
+    #[command(flatten)]
+    pub read: ReadArgs,
 }
 
 #[derive(serde::Serialize)]
@@ -124,7 +130,14 @@ struct Stats {
 /// to fail.
 pub fn run(args: &ParamArgs) -> Result<(), CliError> {
     let t0 = Instant::now();
-    let Soup { positions, triangles } = read_soup(&args.mesh).map_err(CliError::input)?;
+    let (mut soup, _) = args.read.read_soup(&args.mesh)?;
+    // Unreferenced vertices would make the mesh not a manifold: drop them, and write the
+    // output in the input's numbering.
+    let remap = soup.drop_unreferenced_vertices();
+    if let Some(remap) = &remap {
+        warn_dropped(&args.mesh, remap);
+    }
+    let Soup { positions, triangles } = soup;
     let read_seconds = t0.elapsed().as_secs_f64();
     // The disk's fill-reducing ordering needs only the triangles: it is computed on another
     // thread while the topology is built and the rows of the system are assembled, and
@@ -271,9 +284,12 @@ pub fn run(args: &ParamArgs) -> Result<(), CliError> {
         // Measure the distortion (only for --stats) while the output is written.
         let t = Instant::now();
         let (written, [area, area_log, angle]) = rayon::join(
-            || match faces_early.get() {
-                Some(faces) => write_off_with_faces(&args.output, faces, &out),
-                None => write_off(&args.output, &mesh.topology, &out),
+            || match (&remap, faces_early.get()) {
+                (Some(remap), _) => {
+                    write_off_in_input_numbering(&args.output, &mesh.topology, &out, remap, [0.0; 3])
+                }
+                (None, Some(faces)) => write_off_with_faces(&args.output, faces, &out),
+                (None, None) => write_off(&args.output, &mesh.topology, &out),
             },
             || {
                 if args.stats {

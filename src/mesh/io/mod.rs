@@ -24,20 +24,28 @@
 //! known each such polygon is checked with the exact kernel (planarity by
 //! [`orient3d`](crate::kernel::space::orient3d), convexity by
 //! [`orient2d`](crate::kernel::plane::orient2d) on an axis projection chosen so that the
-//! polygon's plane projects bijectively); any other polygon is refused with
-//! [`IoError::Polygon`], naming the face and its line.
+//! polygon's plane projects bijectively). Any other polygon (a non-planar quad, a
+//! non-convex face) is triangulated by exact ear clipping in the first axis projection
+//! where it is simple, the one dropping the largest component of its Newell normal
+//! first; its triangles take the places of its fan, and [`ReadReport::ear_clipped_faces`]
+//! counts such faces. A polygon simple in no axis projection (a bow-tie) is refused with
+//! [`IoError::NotSimplePolygon`]; with [`FacePolicy::Strict`] every polygon that is not
+//! convex and planar is refused with [`IoError::Polygon`]. Both name the face and its
+//! line.
 //!
 //! # Writing
 //! Writers go through a temporary file in the target's directory that is renamed over the
 //! target only after everything was written, so a failed write never leaves a
 //! partial file behind (see [`mod@write`]).
 
+mod ear_clip;
 pub mod gltf;
 mod lex;
 pub mod obj;
 pub mod off;
 pub mod ply;
 mod polygon;
+mod unreferenced;
 pub mod write;
 
 use crate::kernel::Point3;
@@ -49,8 +57,12 @@ use std::path::{Path, PathBuf};
 pub use gltf::{
     write_gltf, write_gltf_instances, write_gltf_with, GltfInstance, GltfMesh, Interpolation, WeightAnimation,
 };
-pub use polygon::PolygonDefect;
-pub use write::{save, write_obj, write_off, write_off_with_faces, write_ply, OffFaces, WriteError};
+pub use polygon::{FacePolicy, PolygonDefect};
+pub use unreferenced::VertexRemap;
+pub use write::{
+    save, write_obj, write_off, write_off_in_input_numbering, write_off_with_faces, write_ply, OffFaces,
+    WriteError,
+};
 
 /// Positions and triangles as read from a file, before topological validation.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -59,10 +71,30 @@ pub struct Soup {
     /// infinities included; [`Mesh::from_triangles`] rejects them).
     pub positions: Vec<Point3>,
     /// Triangles with 0-based vertex indices (not checked against `positions`). A
-    /// polygon of `n` corners `c0 … c(n−1)` becomes the `n − 2` triangles
-    /// `(c0, ci, ci+1)`, in place of the polygon in file order. (So when a file has
+    /// polygon of `n` corners `c0 … c(n−1)` becomes `n − 2` triangles in place of the
+    /// polygon in file order: the fan `(c0, ci, ci+1)` when it is convex and planar, else
+    /// its ear clipping (see the module doc). (So when a file has
     /// polygons, a [`MeshError`] from the mesh builder counts triangles, not file faces.)
     pub triangles: Vec<[u32; 3]>,
+}
+
+/// How to read a mesh file: the choices a caller has beyond the format.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct ReadOptions {
+    /// What to do with polygon faces that are not convex and planar.
+    pub faces: FacePolicy,
+    /// [`load_with`] only: drop vertices that no face uses (see [`VertexRemap`]) instead
+    /// of refusing the mesh as not a manifold. Soups always keep every vertex.
+    pub drop_unreferenced_vertices: bool,
+}
+
+/// What reading did to the file's faces besides parsing them, for callers that tell
+/// their users (the command line warns).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct ReadReport {
+    /// Polygon faces that were not convex and planar and were triangulated by ear
+    /// clipping instead of a fan.
+    pub ear_clipped_faces: usize,
 }
 
 /// Where in the input something was found: a line of a text file, or a byte offset into
@@ -124,6 +156,20 @@ pub enum IoError {
         corners: usize,
         /// What is wrong with it.
         defect: PolygonDefect,
+    },
+    /// A polygon that is not simple in any axis projection, so no triangulation of it
+    /// can be decided on reading.
+    #[error(
+        "{at}: face {face} ({corners} corners) is not a simple polygon in any axis-plane \
+         projection (its edges cross or touch), so it cannot be triangulated"
+    )]
+    NotSimplePolygon {
+        /// 0-based face index in the file.
+        face: usize,
+        /// Where the face is.
+        at: Location,
+        /// Its number of corners.
+        corners: usize,
     },
     /// A face lists the same vertex more than once.
     #[error("{at}: face {face} lists vertex {vertex} more than once")]
@@ -200,7 +246,7 @@ impl Format {
 /// # Errors
 /// [`IoError`] for malformed input or a failed read.
 pub fn read_from<R: BufRead>(format: Format, reader: R) -> Result<Soup, IoError> {
-    read_hinted(format, reader, None)
+    read_hinted(format, reader, None, &ReadOptions::default()).map(|(soup, _)| soup)
 }
 
 /// Reads a mesh file of `format` held in memory (used by the fuzz targets).
@@ -208,9 +254,21 @@ pub fn read_from<R: BufRead>(format: Format, reader: R) -> Result<Soup, IoError>
 /// # Errors
 /// [`IoError`] for malformed input.
 pub fn from_bytes(format: Format, bytes: &[u8]) -> Result<Soup, IoError> {
+    from_bytes_with(format, bytes, &ReadOptions::default()).map(|(soup, _)| soup)
+}
+
+/// [`from_bytes`] with explicit [`ReadOptions`], also returning the [`ReadReport`].
+///
+/// # Errors
+/// [`IoError`] for malformed input.
+pub fn from_bytes_with(
+    format: Format,
+    bytes: &[u8],
+    options: &ReadOptions,
+) -> Result<(Soup, ReadReport), IoError> {
     match format {
-        Format::Off => off::read_bytes(bytes),
-        _ => read_hinted(format, bytes, Some(bytes.len() as u64)),
+        Format::Off => off::read_bytes_with(bytes, options),
+        _ => read_hinted(format, bytes, Some(bytes.len() as u64), options),
     }
 }
 
@@ -238,11 +296,16 @@ pub fn read_ply_from<R: BufRead>(reader: R) -> Result<Soup, IoError> {
     ply::read(reader, None)
 }
 
-fn read_hinted<R: BufRead>(format: Format, reader: R, size: Option<u64>) -> Result<Soup, IoError> {
+fn read_hinted<R: BufRead>(
+    format: Format,
+    reader: R,
+    size: Option<u64>,
+    options: &ReadOptions,
+) -> Result<(Soup, ReadReport), IoError> {
     match format {
-        Format::Off => off::read(reader, size),
-        Format::Obj => obj::read(reader, size),
-        Format::Ply => ply::read(reader, size),
+        Format::Off => off::read_with(reader, size, options),
+        Format::Obj => obj::read_with(reader, size, options),
+        Format::Ply => ply::read_with(reader, size, options),
     }
 }
 
@@ -251,6 +314,17 @@ fn read_hinted<R: BufRead>(format: Format, reader: R, size: Option<u64>) -> Resu
 /// # Errors
 /// [`LoadError::Io`] with the path.
 pub fn read_soup(path: impl AsRef<Path>) -> Result<Soup, LoadError> {
+    read_soup_with(path, &ReadOptions::default()).map(|(soup, _)| soup)
+}
+
+/// [`read_soup`] with explicit [`ReadOptions`], also returning the [`ReadReport`].
+///
+/// # Errors
+/// [`LoadError::Io`] with the path.
+pub fn read_soup_with(
+    path: impl AsRef<Path>,
+    options: &ReadOptions,
+) -> Result<(Soup, ReadReport), LoadError> {
     let path = path.as_ref();
     let wrap = |source: IoError| LoadError::Io {
         path: path.to_path_buf(),
@@ -259,12 +333,12 @@ pub fn read_soup(path: impl AsRef<Path>) -> Result<Soup, LoadError> {
     let format = Format::from_path(path).map_err(wrap)?;
     if format == Format::Off {
         let bytes = std::fs::read(path).map_err(|e| wrap(e.into()))?;
-        return off::read_bytes(&bytes).map_err(wrap);
+        return off::read_bytes_with(&bytes, options).map_err(wrap);
     }
     let file = std::fs::File::open(path).map_err(|e| wrap(e.into()))?;
     let size = file.metadata().ok().map(|m| m.len());
     let reader = std::io::BufReader::with_capacity(1 << 16, file);
-    read_hinted(format, reader, size).map_err(wrap)
+    read_hinted(format, reader, size, options).map_err(wrap)
 }
 
 /// Reads the mesh file at `path` and builds a validated [`Mesh`] from it.
@@ -279,6 +353,39 @@ pub fn load(path: impl AsRef<Path>) -> Result<Mesh, LoadError> {
         path: path.to_path_buf(),
         source,
     })
+}
+
+/// A mesh read by [`load_with`], with what reading did to the file.
+#[derive(Clone, Debug)]
+pub struct Loaded {
+    /// The validated mesh.
+    pub mesh: Mesh,
+    /// What happened to the faces.
+    pub report: ReadReport,
+    /// When unreferenced vertices were dropped: the map from mesh vertices back to the
+    /// file's numbering. `None` when the mesh has the file's vertices unchanged.
+    pub remap: Option<VertexRemap>,
+}
+
+/// [`load`] with explicit [`ReadOptions`]: how polygon faces are read and whether
+/// unreferenced vertices are dropped.
+///
+/// # Errors
+/// As [`load`]. A triangle referring past the vertex list is reported in the file's
+/// numbering (nothing is dropped then).
+pub fn load_with(path: impl AsRef<Path>, options: &ReadOptions) -> Result<Loaded, LoadError> {
+    let path = path.as_ref();
+    let (mut soup, report) = read_soup_with(path, options)?;
+    let remap = if options.drop_unreferenced_vertices {
+        soup.drop_unreferenced_vertices()
+    } else {
+        None
+    };
+    let mesh = Mesh::from_triangles(soup.positions, &soup.triangles).map_err(|source| LoadError::Mesh {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    Ok(Loaded { mesh, report, remap })
 }
 
 /// How many elements to reserve for `count` announced items of at least `min_bytes`

@@ -11,7 +11,7 @@
 
 use super::lex::{is_blank, parse_f64, parse_i64, show, strip_comment, Lines, Tokens};
 use super::polygon::FaceSink;
-use super::{capped_capacity, IoError, Location, Soup};
+use super::{capped_capacity, IoError, Location, ReadOptions, ReadReport, Soup};
 use std::io::BufRead;
 
 /// Statements that carry no positions or faces and are skipped.
@@ -58,12 +58,24 @@ const IGNORED: &[&[u8]] = &[
 /// # Errors
 /// [`IoError::Parse`] with the line, [`IoError::Polygon`], or [`IoError::Io`].
 pub fn read<R: BufRead>(reader: R, size: Option<u64>) -> Result<Soup, IoError> {
+    read_with(reader, size, &ReadOptions::default()).map(|(soup, _)| soup)
+}
+
+/// [`read`] with explicit [`ReadOptions`], also returning what reading did ([`ReadReport`]).
+///
+/// # Errors
+/// As [`read`], and [`IoError::NotSimplePolygon`] or (strict) [`IoError::Polygon`].
+pub fn read_with<R: BufRead>(
+    reader: R,
+    size: Option<u64>,
+    options: &ReadOptions,
+) -> Result<(Soup, ReadReport), IoError> {
     let mut lines = Lines::new(reader);
     let mut buf = Vec::with_capacity(256);
     // A typical OBJ has about twice as many faces as vertices and ~30 bytes per line.
     let guess = size.map_or(0, |s| s / 90);
     let mut positions = Vec::with_capacity(capped_capacity(guess, 1, size));
-    let mut faces = FaceSink::with_capacity(capped_capacity(2 * guess, 1, size));
+    let mut faces = FaceSink::with_capacity(capped_capacity(2 * guess, 1, size), options.faces);
     let mut corners: Vec<u32> = Vec::new();
     while let Some(line) = lines.next_line(&mut buf)? {
         let line = strip_comment(line);
@@ -132,6 +144,6 @@ pub fn read<R: BufRead>(reader: R, size: Option<u64>) -> Result<Soup, IoError> {
     if faces.face_count() == 0 {
         return Err(lines.error("no faces: a mesh needs at least one `f` statement".to_string()));
     }
-    let triangles = faces.finish(&positions)?;
-    Ok(Soup { positions, triangles })
+    let (triangles, ear_clipped_faces) = faces.finish(&positions)?;
+    Ok((Soup { positions, triangles }, ReadReport { ear_clipped_faces }))
 }

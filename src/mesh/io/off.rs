@@ -21,7 +21,7 @@
 
 use super::lex::{is_blank, parse_f64, parse_u64, show, strip_comment, Cursor, Lines, Tokens};
 use super::polygon::FaceSink;
-use super::{capped_capacity, IoError, Location, Soup};
+use super::{capped_capacity, IoError, Location, ReadOptions, ReadReport, Soup};
 use std::io::BufRead;
 
 /// Reads an OFF file held in memory: the parallel parse when the file has the common
@@ -30,9 +30,18 @@ use std::io::BufRead;
 /// # Errors
 /// As [`read`].
 pub fn read_bytes(bytes: &[u8]) -> Result<Soup, IoError> {
+    read_bytes_with(bytes, &ReadOptions::default()).map(|(soup, _)| soup)
+}
+
+/// [`read_bytes`] with explicit [`ReadOptions`] (the parallel parse takes triangles only,
+/// so the options matter only on the streaming path).
+///
+/// # Errors
+/// As [`read_with`].
+pub fn read_bytes_with(bytes: &[u8], options: &ReadOptions) -> Result<(Soup, ReadReport), IoError> {
     match read_parallel(bytes) {
-        Some(soup) => Ok(soup),
-        None => read(bytes, Some(bytes.len() as u64)),
+        Some(soup) => Ok((soup, ReadReport::default())),
+        None => read_with(bytes, Some(bytes.len() as u64), options),
     }
 }
 
@@ -210,6 +219,18 @@ fn read_header<R: BufRead>(lines: &mut Lines<R>, buf: &mut Vec<u8>) -> Result<(u
 /// # Errors
 /// [`IoError::Parse`] with the line, [`IoError::Polygon`], or [`IoError::Io`].
 pub fn read<R: BufRead>(reader: R, size: Option<u64>) -> Result<Soup, IoError> {
+    read_with(reader, size, &ReadOptions::default()).map(|(soup, _)| soup)
+}
+
+/// [`read`] with explicit [`ReadOptions`], also returning what reading did ([`ReadReport`]).
+///
+/// # Errors
+/// As [`read`], and [`IoError::NotSimplePolygon`] or (strict) [`IoError::Polygon`].
+pub fn read_with<R: BufRead>(
+    reader: R,
+    size: Option<u64>,
+    options: &ReadOptions,
+) -> Result<(Soup, ReadReport), IoError> {
     let mut lines = Lines::new(reader);
     let mut buf = Vec::with_capacity(256);
     let (nv, nf) = read_header(&mut lines, &mut buf)?;
@@ -247,7 +268,7 @@ pub fn read<R: BufRead>(reader: R, size: Option<u64>) -> Result<Soup, IoError> {
         positions.push(p);
     }
 
-    let mut faces = FaceSink::with_capacity(capped_capacity(nf, 8, size));
+    let mut faces = FaceSink::with_capacity(capped_capacity(nf, 8, size), options.faces);
     let mut corners: Vec<u32> = Vec::new();
     while (faces.face_count() as u64) < nf {
         let face = faces.face_count();
@@ -289,8 +310,8 @@ pub fn read<R: BufRead>(reader: R, size: Option<u64>) -> Result<Soup, IoError> {
             return Err(lines.error(format!("more face lines than the {nf} the header declares")));
         }
     }
-    let triangles = faces.finish(&positions)?;
-    Ok(Soup { positions, triangles })
+    let (triangles, ear_clipped_faces) = faces.finish(&positions)?;
+    Ok((Soup { positions, triangles }, ReadReport { ear_clipped_faces }))
 }
 
 #[cfg(test)]

@@ -23,7 +23,7 @@
 
 use super::lex::{parse_f64, parse_i64, parse_u64, show, Lines, Tokens};
 use super::polygon::FaceSink;
-use super::{capped_capacity, IoError, Location, Soup};
+use super::{capped_capacity, IoError, Location, ReadOptions, ReadReport, Soup};
 use std::io::{BufRead, ErrorKind, Read};
 
 /// A PLY scalar type.
@@ -176,11 +176,23 @@ enum Encoding {
 /// [`IoError::Parse`] for the header and ASCII bodies, [`IoError::Binary`] for binary
 /// bodies, [`IoError::Polygon`], or [`IoError::Io`].
 pub fn read<R: BufRead>(reader: R, size: Option<u64>) -> Result<Soup, IoError> {
+    read_with(reader, size, &ReadOptions::default()).map(|(soup, _)| soup)
+}
+
+/// [`read`] with explicit [`ReadOptions`], also returning what reading did ([`ReadReport`]).
+///
+/// # Errors
+/// As [`read`], and [`IoError::NotSimplePolygon`] or (strict) [`IoError::Polygon`].
+pub fn read_with<R: BufRead>(
+    reader: R,
+    size: Option<u64>,
+    options: &ReadOptions,
+) -> Result<(Soup, ReadReport), IoError> {
     let mut lines = Lines::new(reader);
     let mut buf = Vec::with_capacity(256);
     let (encoding, elements) = read_header(&mut lines, &mut buf)?;
     let mut positions: Vec<[f64; 3]> = Vec::new();
-    let mut faces = FaceSink::default();
+    let mut faces = FaceSink::with_capacity(0, options.faces);
     match encoding {
         Encoding::Ascii => {
             for el in &elements {
@@ -199,8 +211,8 @@ pub fn read<R: BufRead>(reader: R, size: Option<u64>) -> Result<Soup, IoError> {
             }
         }
     }
-    let triangles = faces.finish(&positions)?;
-    Ok(Soup { positions, triangles })
+    let (triangles, ear_clipped_faces) = faces.finish(&positions)?;
+    Ok((Soup { positions, triangles }, ReadReport { ear_clipped_faces }))
 }
 
 fn read_header<R: BufRead>(

@@ -1,12 +1,16 @@
-//! Fan triangulation of polygons, and the exact test that it is faithful.
+//! Triangulation of polygon faces: a fan where it is faithful, ear clipping elsewhere.
 //!
 //! A fan `(c0, ci, ci+1)` triangulates a polygon correctly exactly when the polygon is
 //! planar and convex, and no fan triangle is degenerate. Faces arrive before all
 //! positions may be known (PLY may list faces first, OBJ may refer forward), so the fan
 //! is emitted at once (it is purely combinatorial) and the geometric check runs in
-//! [`FaceSink::finish`], when every position has been read.
+//! [`FaceSink::finish`], when every position has been read. A polygon the fan does not
+//! fit is then, under [`FacePolicy::Triangulate`], cut by exact ear clipping
+//! ([`super::ear_clip`]) into as many triangles as the fan had, which take the fan's
+//! places (so triangle numbering is the same either way), or refused under
+//! [`FacePolicy::Strict`].
 
-use super::{IoError, Location};
+use super::{ear_clip, IoError, Location};
 use crate::kernel::plane::orient2d;
 use crate::kernel::space::orient3d;
 use crate::kernel::{Point2, Point3, Sign};
@@ -33,12 +37,27 @@ impl fmt::Display for PolygonDefect {
     }
 }
 
+/// What a reader does with a polygon face that is not convex and planar (so that a fan
+/// from its first corner would not triangulate it faithfully).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum FacePolicy {
+    /// Triangulate it by exact ear clipping in an axis projection where it is a simple
+    /// polygon; refuse it ([`IoError::NotSimplePolygon`]) only when there is none. Convex
+    /// planar faces keep their fan either way.
+    #[default]
+    Triangulate,
+    /// Refuse it ([`IoError::Polygon`]): only convex planar polygons are read.
+    Strict,
+}
+
 /// A polygon of more than three corners whose fan still has to be checked.
 struct Pending {
     face: usize,
     at: Location,
     start: usize,
     len: usize,
+    /// Index of its first fan triangle.
+    first_triangle: usize,
 }
 
 /// Collects faces as triangles, fanning polygons and remembering them for the check.
@@ -49,12 +68,14 @@ pub(crate) struct FaceSink {
     corners: Vec<u32>,
     sorted: Vec<u32>,
     faces: usize,
+    policy: FacePolicy,
 }
 
 impl FaceSink {
-    pub fn with_capacity(triangles: usize) -> Self {
+    pub fn with_capacity(triangles: usize, policy: FacePolicy) -> Self {
         FaceSink {
             triangles: Vec::with_capacity(triangles),
+            policy,
             ..FaceSink::default()
         }
     }
@@ -82,6 +103,7 @@ impl FaceSink {
         if let [a, b, c] = *corners {
             self.triangles.push([a, b, c]);
         } else if let Some((&first, rest)) = corners.split_first() {
+            let first_triangle = self.triangles.len();
             for w in rest.windows(2) {
                 self.triangles.push([first, w[0], w[1]]);
             }
@@ -90,6 +112,7 @@ impl FaceSink {
                 at,
                 start: self.corners.len(),
                 len: corners.len(),
+                first_triangle,
             });
             self.corners.extend_from_slice(corners);
         }
@@ -114,14 +137,18 @@ impl FaceSink {
         self.sorted.windows(2).find(|w| w[0] == w[1]).map(|w| w[0])
     }
 
-    /// Checks every fanned polygon against the final positions and returns the triangles.
+    /// Checks every fanned polygon against the final positions, ear-clips (or, if strict,
+    /// refuses) those the fan does not fit, and returns the triangles with the number of
+    /// faces that were ear-clipped.
     ///
     /// A polygon with an index out of range or a non-finite corner is not judged here: the mesh builder reports those with its own typed error.
     ///
     /// # Errors
-    /// [`IoError::Polygon`] for the first polygon (in file order) that is not convex and
-    /// planar.
-    pub fn finish(self, positions: &[Point3]) -> Result<Vec<[u32; 3]>, IoError> {
+    /// For the first offending polygon in file order: [`IoError::Polygon`] (strict) for
+    /// one that is not convex and planar, [`IoError::NotSimplePolygon`] for one that is
+    /// simple in no axis projection.
+    pub fn finish(mut self, positions: &[Point3]) -> Result<(Vec<[u32; 3]>, usize), IoError> {
+        let mut clipped = 0usize;
         let mut pts: Vec<Point3> = Vec::new();
         for p in &self.pending {
             let corners = &self.corners[p.start..p.start + p.len];
@@ -135,7 +162,10 @@ impl FaceSink {
             if pts.len() != corners.len() {
                 continue;
             }
-            if let Some(defect) = fan_defect(&pts) {
+            let Some(defect) = fan_defect(&pts) else {
+                continue;
+            };
+            if self.policy == FacePolicy::Strict {
                 return Err(IoError::Polygon {
                     face: p.face,
                     at: p.at,
@@ -143,8 +173,20 @@ impl FaceSink {
                     defect,
                 });
             }
+            let Some(ears) = ear_clip::triangulate(&pts) else {
+                return Err(IoError::NotSimplePolygon {
+                    face: p.face,
+                    at: p.at,
+                    corners: p.len,
+                });
+            };
+            let slots = &mut self.triangles[p.first_triangle..p.first_triangle + p.len - 2];
+            for (slot, ear) in slots.iter_mut().zip(ears) {
+                *slot = ear.map(|k| corners[k]);
+            }
+            clipped += 1;
         }
-        Ok(self.triangles)
+        Ok((self.triangles, clipped))
     }
 }
 

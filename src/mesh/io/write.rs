@@ -220,6 +220,57 @@ pub fn write_off_with_faces(
     atomically(path, |w| write_off_sections(w, faces, positions))
 }
 
+/// [`write_off`] in the numbering of the file the mesh was read from, when unreferenced
+/// vertices were dropped on reading ([`VertexRemap`](super::VertexRemap)): vertex `i` of
+/// the output is vertex `i` of that file, faces refer to those numbers, and each dropped
+/// vertex is written at `fill` (no face uses it). So per-vertex results (an embedding's
+/// coordinates) line up with the user's input.
+///
+/// # Errors
+/// [`WriteError::Invalid`] if `positions` does not fit `topology` or `remap` is not a map
+/// of this topology's vertices; [`WriteError::Io`].
+pub fn write_off_in_input_numbering(
+    path: impl AsRef<Path>,
+    topology: &Topology,
+    positions: &VertexData<Point3>,
+    remap: &super::VertexRemap,
+    fill: Point3,
+) -> Result<(), WriteError> {
+    let path = path.as_ref();
+    check_counts(path, topology, positions)?;
+    if remap
+        .input_index(topology.vertex_count().saturating_sub(1))
+        .is_none()
+        || remap.input_index(topology.vertex_count()).is_some()
+    {
+        return Err(WriteError::invalid(path, "the vertex map does not fit the mesh"));
+    }
+    let expanded = remap.to_input_numbering(positions.values(), fill);
+    atomically(path, |w| {
+        writeln!(
+            w,
+            "OFF\n{} {} {}",
+            expanded.len(),
+            topology.face_count(),
+            topology.edge_count()
+        )?;
+        write_chunks(w, &vertex_text(&expanded, b""))?;
+        let mut line = Vec::with_capacity(64);
+        for f in topology.faces() {
+            line.clear();
+            push_uint(&mut line, topology.face_halfedges(f).count() as u64);
+            for v in topology.face_vertices(f) {
+                line.push(b' ');
+                let k = remap.input_index(v.index()).unwrap_or_default();
+                push_uint(&mut line, u64::from(k));
+            }
+            line.push(b'\n');
+            w.write_all(&line)?;
+        }
+        Ok(())
+    })
+}
+
 /// Header, vertex lines, then the formatted faces.
 fn write_off_sections<W: Write>(
     w: &mut W,
