@@ -7,6 +7,11 @@
 //! value back by `2U − 1` would round for `U < ¼`, so that direction cannot be exact).
 //! Interior: CGAL solves iteratively (BiCGSTAB), we solve directly; the two agree within
 //! 1e-10 on the unit-circle scale.
+//!
+//! Weights: uniform (CGAL's barycentric mapping), mean value, and cotangent against CGAL's
+//! discrete conformal map, whose fixed-border system has the weights `cot α + cot β` (ours
+//! are half of that per row, which gives the same solution). Cotangent results are
+//! compared whether or not they fold (`FlipPolicy::Keep`): the linear system is the same.
 
 mod common;
 
@@ -57,14 +62,22 @@ fn run_oracle(bin: &std::path::Path, off: &std::path::Path, method: &str, spacin
 fn compare(name: &str, mesh: &Mesh, bin: &std::path::Path, dir: &std::path::Path) {
     let off = dir.join(format!("{}.off", name.replace(['/', '.'], "_")));
     io::write_off(&off, &mesh.topology, &mesh.positions).expect("write OFF");
-    for (weights, method) in [(Weights::Uniform, "tutte"), (Weights::MeanValue, "mean-value")] {
+    for (weights, method) in [
+        (Weights::Uniform, "tutte"),
+        (Weights::MeanValue, "mean-value"),
+        (Weights::Cotangent, "cotan"),
+    ] {
         for (spacing, sname) in [(Spacing::Uniform, "uniform"), (Spacing::Chord, "chord")] {
             let ours = parameterize_disk(
                 mesh,
                 &DiskOptions {
                     weights,
                     spacing,
-                    on_flip: FlipPolicy::Error,
+                    on_flip: if weights == Weights::Cotangent {
+                        FlipPolicy::Keep
+                    } else {
+                        FlipPolicy::Error
+                    },
                 },
             )
             .expect("disk parameterization");

@@ -12,6 +12,17 @@
 //!   checked exactly ([`crate::kernel::plane::orient2d`] on the output coordinates) and
 //!   the [`FlipPolicy`] decides what a fold means.
 //!
+//! # Zero-area triangles under mean value weights
+//! A vertex lying exactly on an edge (split but not moved, or slid along it) makes a
+//! triangle of zero area: its angle there is π, where `tan(θ/2)` is infinite, and its
+//! other corners have angle 0. The limit of Floater's weights puts the vertex on the
+//! segment, so the flat triangle would stay flat — not an embedding. So the row of every
+//! free vertex with a zero-area triangle among its faces (decided exactly: the corners are
+//! collinear in all three axis projections by [`orient2d`]), or with a weight that is not
+//! finite and positive, takes uniform weights instead, for that row only. The weights of
+//! every row are still positive, so the result is an embedding by Floater's theorem, and
+//! [`flipped_faces`] checks it exactly all the same.
+//!
 //! # Boundary convention (shared with CGAL's `Circular_border_*_parameterizer_3`)
 //! The walk starts at the boundary vertex of smallest index and follows the boundary
 //! half-edges (which run clockwise around the faces); vertex `k` of the walk sits at angle
@@ -590,6 +601,38 @@ fn mean_value_weights(
         out.push((h, (here + before) / scratch[k].1));
         before = here;
     }
+    if has_degenerate_mean_value_row(topo, p, i, out) {
+        for (_, w) in out.iter_mut() {
+            *w = 1.0;
+        }
+    }
+}
+
+/// Whether the mean value row `out` of the interior vertex `i` is replaced by uniform
+/// weights (module doc): a weight is not finite and positive, or one of the faces around
+/// `i` has zero area. The float test comes first; the exact one decides the rest.
+fn has_degenerate_mean_value_row(
+    topo: &Topology,
+    p: &VertexData<Point3>,
+    i: VertexId,
+    out: &[(HalfedgeId, f64)],
+) -> bool {
+    if out.iter().any(|&(_, w)| !(w.is_finite() && w > 0.0)) {
+        return true;
+    }
+    // Counterclockwise, consecutive neighbours j_k, j_{k+1} span the face (i, j_k, j_{k+1}).
+    let d = out.len();
+    (0..d).any(|k| {
+        let (a, b) = (p[topo.target(out[k].0)], p[topo.target(out[(k + 1) % d].0)]);
+        collinear(p[i], a, b)
+    })
+}
+
+/// Whether three points of space are collinear, exactly: the three components of
+/// `(b − a) × (c − a)` are the orientations of the three axis projections.
+fn collinear(a: Point3, b: Point3, c: Point3) -> bool {
+    let on = |(x, y): (usize, usize)| orient2d([a[x], a[y]], [b[x], b[y]], [c[x], c[y]]) == Sign::Zero;
+    on((0, 1)) && on((1, 2)) && on((2, 0))
 }
 
 /// Floater's weight of half-edge `h = i → j`: `(tan(δ/2) + tan(γ/2)) / |p_j − p_i|`, δ the

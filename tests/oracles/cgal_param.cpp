@@ -1,6 +1,9 @@
 // Oracle: CGAL 5.5 Surface_mesh_parameterization, fixed circular border.
 //
-//   cgal_param MESH.off tutte|mean-value uniform|chord
+//   cgal_param MESH.off tutte|mean-value|cotan uniform|chord
+//
+// cotan is CGAL's Discrete_conformal_map_parameterizer_3 (weights cot α + cot β, fixed
+// border): the discrete harmonic map that shapespace's cotangent weights solve for.
 //
 // The border walk starts at the border half-edge leaving the boundary vertex of smallest
 // index (shapespace's convention). Prints "seconds T" (the parameterize() call alone,
@@ -13,6 +16,7 @@
 #include <CGAL/Surface_mesh.h>
 #include <CGAL/Surface_mesh_parameterization/Barycentric_mapping_parameterizer_3.h>
 #include <CGAL/Surface_mesh_parameterization/Circular_border_parameterizer_3.h>
+#include <CGAL/Surface_mesh_parameterization/Discrete_conformal_map_parameterizer_3.h>
 #include <CGAL/Surface_mesh_parameterization/Error_code.h>
 #include <CGAL/Surface_mesh_parameterization/Mean_value_coordinates_parameterizer_3.h>
 #include <CGAL/Surface_mesh_parameterization/parameterize.h>
@@ -52,7 +56,7 @@ static int run(SM& sm, halfedge_descriptor bhd) {
 
 int main(int argc, char** argv) {
   if (argc != 4) {
-    std::cerr << "usage: cgal_param MESH.off tutte|mean-value uniform|chord\n";
+    std::cerr << "usage: cgal_param MESH.off tutte|mean-value|cotan uniform|chord\n";
     return 2;
   }
   SM sm;
@@ -89,6 +93,10 @@ int main(int argc, char** argv) {
     return run<SMP::Mean_value_coordinates_parameterizer_3<SM, UniformBorder> >(sm, bhd);
   if (method == "mean-value" && spacing == "chord")
     return run<SMP::Mean_value_coordinates_parameterizer_3<SM, ChordBorder> >(sm, bhd);
+  if (method == "cotan" && spacing == "uniform")
+    return run<SMP::Discrete_conformal_map_parameterizer_3<SM, UniformBorder> >(sm, bhd);
+  if (method == "cotan" && spacing == "chord")
+    return run<SMP::Discrete_conformal_map_parameterizer_3<SM, ChordBorder> >(sm, bhd);
   std::cerr << "cgal_param: unknown method/spacing " << method << " " << spacing << "\n";
   return 2;
 }
