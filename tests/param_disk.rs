@@ -572,9 +572,18 @@ fn mean_value_embeds_disks_with_zero_area_triangles_exactly() {
         split_flat(&mut positions, &mut triangles, a, b, k);
         let flat = triangles
             .iter()
-            .filter(|t| exactly_collinear(positions[t[0] as usize], positions[t[1] as usize], positions[t[2] as usize]))
+            .filter(|t| {
+                exactly_collinear(
+                    positions[t[0] as usize],
+                    positions[t[1] as usize],
+                    positions[t[2] as usize],
+                )
+            })
             .count();
-        assert_eq!(flat, k as usize, "{name}: the construction has k zero-area triangles");
+        assert_eq!(
+            flat, k as usize,
+            "{name}: the construction has k zero-area triangles"
+        );
         let mesh = Mesh::from_triangles(positions, &triangles).expect("a valid disk");
         assert!(TopologySummary::of(&mesh.topology).is_disk(), "{name}");
         for weights in [Weights::MeanValue, Weights::Uniform] {
@@ -584,7 +593,11 @@ fn mean_value_embeds_disks_with_zero_area_triangles_exactly() {
                 assert_eq!(p.weights_used, weights, "{name}");
                 // Exactly checked, independently of the solver's own flip count.
                 assert!(recount_flips(&mesh, &p.uv).is_empty(), "{name} {weights:?}");
-                assert_eq!(check_disk(&mesh.topology, &p.uv), Ok(()), "{name} {weights:?} {spacing:?}");
+                assert_eq!(
+                    check_disk(&mesh.topology, &p.uv),
+                    Ok(()),
+                    "{name} {weights:?} {spacing:?}"
+                );
             }
         }
     }

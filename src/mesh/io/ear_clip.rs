@@ -242,6 +242,27 @@ mod tests {
     }
 
     #[test]
+    fn comb_of_many_teeth_is_clipped_into_n_minus_2_triangles_of_its_area() {
+        // A comb: a base 0 ≤ y ≤ 1 of width 2t and t teeth of width 1 and height 10
+        // (closed form: area 2t + 10t), counter-clockwise.
+        let t = 300;
+        let mut q = vec![[0.0, 0.0], [f64::from(2 * t), 0.0]];
+        for k in (0..t).rev() {
+            let x = f64::from(2 * k);
+            q.extend([[x + 2.0, 1.0], [x + 2.0, 11.0], [x + 1.0, 11.0], [x + 1.0, 1.0]]);
+        }
+        // The first tooth's corner (2t, 1) is a straight angle on the right side.
+        q.push([0.0, 1.0]);
+        let tris = clip_simple(&q).expect("simple");
+        assert_eq!(tris.len(), q.len() - 2);
+        assert!(tris.iter().all(|&t| doubled_area(&q, t) > 0.0));
+        assert_eq!(
+            tris.iter().map(|&t| doubled_area(&q, t)).sum::<f64>(),
+            2.0 * f64::from(12 * t)
+        );
+    }
+
+    #[test]
     fn bow_tie_touching_and_spiky_polygons_are_not_simple() {
         let bow_tie = [[0.0, 0.0], [1.0, 1.0], [1.0, 0.0], [0.0, 1.0]];
         assert!(clip_simple(&bow_tie).is_none());
