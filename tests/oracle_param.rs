@@ -16,6 +16,7 @@
 mod common;
 
 use shapespace::mesh::{io, Mesh};
+use shapespace::param::check::check_disk;
 use shapespace::param::disk::{parameterize_disk, DiskOptions, FlipPolicy, Spacing, Weights};
 use shapespace::param::TopologySummary;
 use std::process::Command;
@@ -154,6 +155,54 @@ fn disk_parameterization_agrees_with_cgal() {
             &grid_disk(r, seed),
             &bin,
             dir.path(),
+        );
+    }
+}
+
+/// Disks with zero-area triangles (vertices exactly on edges): CGAL's mean value map keeps
+/// its huge but finite `tan(π/2)`, ours gives those rows uniform weights, so interiors
+/// differ by design. Compared: the border (bit for bit, as above) and that ours is an
+/// exact embedding; whether CGAL's is one too is printed, not required.
+#[test]
+fn zero_area_disks_keep_cgals_border_and_embed_exactly() {
+    let Some(bin) = common::oracle("cgal_param") else {
+        return;
+    };
+    let dir = tempfile::tempdir().expect("tempdir");
+    for (name, a, b, k) in common::zero_area::cases() {
+        let mesh = common::zero_area::disk(a, b, k);
+        let off = dir.path().join("zero-area.off");
+        io::write_off(&off, &mesh.topology, &mesh.positions).expect("write OFF");
+        let ours = parameterize_disk(
+            &mesh,
+            &DiskOptions {
+                weights: Weights::MeanValue,
+                spacing: Spacing::Chord,
+                on_flip: FlipPolicy::Error,
+            },
+        )
+        .unwrap_or_else(|e| panic!("{name}: {e}"));
+        assert_eq!(check_disk(&mesh.topology, &ours.uv), Ok(()), "{name}");
+        let cgal = run_oracle(&bin, &off, "mean-value", "chord");
+        assert_eq!(cgal.rows.len(), mesh.topology.vertex_count(), "{name}");
+        let mut theirs = ours.uv.clone();
+        for (v, q) in ours.uv.iter() {
+            let row = cgal.rows[v.index()];
+            if mesh.topology.is_boundary_vertex(v) {
+                for axis in 0..2 {
+                    assert_eq!(
+                        (0.5 + 0.5 * q[axis]).to_bits(),
+                        row[2 + axis].to_bits(),
+                        "{name}: border {v}"
+                    );
+                }
+            } else {
+                theirs[v] = [row[0], row[1]];
+            }
+        }
+        eprintln!(
+            "{name}: ours an exact embedding; CGAL's mean value map: {:?}",
+            check_disk(&mesh.topology, &theirs)
         );
     }
 }

@@ -1,6 +1,8 @@
 //! Helpers shared by integration tests: oracle binaries and the shared test meshes.
 #![allow(dead_code)]
 
+pub mod zero_area;
+
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
