@@ -485,3 +485,57 @@ fn check_sphere_accepts_a_bipyramid_and_rejects_flips_and_a_double_cover() {
         })
     ));
 }
+
+/// Exactly collinear, by exact rational arithmetic on the cross product (independent of
+/// the kernel's predicates).
+fn exactly_collinear(p: Point3, q: Point3, r: Point3) -> bool {
+    use rug::Rational;
+    let d = |x: f64, y: f64| Rational::from_f64(x).expect("finite") - Rational::from_f64(y).expect("finite");
+    let u: Vec<Rational> = (0..3).map(|i| d(q[i], p[i])).collect();
+    let v: Vec<Rational> = (0..3).map(|i| d(r[i], p[i])).collect();
+    (0..3).all(|i| {
+        let (j, k) = ((i + 1) % 3, (i + 2) % 3);
+        Rational::from(&u[j] * &v[k]) == Rational::from(&u[k] * &v[j])
+    })
+}
+
+#[test]
+fn mean_value_embeds_disks_with_zero_area_triangles_exactly() {
+    use common::zero_area::{cases, lifted_grid, split_flat};
+    // An interior edge split once, a border edge (the new vertex is interior but lies on
+    // the border segment), and repeated splits of both (three points on one edge).
+    for (name, a, b, k) in cases() {
+        let (mut positions, mut triangles) = lifted_grid(4);
+        split_flat(&mut positions, &mut triangles, a, b, k);
+        let flat = triangles
+            .iter()
+            .filter(|t| {
+                exactly_collinear(
+                    positions[t[0] as usize],
+                    positions[t[1] as usize],
+                    positions[t[2] as usize],
+                )
+            })
+            .count();
+        assert_eq!(
+            flat, k as usize,
+            "{name}: the construction has k zero-area triangles"
+        );
+        let mesh = Mesh::from_triangles(positions, &triangles).expect("a valid disk");
+        assert!(TopologySummary::of(&mesh.topology).is_disk(), "{name}");
+        for weights in [Weights::MeanValue, Weights::Uniform] {
+            for spacing in [Spacing::Chord, Spacing::Uniform] {
+                let p = parameterize_disk(&mesh, &opts(weights, spacing, FlipPolicy::Error))
+                    .unwrap_or_else(|e| panic!("{name} {weights:?} {spacing:?}: {e}"));
+                assert_eq!(p.weights_used, weights, "{name}");
+                // Exactly checked, independently of the solver's own flip count.
+                assert!(recount_flips(&mesh, &p.uv).is_empty(), "{name} {weights:?}");
+                assert_eq!(
+                    check_disk(&mesh.topology, &p.uv),
+                    Ok(()),
+                    "{name} {weights:?} {spacing:?}"
+                );
+            }
+        }
+    }
+}
