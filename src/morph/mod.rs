@@ -19,6 +19,7 @@
 
 pub mod output;
 pub mod quality;
+pub mod rigidity;
 
 use std::time::Instant;
 

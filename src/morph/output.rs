@@ -12,7 +12,7 @@ use std::time::Instant;
 
 use rayon::prelude::*;
 
-use super::quality::{frame_quality, FrameQuality};
+use super::quality::{FrameMeasure, FrameQuality};
 use super::{Candidate, Domain, Input, Morph, Stage};
 use crate::align::AlignReport;
 use crate::kernel::{vec, Point3};
@@ -150,11 +150,11 @@ pub fn sample(morph: &Morph, path: &dyn VertexPath, frames: usize) -> Result<Sam
         out.push(VertexData::from_vec(buf));
     }
     let ms = start.elapsed().as_secs_f64() * 1e3 / frames as f64;
-    let v0 = morph.v0().values();
+    let measure = FrameMeasure::new(morph.topology(), morph.v0().values());
     let quality = out
         .iter()
         .enumerate()
-        .map(|(k, f)| frame_quality(morph.topology(), v0, f.values(), k as f64 / (frames - 1) as f64))
+        .map(|(k, f)| measure.measure(f.values(), k as f64 / (frames - 1) as f64))
         .collect();
     Ok((out, quality, ms))
 }

@@ -3,15 +3,16 @@
 //!
 //! Rigidity distortion of a triangle is `‖J − R‖_F`, J its map from V0 to the frame (the
 //! 3×3 map of [`triangle_map`], which also carries the normal) and R the rotation of J's
-//! polar decomposition: 0 exactly when the triangle moved rigidly.
+//! polar decomposition ([`super::rigidity`]): 0 exactly when the triangle moved rigidly.
 
 use rayon::prelude::*;
 
+use super::rigidity::rigidity_distortion;
 use crate::bvh::{hausdorff, BvhError, Hausdorff, TriangleBvh};
-use crate::kernel::linalg::polar3;
+use crate::kernel::linalg::Matrix3;
 use crate::kernel::{vec, Point3};
 use crate::mesh::{Mesh, Topology, VertexData};
-use crate::paths::triangle_map;
+use crate::paths::triangle_frame;
 
 /// Measures of one frame.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
@@ -58,57 +59,110 @@ pub fn fidelity(
     a: &Mesh,
     b: &Mesh,
 ) -> Result<Fidelity, BvhError> {
-    let common0 = TriangleBvh::new(topology, v0)?;
-    let common1 = TriangleBvh::new(topology, v1)?;
-    let ta = TriangleBvh::new(&a.topology, &a.positions)?;
-    let tb = TriangleBvh::new(&b.topology, &b.positions)?;
-    Ok(Fidelity {
-        a: hausdorff(&common0, &ta)?,
-        b: hausdorff(&common1, &tb)?,
-    })
+    // The four hierarchies are built, and the two distances measured, side by side (the
+    // builds are mostly sequential); errors are reported in the order of a sequential run.
+    let ((common0, ta), (common1, tb)) = rayon::join(
+        || {
+            rayon::join(
+                || TriangleBvh::new(topology, v0),
+                || TriangleBvh::new(&a.topology, &a.positions),
+            )
+        },
+        || {
+            rayon::join(
+                || TriangleBvh::new(topology, v1),
+                || TriangleBvh::new(&b.topology, &b.positions),
+            )
+        },
+    );
+    let (common0, common1, ta, tb) = (common0?, common1?, ta?, tb?);
+    let (a, b) = rayon::join(|| hausdorff(&common0, &ta), || hausdorff(&common1, &tb));
+    Ok(Fidelity { a: a?, b: b? })
 }
 
-/// The measures of `frame` (time `t`) against the rest geometry `v0`.
+/// The measures of `frame` (time `t`) against the rest geometry `v0` (for many frames of
+/// one rest geometry, [`FrameMeasure`] does the per-face set-up once).
 pub fn frame_quality(topology: &Topology, v0: &[Point3], frame: &[Point3], t: f64) -> FrameQuality {
-    let faces: Vec<[u32; 3]> = topology.triangles();
-    let per_face: Vec<(f64, f64, f64, f64)> = faces
-        .par_iter()
-        .with_min_len(1024)
-        .map(|f| {
-            let p = f.map(|v| v0[v as usize]);
-            let rest_area = 0.5 * vec::norm(vec::cross(vec::sub(p[1], p[0]), vec::sub(p[2], p[0])));
-            let q = f.map(|v| frame[v as usize]);
-            let rigidity = triangle_map(p, q)
-                .and_then(|j| polar3(&j).ok().map(|pd| (j - pd.rotation).norm()))
-                .unwrap_or(f64::NAN);
-            let e1 = vec::sub(q[1], q[0]);
-            let e2 = vec::sub(q[2], q[0]);
-            let area = 0.5 * vec::norm(vec::cross(e1, e2));
-            let volume = vec::dot(q[0], vec::cross(q[1], q[2])) / 6.0;
-            (rigidity, area, volume, rest_area)
-        })
-        .collect();
-    // Faces without area in V0 have no map; they are left out of the rigidity figures.
-    let defined = |x: &&(f64, f64, f64, f64)| x.3 > 0.0 && x.0.is_finite();
-    let rest_total: f64 = per_face.iter().filter(defined).map(|x| x.3).sum();
-    let mut sorted: Vec<f64> = per_face.iter().filter(defined).map(|x| x.0).collect();
-    sorted.sort_by(f64::total_cmp);
-    let rank = |q: f64| {
-        sorted
-            .get(((sorted.len() as f64 - 1.0) * q).round() as usize)
-            .copied()
-            .unwrap_or(0.0)
-    };
-    FrameQuality {
-        t,
-        rigidity_mean: per_face.iter().filter(defined).map(|x| x.0 * x.3).sum::<f64>()
-            / rest_total.max(f64::MIN_POSITIVE),
-        rigidity_median: rank(0.5),
-        rigidity_p99: rank(0.99),
-        rigidity_max: sorted.last().copied().unwrap_or(0.0),
-        area: per_face.iter().map(|x| x.1).sum(),
-        volume: per_face.iter().map(|x| x.2).sum(),
-        self_intersections: None,
+    FrameMeasure::new(topology, v0).measure(frame, t)
+}
+
+/// What every frame's measures share: per face its corners, the inverse of its rest frame
+/// ([`crate::paths::triangle_map`]'s, so each frame's maps are the same bits) and its rest
+/// area.
+pub struct FrameMeasure {
+    faces: Vec<RestFace>,
+}
+
+/// One face of the rest geometry.
+struct RestFace {
+    corners: [u32; 3],
+    /// `None` for a rest triangle whose frame has no inverse (no map).
+    frame_inverse: Option<Matrix3<f64>>,
+    area: f64,
+}
+
+impl FrameMeasure {
+    /// The per-face data of `topology` in the rest geometry `v0`.
+    pub fn new(topology: &Topology, v0: &[Point3]) -> FrameMeasure {
+        let faces = topology
+            .triangles()
+            .par_iter()
+            .with_min_len(1024)
+            .map(|&corners| {
+                let p = corners.map(|v| v0[v as usize]);
+                RestFace {
+                    corners,
+                    frame_inverse: triangle_frame(p).try_inverse(),
+                    area: 0.5 * vec::norm(vec::cross(vec::sub(p[1], p[0]), vec::sub(p[2], p[0]))),
+                }
+            })
+            .collect();
+        FrameMeasure { faces }
+    }
+
+    /// The measures of `frame` (time `t`).
+    pub fn measure(&self, frame: &[Point3], t: f64) -> FrameQuality {
+        let per_face: Vec<(f64, f64, f64)> = self
+            .faces
+            .par_iter()
+            .with_min_len(1024)
+            .map(|f| {
+                let q = f.corners.map(|v| frame[v as usize]);
+                let rigidity = f
+                    .frame_inverse
+                    .map_or(f64::NAN, |rest| rigidity_distortion(&(triangle_frame(q) * rest)));
+                let e1 = vec::sub(q[1], q[0]);
+                let e2 = vec::sub(q[2], q[0]);
+                let area = 0.5 * vec::norm(vec::cross(e1, e2));
+                let volume = vec::dot(q[0], vec::cross(q[1], q[2])) / 6.0;
+                (rigidity, area, volume)
+            })
+            .collect();
+        // Faces without area in V0 have no map; they are left out of the rigidity figures.
+        let defined = |(f, x): &(&RestFace, &(f64, f64, f64))| f.area > 0.0 && x.0.is_finite();
+        let rigidities = || self.faces.iter().zip(&per_face).filter(defined);
+        let rest_total: f64 = rigidities().map(|(f, _)| f.area).sum();
+        let weighted: f64 = rigidities().map(|(f, x)| x.0 * f.area).sum();
+        let mut values: Vec<f64> = rigidities().map(|(_, x)| x.0).collect();
+        // The ranks of a full sort, by selection: O(n) a rank instead of O(n log n).
+        let mut rank = |q: f64| {
+            if values.is_empty() {
+                return 0.0;
+            }
+            let k = ((values.len() as f64 - 1.0) * q).round() as usize;
+            *values.select_nth_unstable_by(k, f64::total_cmp).1
+        };
+        let (median, p99, max) = (rank(0.5), rank(0.99), rank(1.0));
+        FrameQuality {
+            t,
+            rigidity_mean: weighted / rest_total.max(f64::MIN_POSITIVE),
+            rigidity_median: median,
+            rigidity_p99: p99,
+            rigidity_max: max,
+            area: per_face.iter().map(|x| x.1).sum(),
+            volume: per_face.iter().map(|x| x.2).sum(),
+            self_intersections: None,
+        }
     }
 }
 

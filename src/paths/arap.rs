@@ -114,18 +114,22 @@ impl Components {
 /// The 3×3 map of one triangle from rest corners `p` to target corners `q`, with the
 /// fourth point `p₁ + n/√|n|` (see the module doc); `None` for a degenerate rest triangle.
 pub fn triangle_map(p: [Point3; 3], q: [Point3; 3]) -> Option<Matrix3<f64>> {
-    let frame = |c: [Point3; 3]| {
-        let (e1, e2) = (
-            Vector3::from(vec::sub(c[1], c[0])),
-            Vector3::from(vec::sub(c[2], c[0])),
-        );
-        let n = e1.cross(&e2);
-        let len = n.norm();
-        let e3 = if len > 0.0 { n / len.sqrt() } else { n };
-        Matrix3::from_columns(&[e1, e2, e3])
-    };
-    let rest = frame(p).try_inverse()?;
-    Some(frame(q) * rest)
+    let rest = triangle_frame(p).try_inverse()?;
+    Some(triangle_frame(q) * rest)
+}
+
+/// The columns `c₂ − c₁`, `c₃ − c₁` and `n/√|n|` of a triangle's frame: [`triangle_map`]
+/// is `frame(q) · frame(p)⁻¹`, so a caller that maps one rest triangle onto many targets
+/// can invert `frame(p)` once and get the same bits.
+pub(crate) fn triangle_frame(c: [Point3; 3]) -> Matrix3<f64> {
+    let (e1, e2) = (
+        Vector3::from(vec::sub(c[1], c[0])),
+        Vector3::from(vec::sub(c[2], c[0])),
+    );
+    let n = e1.cross(&e2);
+    let len = n.norm();
+    let e3 = if len > 0.0 { n / len.sqrt() } else { n };
+    Matrix3::from_columns(&[e1, e2, e3])
 }
 
 impl Arap {

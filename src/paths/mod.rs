@@ -23,7 +23,7 @@ mod solver;
 mod sweep;
 
 pub use affine::Affine;
-pub(crate) use arap::edge_graph_laplacian;
+pub(crate) use arap::{edge_graph_laplacian, triangle_frame};
 pub use arap::{triangle_map, Arap};
 pub use laplacian::{Laplacian, LaplacianOptions};
 pub use linear::Linear;
