@@ -55,27 +55,51 @@ impl<const K: usize> Unknowns<K> for Subtree<'_, K> {
     }
 }
 
-fn forward<const K: usize>(sym: &Symbolic, fac: &Numeric, s: usize, x: &mut impl Unknowns<K>) {
+/// Columns of a panel whose entries one row of the update below the diagonal block reads
+/// in one go: the tile's columns stay in L1 while the rows run.
+const COLUMN_TILE: usize = 32;
+
+/// `x ← L⁻¹ x` on supernode `s`: the diagonal block column by column, then every row
+/// below it once, its updates in column order. That is the operation sequence of a
+/// column-by-column loop (each row's updates come in the same order, and nothing else
+/// touches the row in between), so the same bits, with each row below read and written
+/// once per tile of [`COLUMN_TILE`] columns instead of once per column. `block` is scratch.
+fn forward<const K: usize>(
+    sym: &Symbolic,
+    fac: &Numeric,
+    s: usize,
+    x: &mut impl Unknowns<K>,
+    block: &mut Vec<[f64; K]>,
+) {
     let lu = fac.kind == Kind::Lu;
     let b = sym.sn[s] as usize;
     let k = (sym.sn[s + 1] - sym.sn[s]) as usize;
     let rows = &sym.rows[sym.row_ptr[s]..sym.row_ptr[s + 1]];
     let m = k + rows.len();
     let (panel, _) = fac.panel(sym, s);
+    block.clear();
+    block.extend((0..k).map(|j| x.get(b + j)));
     for j in 0..k {
         let col = &panel[j * m..(j + 1) * m];
-        let mut xj = x.get(b + j);
         if !lu {
-            xj = xj.map(|v| v / col[j]);
-            x.set(b + j, xj);
+            block[j] = block[j].map(|v| v / col[j]);
         }
-        for (i, &c) in (j + 1..k).zip(&col[j + 1..k]) {
-            let xi = x.get(b + i);
-            x.set(b + i, sub_scaled(xi, c, xj));
+        let xj = block[j];
+        for (xi, &c) in block[j + 1..k].iter_mut().zip(&col[j + 1..k]) {
+            *xi = sub_scaled(*xi, c, xj);
         }
-        for (&g, &c) in rows.iter().zip(&col[k..]) {
-            let xg = x.get(g as usize);
-            x.set(g as usize, sub_scaled(xg, c, xj));
+    }
+    for (j, &xj) in block.iter().enumerate() {
+        x.set(b + j, xj);
+    }
+    for lo in (0..k).step_by(COLUMN_TILE) {
+        let tile = lo..(lo + COLUMN_TILE).min(k);
+        for (r, &g) in rows.iter().enumerate() {
+            let mut xg = x.get(g as usize);
+            for j in tile.clone() {
+                xg = sub_scaled(xg, panel[j * m + k + r], block[j]);
+            }
+            x.set(g as usize, xg);
         }
     }
 }
@@ -117,11 +141,13 @@ fn backward<const K: usize>(
         }
         return;
     }
+    // The rows below the block are final (ancestors'): gathered once, not once a column.
+    y.clear();
+    y.extend(rows.iter().map(|&g| x.get(g as usize)));
     for j in (0..k).rev() {
         let mut acc = x.get(b + j);
         let col = &panel[j * m..(j + 1) * m];
-        for (&g, &c) in rows.iter().zip(&col[k..]) {
-            let xg = x.get(g as usize);
+        for (&xg, &c) in y.iter().zip(&col[k..]) {
             acc = sub_scaled(acc, c, xg);
         }
         for (i, &c) in (j + 1..k).zip(&col[j + 1..k]) {
@@ -146,8 +172,9 @@ pub fn solve_in_place<const K: usize>(sym: &Symbolic, fac: &Numeric, x: &mut [[f
         return false;
     }
     let mut whole = Whole(x);
+    let mut block = Vec::new();
     for s in 0..sym.supernodes() {
-        forward(sym, fac, s, &mut whole);
+        forward(sym, fac, s, &mut whole, &mut block);
     }
     solve_upper_in_place(sym, fac, x);
     true
