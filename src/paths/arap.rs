@@ -221,16 +221,25 @@ impl Arap {
 
     /// The solution of the frame-t system before the endpoint correction.
     fn solve(&self, t: f64, out: &mut [Point3]) -> Result<(), PathError> {
-        let maps: Vec<Matrix3<f64>> = self
+        // What each face adds to its corners' rows: J_T(t) (2pₖ − pₐ − p_b), or for a face
+        // without a map the linear blend of its edge sums. Computed face by face (the
+        // faces are read in order), so that the gather below reads 24 bytes an incidence.
+        let contributions: Vec<[Vector3<f64>; 3]> = self
             .faces
             .par_iter()
             .with_min_len(1024)
-            .map(|f| rotation::exp(&(f.omega * t)) * (Matrix3::identity() * (1.0 - t) + f.stretch * t))
+            .map(|f| match &f.linear {
+                None => {
+                    let map =
+                        rotation::exp(&(f.omega * t)) * (Matrix3::identity() * (1.0 - t) + f.stretch * t);
+                    f.edge_sums.map(|e| map * e)
+                }
+                Some(target) => [0, 1, 2].map(|k| f.edge_sums[k] * (1.0 - t) + target[k] * t),
+            })
             .collect();
-        let n = out.len();
-        let mut b = vec![[0.0; 3]; self.factor_len()];
-        // Gather b(t)ᵥ = Σ J_T(t) (2pᵥ − pₐ − p_b) into the unknowns' rows.
-        let rows: Vec<(u32, Point3)> = (0..n)
+        // b(t)ᵥ = Σ_{T ∋ v} of those, in incidence order. Unknowns are numbered in vertex
+        // order (pinned vertices skipped), so the rows come out in the unknowns' order.
+        let mut b: Vec<Point3> = (0..out.len())
             .into_par_iter()
             .with_min_len(2048)
             .filter(|&v| self.unknown[v] != u32::MAX)
@@ -239,33 +248,21 @@ impl Arap {
                     self.incidence_offsets[v] as usize,
                     self.incidence_offsets[v + 1] as usize,
                 );
-                let sum = self.incidence[s..e]
+                self.incidence[s..e]
                     .iter()
                     .fold(Vector3::zeros(), |acc, &(f, k)| {
-                        let face = &self.faces[f as usize];
-                        let k = k as usize;
-                        acc + match &face.linear {
-                            None => maps[f as usize] * face.edge_sums[k],
-                            Some(target) => face.edge_sums[k] * (1.0 - t) + target[k] * t,
-                        }
-                    });
-                (self.unknown[v], sum.into())
+                        acc + contributions[f as usize][k as usize]
+                    })
+                    .into()
             })
             .collect();
-        for (u, r) in rows {
-            b[u as usize] = r;
-        }
+        drop(contributions);
         self.factor.solve(&mut b)?;
-        for (v, o) in out.iter_mut().enumerate() {
-            let u = self.unknown[v];
+        for (o, &u) in out.iter_mut().zip(&self.unknown) {
             *o = if u == u32::MAX { [0.0; 3] } else { b[u as usize] };
         }
         self.components.place(t, out);
         Ok(())
-    }
-
-    fn factor_len(&self) -> usize {
-        self.unknown.iter().filter(|&&u| u != u32::MAX).count()
     }
 
     /// How far the raw solve missed V0 or V1 before the endpoint correction (solver

@@ -186,6 +186,12 @@ fn farthest_points(topology: &crate::mesh::Topology, v0: &[Point3], k: usize) ->
 impl RawSolve for Laplacian {
     fn raw(&self, t: f64, out: &mut [Point3]) -> Result<(), PathError> {
         let tr = &self.transitions;
+        // δ(t) once per vertex (not once per entry of L that reads it).
+        let delta: Vec<Point3> = (0..out.len())
+            .into_par_iter()
+            .with_min_len(4096)
+            .map(|i| vec::lerp(self.delta0[i], self.delta1[i], tr.progress(i, t)))
+            .collect();
         // b = Lᵀ δ(t) + λ² P a(t), gathered by rows of Lᵀ.
         let mut b: Vec<Point3> = (0..out.len())
             .into_par_iter()
@@ -193,9 +199,7 @@ impl RawSolve for Laplacian {
             .map(|j| {
                 let col = &self.transpose[self.transpose_offsets[j]..self.transpose_offsets[j + 1]];
                 col.iter().fold([0.0; 3], |acc, &(i, w)| {
-                    let i = i as usize;
-                    let d = vec::lerp(self.delta0[i], self.delta1[i], tr.progress(i, t));
-                    vec::add(acc, vec::scale(d, w))
+                    vec::add(acc, vec::scale(delta[i as usize], w))
                 })
             })
             .collect();
