@@ -2,8 +2,9 @@
 //! and (for closed meshes) its volume.
 //!
 //! Rigidity distortion of a triangle is `‖J − R‖_F`, J its map from V0 to the frame (the
-//! 3×3 map of [`triangle_map`], which also carries the normal) and R the rotation of J's
-//! polar decomposition ([`super::rigidity`]): 0 exactly when the triangle moved rigidly.
+//! 3×3 map of [`crate::paths::triangle_map`], which also carries the normal) and R the
+//! rotation of J's polar decomposition ([`super::rigidity`]): 0 exactly when the triangle
+//! moved rigidly.
 
 use rayon::prelude::*;
 
