@@ -68,8 +68,9 @@ fn orthogonalize(columns: &mut [Point3; 3]) {
             }
             rotated = true;
             // tan θ of the rotation that diagonalises [[α, γ], [γ, β]] (the smaller root);
-            // √(1 + ζ²) without `hypot` (half the time of the whole measure), exact enough
-            // for |ζ| < 2^500 and |ζ| itself beyond.
+            // √(1 + ζ²) without `hypot` (libm's took half of this function's time in a
+            // profile of armadillo → horse): ζ² cannot overflow below 10^150, and beyond
+            // it √(1 + ζ²) rounds to |ζ|.
             let zeta = (beta - alpha) / (2.0 * gamma);
             let root = if zeta.abs() < 1e150 {
                 (1.0 + zeta * zeta).sqrt()
