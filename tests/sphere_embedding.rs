@@ -79,7 +79,7 @@ fn every_method_on_every_shared_genus0_mesh_is_an_exact_embedding() {
                             );
                             eprintln!("{file:>18}  relax: mean |ln r| {stereo:.3} -> {area_log:.3}");
                         }
-                        SphereMethod::Star => {}
+                        SphereMethod::Star | SphereMethod::Axis | SphereMethod::Simplify => {}
                     }
                     eprintln!(
                         "{file:>18} {:>6}: ok in {:.2?}, map {:?}, area {:.3?}, angle {:.3?}",
@@ -127,6 +127,8 @@ fn short_map(m: &SphereMap) -> String {
             stereographic_defects,
             ..
         } => format!("gnomonic({stereographic_defects} stereo defects)"),
+        SphereMap::Cylindrical { mirrored, .. } => format!("cylindrical(mirrored={mirrored})"),
+        SphereMap::Simplified { report } => format!("simplified({report:?})"),
     }
 }
 

@@ -13,7 +13,13 @@
 //!   affine map from the 3-D triangle to its image (the quasi-conformal dilatation:
 //!   1 = conformal, i.e. all three angles kept). For the sphere the image is the flat
 //!   triangle of the unit directions (the chordal triangle); `K_f = ∞` for an image that
-//!   is degenerate or reversed.
+//!   is degenerate or reversed;
+//! - **L² stretch** (Sander, Snyder, Gortler and Hoppe 2001), of the inverse map from the
+//!   domain back to the surface, whose singular values are `1/σ₂ ≥ 1/σ₁`: per face
+//!   `L²(f)² = (σ₁⁻² + σ₂⁻²)/2`, over the mesh `√(Σ A_f L²(f)² / Σ A_f)`, times
+//!   `√(Σ A'_f / Σ A_f)` (with `A'_f = σ₁σ₂ A_f`, the image triangle's area) so that it does
+//!   not depend on the domain's size: 1 exactly for an isometry up to one scale, larger
+//!   otherwise, ∞ with a reversed or degenerate image: [`Distortion::stretch`].
 //!
 //! Faces of zero 3-D area have no defined distortion; they are skipped in the summaries
 //! and counted. These are measurements (floating point), never decisions.
@@ -85,6 +91,11 @@ pub struct Distortion {
     pub area_log: Summary,
     /// Summary of `angle` over the same faces.
     pub angle_summary: Summary,
+    /// Root mean square of `ln r_f` over the same faces (each capped at [`LOG_CAP`]):
+    /// 0 = area preserving.
+    pub area_log_rms: f64,
+    /// The normalized L² stretch (see the module doc): 1 = isometric up to scale.
+    pub stretch: f64,
     /// Faces of zero 3-D area, left out of the summaries.
     pub degenerate_faces: usize,
 }
@@ -128,6 +139,7 @@ fn measure(
     let mut a3 = Vec::with_capacity(nf);
     let mut a2 = Vec::with_capacity(nf);
     let mut k = Vec::with_capacity(nf);
+    let (mut stretch_sum, mut image_sum) = (0.0, 0.0);
     for f in topo.faces() {
         let [a, b, c] = topo.triangle(f);
         let src = [mesh.positions[a], mesh.positions[b], mesh.positions[c]];
@@ -135,11 +147,21 @@ fn measure(
         let (area2, dst) = image(a, b, c);
         a3.push(area3);
         a2.push(area2);
-        k.push(if area3 > 0.0 && area2 > 0.0 {
-            dilatation(src, dst)
+        let sigma = if area3 > 0.0 && area2 > 0.0 {
+            singular_values(src, dst)
         } else {
-            f64::INFINITY
-        });
+            None
+        };
+        k.push(sigma.map_or(f64::INFINITY, |(s1, s2)| s1 / s2));
+        // Stretch sums: Σ A (σ₁⁻² + σ₂⁻²)/2 and Σ A σ₁σ₂ (∞ for a reversed image).
+        match sigma {
+            Some((s1, s2)) => {
+                stretch_sum += area3 * 0.5 * (s1.powi(-2) + s2.powi(-2));
+                image_sum += area3 * s1 * s2;
+            }
+            None if area3 > 0.0 => stretch_sum = f64::INFINITY,
+            None => {}
+        }
     }
     let total3: f64 = a3.iter().sum();
     let total2: f64 = a2.iter().map(|x| x.max(0.0)).sum();
@@ -157,19 +179,36 @@ fn measure(
     let area_summary = Summary::of(area.iter().copied().filter(|x| !x.is_nan()));
     let area_log = Summary::of(area.iter().copied().filter(|x| !x.is_nan()).map(log_ratio));
     let angle_summary = Summary::of(k.iter().copied().filter(|x| !x.is_nan()));
+    let (square_sum, counted) = area
+        .iter()
+        .filter(|x| !x.is_nan())
+        .fold((0.0, 0usize), |(s, n), &r| (s + log_ratio(r).powi(2), n + 1));
+    let area_log_rms = if counted > 0 {
+        (square_sum / counted as f64).sqrt()
+    } else {
+        f64::NAN
+    };
+    let stretch = if total3 > 0.0 {
+        (stretch_sum / total3).sqrt() * (image_sum / total3).sqrt()
+    } else {
+        f64::NAN
+    };
     Distortion {
         area: FaceData::from_vec(area),
         angle: FaceData::from_vec(k),
         area_summary,
         area_log,
         angle_summary,
+        area_log_rms,
+        stretch,
         degenerate_faces,
     }
 }
 
-/// `σ₁/σ₂` of the linear map taking triangle `src` to triangle `dst` (both in space, each
-/// expressed in an orthonormal frame of its own plane).
-fn dilatation(src: [Point3; 3], dst: [Point3; 3]) -> f64 {
+/// The singular values `σ₁ ≥ σ₂ > 0` of the linear map taking triangle `src` to triangle
+/// `dst` (both in space, each expressed in an orthonormal frame of its own plane); `None`
+/// when either is degenerate or the map reverses orientation.
+fn singular_values(src: [Point3; 3], dst: [Point3; 3]) -> Option<(f64, f64)> {
     let frame = |t: [Point3; 3]| -> Option<[[f64; 2]; 2]> {
         let e1 = sub(t[1], t[0]);
         let e2 = sub(t[2], t[0]);
@@ -182,9 +221,7 @@ fn dilatation(src: [Point3; 3], dst: [Point3; 3]) -> f64 {
         // Columns: the two edge vectors in the (x, y) frame.
         Some([[dot(e1, x), dot(e2, x)], [dot(e1, y), dot(e2, y)]])
     };
-    let (Some(p), Some(q)) = (frame(src), frame(dst)) else {
-        return f64::INFINITY;
-    };
+    let (p, q) = (frame(src)?, frame(dst)?);
     // J = Q P⁻¹.
     let det_p = p[0][0] * p[1][1] - p[0][1] * p[1][0];
     let inv = [
@@ -196,11 +233,7 @@ fn dilatation(src: [Point3; 3], dst: [Point3; 3]) -> f64 {
     let s_plus = ((a + d).powi(2) + (c - b).powi(2)).sqrt();
     let s_minus = ((a - d).powi(2) + (b + c).powi(2)).sqrt();
     let (s1, s2) = ((s_plus + s_minus) / 2.0, (s_plus - s_minus) / 2.0);
-    if s2 > 0.0 {
-        s1 / s2
-    } else {
-        f64::INFINITY
-    }
+    (s2 > 0.0 && s1.is_finite()).then_some((s1, s2))
 }
 
 #[cfg(test)]
@@ -224,6 +257,55 @@ mod tests {
         let uv = mesh.positions.map(|p| [2.0 * p[0], p[1]]);
         let d = disk_distortion(&mesh, &uv);
         assert!((d.angle_summary.min - 2.0).abs() < 1e-12 && (d.angle_summary.max - 2.0).abs() < 1e-12);
+    }
+
+    /// Closed forms: a similarity has stretch 1 and log area ratio 0; the affine map
+    /// diag(2, 1) has σ = (2, 1) on every face, so angle 2, log area ratio 0 (all areas
+    /// double) and normalized stretch √(2 · (1/4 + 1)/2) = √1.25.
+    #[test]
+    fn stretch_and_log_area_of_a_similarity_and_of_an_affine_map() {
+        let mesh = Mesh::from_triangles(
+            vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.3, 1.0, 0.0], [1.4, 0.9, 0.0]],
+            &[[0, 1, 2], [1, 3, 2]],
+        )
+        .expect("valid");
+        let (c, s) = (0.7 * 1.1f64.cos(), 0.7 * 1.1f64.sin());
+        let uv = mesh
+            .positions
+            .map(|p| [c * p[0] - s * p[1] + 5.0, s * p[0] + c * p[1]]);
+        let d = disk_distortion(&mesh, &uv);
+        assert!((d.stretch - 1.0).abs() < 1e-12, "{}", d.stretch);
+        assert!(d.area_log_rms < 1e-12 && d.area_log.max < 1e-12);
+        let uv = mesh.positions.map(|p| [2.0 * p[0], p[1]]);
+        let d = disk_distortion(&mesh, &uv);
+        assert!((d.stretch - 1.25f64.sqrt()).abs() < 1e-12, "{}", d.stretch);
+        assert!(d.area_log_rms < 1e-12);
+        assert!((d.angle_summary.mean - 2.0).abs() < 1e-12);
+    }
+
+    /// A map that is the identity on one triangle of the unit square and moves the other's
+    /// corner (1, 0) to (2, 0): J = [[2, −1], [0, 1]] there, JᵀJ has eigenvalues 3 ± √5, so
+    /// σ₁/σ₂ = (3 + √5)/2 and σ₁⁻² + σ₂⁻² = 6/4. Areas 1/2 → 1 and 1/2 → 1/2 give ratios
+    /// 4/3 and 2/3; stretch √((0.75 + 1)/2) · √(1.5 / 1).
+    #[test]
+    fn distortion_of_a_piecewise_linear_map_matches_its_closed_form() {
+        let mesh = Mesh::from_triangles(
+            vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 1.0, 0.0], [0.0, 1.0, 0.0]],
+            &[[0, 1, 2], [0, 2, 3]],
+        )
+        .expect("valid");
+        let uv = VertexData::from_vec(vec![[0.0, 0.0], [2.0, 0.0], [1.0, 1.0], [0.0, 1.0]]);
+        let d = disk_distortion(&mesh, &uv);
+        let (l1, l2) = ((4.0f64 / 3.0).ln(), (2.0f64 / 3.0).ln());
+        assert!((d.area_log.max - l2.abs()).abs() < 1e-12);
+        assert!((d.area_log_rms - ((l1 * l1 + l2 * l2) / 2.0).sqrt()).abs() < 1e-12);
+        let golden2 = (3.0 + 5f64.sqrt()) / 2.0;
+        assert!((d.angle_summary.mean - (golden2 + 1.0) / 2.0).abs() < 1e-12);
+        assert!(
+            (d.stretch - (0.875f64 * 1.5).sqrt()).abs() < 1e-12,
+            "{}",
+            d.stretch
+        );
     }
 
     #[test]

@@ -1,4 +1,5 @@
-//! Sphere embeddings of closed genus-0 meshes (thesis §2.2): star, stereo, relax.
+//! Sphere embeddings of closed genus-0 meshes (thesis §2.2): star, axis, stereo, relax,
+//! simplify.
 //!
 //! An embedding is one direction per vertex ([`VertexData<Point3>`]) such that every
 //! triangle, drawn with great arcs, is positively oriented (exact sign of det(a, b, c)) and
@@ -7,7 +8,7 @@
 //! made by exact kernel predicates on the *stored* coordinates, never on the values before
 //! rounding.
 //!
-//! Three methods:
+//! Five methods:
 //! - [`SphereMethod::Star`]: central projection from a point of the kernel of the solid
 //!   (Kent et al.). The vertex centroid is tried first (exact `orient3d` of every face
 //!   against it); otherwise a Chebyshev-centre linear program over the faces' half-spaces
@@ -28,21 +29,30 @@
 //!   neighbours are weighted by how much their edge is stretched on the sphere against the
 //!   mesh ([`RelaxWeights::Stretch`]), so that the triangles' spherical areas approach
 //!   their share of the surface; the relaxation stops at a distortion tolerance.
+//! - [`SphereMethod::Axis`]: cylindrical projection around an axis (thesis §2.2.2), for
+//!   shapes that every ray perpendicular to the axis leaves once; see [`axis`].
+//! - [`SphereMethod::Simplify`]: edge collapses down to a tetrahedron and the vertices
+//!   inserted back inside the kernels of their stars (thesis §2.2.4); see [`simplify`].
 //!
 //! Orientation: the combinatorial triangles keep their order, so a mesh whose faces point
 //! inward (negative signed volume, like the shared `horse.obj`) gets, under `star`, the
 //! mirror image of the central projection (x negated), which is an orientation-preserving
 //! embedding of its topology. `stereo` and `relax` use no geometry and need nothing.
 
+mod axis;
 mod relax;
+mod simplify;
 mod star;
 mod stereo;
+
+pub use axis::{axis, principal_axis};
 
 pub(crate) use relax::Rings;
 pub use relax::{
     relax_sphere, relax_sphere_with, simultaneous_move_keeps_embedding, RelaxOptions, RelaxReport,
     RelaxWeights, DISTORTION_CHECK_EVERY, RECENTER_EVERY,
 };
+pub use simplify::{simplify, SimplifyReport, MAX_RELAX_ROUNDS};
 pub use star::star;
 pub use stereo::stereo;
 
@@ -61,6 +71,10 @@ pub enum SphereMethod {
     Stereo,
     /// `Stereo`, then guarded relaxation on the sphere.
     Relax,
+    /// Cylindrical projection around an axis (shapes star-shaped around it only).
+    Axis,
+    /// Edge collapses to a tetrahedron, vertices inserted back in their stars' kernels.
+    Simplify,
 }
 
 impl SphereMethod {
@@ -70,15 +84,19 @@ impl SphereMethod {
             SphereMethod::Star => "star",
             SphereMethod::Stereo => "stereo",
             SphereMethod::Relax => "relax",
+            SphereMethod::Axis => "axis",
+            SphereMethod::Simplify => "simplify",
         }
     }
 
-    /// Parses a command-line name (`star`, `stereo`, `relax`).
+    /// Parses a command-line name (`star`, `stereo`, `relax`, `axis`, `simplify`).
     pub fn from_name(name: &str) -> Option<SphereMethod> {
         match name {
             "star" => Some(SphereMethod::Star),
             "stereo" => Some(SphereMethod::Stereo),
             "relax" => Some(SphereMethod::Relax),
+            "axis" => Some(SphereMethod::Axis),
+            "simplify" => Some(SphereMethod::Simplify),
             _ => None,
         }
     }
@@ -92,6 +110,9 @@ pub struct SphereOptions {
     pub pole: Option<VertexId>,
     /// Relaxation settings (used by [`SphereMethod::Relax`]).
     pub relax: RelaxOptions,
+    /// The axis of [`SphereMethod::Axis`] (any non-zero length); `None` takes the principal
+    /// axis of the vertices ([`principal_axis`]).
+    pub axis: Option<Point3>,
 }
 
 /// Which map produced the directions (before any relaxation).
@@ -131,6 +152,23 @@ pub enum SphereMap {
         /// Triangles that the stereographic map had left non-positive (why it was not
         /// used).
         stereographic_defects: usize,
+    },
+    /// Cylindrical projection around the line through `center` along `axis` (unit):
+    /// longitude from the angle around the axis, latitude from the height along it.
+    Cylindrical {
+        /// A point of the axis (the vertex centroid).
+        center: Point3,
+        /// The axis direction (unit length).
+        axis: Point3,
+        /// True when the axis was the principal axis of the vertices (no axis given).
+        principal: bool,
+        /// True when the mesh faces inward and the projection was mirrored (x negated).
+        mirrored: bool,
+    },
+    /// Edge collapses to a tetrahedron and insertions back into the stars' kernels.
+    Simplified {
+        /// How it went.
+        report: SimplifyReport,
     },
 }
 
@@ -203,6 +241,45 @@ pub enum SphereError {
         /// Expected.
         vertices: usize,
     },
+    /// The simplification found no legal collapse with more than four vertices left (a
+    /// triangulated sphere always has one; this would be a bug).
+    #[error("the simplification got stuck with {vertices} vertices left (no collapsible edge)")]
+    SimplificationStuck {
+        /// Vertices left.
+        vertices: usize,
+    },
+    /// No point of the kernel of a reinserted vertex's star was found, even after relaxing
+    /// its neighbours.
+    #[error(
+        "vertex {vertex}: no representable point inside the kernel of its star, even after \
+         {rounds} rounds of relaxing its neighbours"
+    )]
+    EmptyKernel {
+        /// The vertex being reinserted.
+        vertex: VertexId,
+        /// Relaxation rounds tried.
+        rounds: usize,
+    },
+    /// A face is not seen from the axis: the mesh is not star-shaped around it.
+    #[error(
+        "the mesh is not star-shaped around the axis {axis:?} through {center:?}: face {face} \
+         is crossed from outside by a ray perpendicular to the axis ({count} of {total} faces are)"
+    )]
+    NotStarShapedAroundAxis {
+        /// The first (lowest-numbered) violating face.
+        face: FaceId,
+        /// How many faces violate.
+        count: usize,
+        /// The face count.
+        total: usize,
+        /// The axis direction.
+        axis: Point3,
+        /// The axis' point.
+        center: Point3,
+    },
+    /// The axis given is zero or not finite, or the vertices have no principal axis.
+    #[error("no usable axis: {0}")]
+    BadAxis(&'static str),
 }
 
 /// Embeds a closed genus-0 triangle mesh on the sphere.
@@ -247,6 +324,14 @@ pub fn embed_sphere(
                 progress,
             )?;
             (d, m, Some(r))
+        }
+        SphereMethod::Axis => {
+            let (d, m) = axis(mesh, opts.axis)?;
+            (d, m, None)
+        }
+        SphereMethod::Simplify => {
+            let (d, report) = simplify(mesh)?;
+            (d, SphereMap::Simplified { report }, None)
         }
     };
     let distortion = sphere_distortion(mesh, &directions);

@@ -11,7 +11,7 @@ use crate::mesh::{FaceId, Mesh, VertexData};
 /// Factors `(down, up)`, each a pair of powers of two applied in turn (one factor cannot
 /// reach 2^±1074), with `p · down` having its largest |coordinate| in [1, 2) over all `p`
 /// and `up` the inverse (`[1, 1]` pairs for all-zero or non-finite input).
-fn power_of_two_scale(points: &[Point3]) -> ([f64; 2], [f64; 2]) {
+pub(super) fn power_of_two_scale(points: &[Point3]) -> ([f64; 2], [f64; 2]) {
     let max = points
         .iter()
         .flatten()
