@@ -1,11 +1,13 @@
 //! Sphere embedding time and distortion per method on every shared closed genus-0 mesh
-//! (issue 4, item 8). `cargo bench --bench sphere` prints one table row per mesh and
+//! (issue 4, item 8; `axis` and `simplify` from issue 21). `cargo bench --bench sphere` prints one table row per mesh and
 //! method: wall time (one run, release), the map used, relaxation sweeps, exact validity,
 //! the mean symmetric area distortion `mean |ln r_f|` (0 = area preserving; the number to
 //! compare by), and area ratio / angle distortion (min / mean / max, see
 //! `param::distortion`).
 //!
-//! `SHAPESPACE_BENCH_MESHES=a.off,b.obj` restricts the meshes by file name.
+//! `SHAPESPACE_BENCH_MESHES=a.off,b.obj` restricts the meshes by file name (e.g.
+//! `horse.obj,armadillo.obj` for the issue's sphere-method figures). The last column is the
+//! normalized L² stretch (1 = isometric up to scale).
 
 use std::path::PathBuf;
 use std::time::Instant;
@@ -44,7 +46,7 @@ fn main() {
         return;
     }
     println!(
-        "{:<18} {:>7} {:>7} {:>9} {:<22} {:>6} {:>5} {:>9}  {:<26} {:<26}",
+        "{:<18} {:>7} {:>8} {:>9} {:<22} {:>6} {:>5} {:>9}  {:<26} {:<26} {:>9}",
         "mesh",
         "faces",
         "method",
@@ -54,7 +56,8 @@ fn main() {
         "valid",
         "|ln r|",
         "area r min/mean/max",
-        "angle min/mean/max"
+        "angle min/mean/max",
+        "stretch"
     );
     for path in meshes() {
         let name = path
@@ -69,7 +72,13 @@ fn main() {
         if !TopologySummary::of(&mesh.topology).is_sphere() {
             continue;
         }
-        for method in [SphereMethod::Star, SphereMethod::Stereo, SphereMethod::Relax] {
+        for method in [
+            SphereMethod::Star,
+            SphereMethod::Stereo,
+            SphereMethod::Relax,
+            SphereMethod::Axis,
+            SphereMethod::Simplify,
+        ] {
             let t = Instant::now();
             let r = embed_sphere(&mesh, method, &SphereOptions::default(), &mut |_, _| {});
             let secs = t.elapsed().as_secs_f64();
@@ -90,11 +99,17 @@ fn main() {
                             stereographic_defects,
                             ..
                         } => format!("gnomonic({stereographic_defects})"),
+                        SphereMap::Cylindrical { mirrored, .. } => {
+                            format!("cylindrical{}", if mirrored { "+mirror" } else { "" })
+                        }
+                        SphereMap::Simplified { report } => {
+                            format!("simplified({} relaxed)", report.relaxed_insertions)
+                        }
                     };
                     let valid = check_sphere(&mesh.topology, &e.directions).is_ok();
                     let (a, g) = (e.distortion.area_summary, e.distortion.angle_summary);
                     println!(
-                        "{name:<18} {:>7} {:>7} {secs:>9.3} {map:<22} {:>6} {:>5} {:>9.3}  {:<26} {:<26}",
+                        "{name:<18} {:>7} {:>8} {secs:>9.3} {map:<22} {:>6} {:>5} {:>9.3}  {:<26} {:<26} {:>9.3}",
                         mesh.topology.face_count(),
                         method.name(),
                         e.relax.map_or(0, |r| r.iterations),
@@ -102,13 +117,14 @@ fn main() {
                         e.distortion.area_log.mean,
                         format!("{:.3}/{:.3}/{:.1}", a.min, a.mean, a.max),
                         format!("{:.3}/{:.3}/{:.1}", g.min, g.mean, g.max),
+                        e.distortion.stretch,
                     );
                 }
                 Err(err) => {
                     let msg = err.to_string();
                     let short: String = msg.chars().take(60).collect();
                     println!(
-                        "{name:<18} {:>7} {:>7} {secs:>9.3} error: {short}",
+                        "{name:<18} {:>7} {:>8} {secs:>9.3} error: {short}",
                         mesh.topology.face_count(),
                         method.name()
                     );

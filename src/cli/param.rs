@@ -1,4 +1,4 @@
-//! `shapespace param --domain disk|sphere [--method …] [--spacing uniform|chord] MESH -o EMB.off [--stats]`:
+//! `shapespace param --domain disk|sphere [--method …] [--axis x|y|z|a,b,c] [--spacing uniform|chord] MESH -o EMB.off [--stats]`:
 //! embed a mesh on the unit disk or the unit sphere.
 //!
 //! The output has the mesh's faces and, per vertex, `(u, v, 0)` (disk) or a direction
@@ -9,8 +9,13 @@
 //! [`crate::param::solve::Factorization`]); `flipped` (faces not positively oriented,
 //! exact); `area_distortion` (the ratio `r_f`), `area_log_distortion` (`|ln r_f|`, the
 //! symmetric measure: 0 = area preserving) and `angle_distortion` as `{min, mean, max}`
-//! (see [`crate::param::distortion`]), computed while the output is written; and for
-//! `relax` the sweeps run.
+//! (see [`crate::param::distortion`]), `area_log_rms` (RMS of `ln r_f`) and `stretch_l2`
+//! (the normalized L² stretch, 1 = isometric up to scale), computed while the output is
+//! written; for `relax` the sweeps run, for `simplify` its report (collapses, insertions
+//! that needed their neighbours relaxed), for `axis` the axis used.
+//!
+//! A mesh that is not star-shaped around the axis is a well-formed input whose answer is
+//! no: exit 1, naming the first face the axis does not see from inside.
 
 use std::path::PathBuf;
 use std::sync::{Mutex, OnceLock};
@@ -21,8 +26,10 @@ use crate::kernel::Point3;
 use crate::mesh::io::{read_soup, write_off, write_off_with_faces, LoadError, OffFaces, Soup};
 use crate::mesh::Mesh;
 use crate::param::disk::{parameterize_disk_ordered, vertex_ordering, VertexOrdering};
-use crate::param::distortion::{disk_distortion, Summary};
-use crate::param::sphere::{embed_sphere, SphereMethod, SphereOptions};
+use crate::param::distortion::{disk_distortion, Distortion, Summary};
+use crate::param::sphere::{
+    embed_sphere, SimplifyReport, SphereError, SphereMap, SphereMethod, SphereOptions,
+};
 use crate::param::{DiskOptions, FlipPolicy, Spacing, Weights};
 
 /// Parameter domain.
@@ -49,6 +56,10 @@ pub enum Method {
     Stereo,
     /// Sphere: stereo, then guarded relaxation.
     Relax,
+    /// Sphere: cylindrical projection around an axis (see `--axis`).
+    Axis,
+    /// Sphere: edge collapses to a tetrahedron, vertices inserted back into their stars.
+    Simplify,
 }
 
 /// Boundary spacing on the circle.
@@ -86,6 +97,10 @@ pub struct ParamArgs {
     /// Policy for folded triangles (disk only).
     #[arg(long, value_enum, default_value = "error")]
     pub on_flip: OnFlip,
+    /// Axis of `--method axis`: x, y, z or a direction `a,b,c` (default: the principal
+    /// axis of the vertices).
+    #[arg(long)]
+    pub axis: Option<String>,
     /// Input mesh (.off, .obj, .ply).
     pub mesh: PathBuf,
     /// Output embedding (OFF).
@@ -112,7 +127,71 @@ struct Stats {
     area_distortion: Summary,
     area_log_distortion: Summary,
     angle_distortion: Summary,
+    area_log_rms: f64,
+    stretch_l2: f64,
     relax_sweeps: Option<usize>,
+    simplify: Option<SimplifyReport>,
+    axis: Option<Point3>,
+}
+
+/// The distortion figures of `--stats`.
+struct Figures {
+    area: Summary,
+    area_log: Summary,
+    angle: Summary,
+    area_log_rms: f64,
+    stretch: f64,
+}
+
+impl Figures {
+    fn of(d: &Distortion) -> Figures {
+        Figures {
+            area: d.area_summary,
+            area_log: d.area_log,
+            angle: d.angle_summary,
+            area_log_rms: d.area_log_rms,
+            stretch: d.stretch,
+        }
+    }
+
+    fn none() -> Figures {
+        Figures {
+            area: Summary::of([]),
+            area_log: Summary::of([]),
+            angle: Summary::of([]),
+            area_log_rms: f64::NAN,
+            stretch: f64::NAN,
+        }
+    }
+}
+
+/// Parses `--axis`: `x`, `y`, `z` or three comma-separated finite numbers, not all zero.
+///
+/// # Errors
+/// A one-line message naming the text.
+pub fn parse_axis(text: &str) -> Result<Point3, String> {
+    let axis = match text.trim() {
+        "x" | "X" => [1.0, 0.0, 0.0],
+        "y" | "Y" => [0.0, 1.0, 0.0],
+        "z" | "Z" => [0.0, 0.0, 1.0],
+        other => {
+            let parts: Vec<&str> = other.split(',').map(str::trim).collect();
+            let numbers: Vec<f64> = parts.iter().filter_map(|p| p.parse::<f64>().ok()).collect();
+            match numbers[..] {
+                [a, b, c] if parts.len() == 3 => [a, b, c],
+                _ => {
+                    return Err(format!(
+                        "--axis {text:?}: expected x, y, z or three numbers a,b,c"
+                    ))
+                }
+            }
+        }
+    };
+    if axis.iter().all(|x| x.is_finite()) && axis.iter().any(|&x| x != 0.0) {
+        Ok(axis)
+    } else {
+        Err(format!("--axis {text:?}: the axis must be finite and non-zero"))
+    }
 }
 
 /// Runs `shapespace param`.
@@ -124,6 +203,15 @@ struct Stats {
 /// to fail.
 pub fn run(args: &ParamArgs) -> Result<(), CliError> {
     let t0 = Instant::now();
+    let axis = args
+        .axis
+        .as_deref()
+        .map(parse_axis)
+        .transpose()
+        .map_err(CliError::input)?;
+    if axis.is_some() && args.method != Some(Method::Axis) {
+        return Err(CliError::input("--axis is for --method axis"));
+    }
     let Soup { positions, triangles } = read_soup(&args.mesh).map_err(CliError::input)?;
     let read_seconds = t0.elapsed().as_secs_f64();
     // The disk's fill-reducing ordering needs only the triangles: it is computed on another
@@ -150,7 +238,8 @@ pub fn run(args: &ParamArgs) -> Result<(), CliError> {
         })?;
         let build_seconds = t.elapsed().as_secs_f64();
         let fail = |e: &dyn std::fmt::Display| CliError::input(format!("{}: {e}", args.mesh.display()));
-        let (out, method, flipped, factorization, distortion, embed_seconds, relax_sweeps) = match args.domain
+        let (out, method, flipped, factorization, distortion, embed_seconds, relax_sweeps, map) = match args
+            .domain
         {
             Domain::Disk => {
                 let method = args.method.unwrap_or(Method::Tutte);
@@ -204,10 +293,8 @@ pub fn run(args: &ParamArgs) -> Result<(), CliError> {
                 let out = param.uv.map(|p| [p[0], p[1], 0.0]);
                 let uv = param.uv;
                 let mesh_ref = &mesh;
-                let distortion: Box<dyn FnOnce() -> [Summary; 3] + Send + '_> = Box::new(move || {
-                    let d = disk_distortion(mesh_ref, &uv);
-                    [d.area_summary, d.area_log, d.angle_summary]
-                });
+                let distortion: Box<dyn FnOnce() -> Figures + Send + '_> =
+                    Box::new(move || Figures::of(&disk_distortion(mesh_ref, &uv)));
                 (
                     out,
                     param.weights_used.name(),
@@ -216,6 +303,7 @@ pub fn run(args: &ParamArgs) -> Result<(), CliError> {
                     distortion,
                     embed_seconds,
                     None,
+                    None,
                 )
             }
             Domain::Sphere => {
@@ -223,9 +311,11 @@ pub fn run(args: &ParamArgs) -> Result<(), CliError> {
                     Method::Star => SphereMethod::Star,
                     Method::Stereo => SphereMethod::Stereo,
                     Method::Relax => SphereMethod::Relax,
+                    Method::Axis => SphereMethod::Axis,
+                    Method::Simplify => SphereMethod::Simplify,
                     other => {
                         return Err(CliError::input(format!(
-                            "method {other:?} is a disk method; the sphere takes star, stereo or relax"
+                            "method {other:?} is a disk method; the sphere takes star, stereo, relax, axis or simplify"
                         )))
                     }
                 };
@@ -239,8 +329,16 @@ pub fn run(args: &ParamArgs) -> Result<(), CliError> {
                     bar.set_position(done as u64);
                 };
                 let t = Instant::now();
-                let emb = embed_sphere(&mesh, method, &SphereOptions::default(), &mut progress)
-                    .map_err(|e| fail(&e))?;
+                let opts = SphereOptions {
+                    axis,
+                    ..SphereOptions::default()
+                };
+                let emb = embed_sphere(&mesh, method, &opts, &mut progress).map_err(|e| match e {
+                    SphereError::NotStarShapedAroundAxis { .. } => {
+                        CliError::negative(format!("{}: {e}", args.mesh.display()))
+                    }
+                    e => fail(&e),
+                })?;
                 bar.finish_and_clear();
                 let embed_seconds = t.elapsed().as_secs_f64();
                 let flipped = mesh
@@ -252,9 +350,8 @@ pub fn run(args: &ParamArgs) -> Result<(), CliError> {
                         !crate::kernel::sphere::orient(d[a], d[b], d[c]).is_positive()
                     })
                     .count();
-                let d = &emb.distortion;
-                let summaries = [d.area_summary, d.area_log, d.angle_summary];
-                let distortion: Box<dyn FnOnce() -> [Summary; 3] + Send + '_> = Box::new(move || summaries);
+                let figures = Figures::of(&emb.distortion);
+                let distortion: Box<dyn FnOnce() -> Figures + Send + '_> = Box::new(move || figures);
                 let sweeps = emb.relax.map(|r| r.iterations);
                 let out: crate::mesh::VertexData<Point3> = emb.directions;
                 (
@@ -265,12 +362,13 @@ pub fn run(args: &ParamArgs) -> Result<(), CliError> {
                     distortion,
                     embed_seconds,
                     sweeps,
+                    Some(emb.map),
                 )
             }
         };
         // Measure the distortion (only for --stats) while the output is written.
         let t = Instant::now();
-        let (written, [area, area_log, angle]) = rayon::join(
+        let (written, figures) = rayon::join(
             || match faces_early.get() {
                 Some(faces) => write_off_with_faces(&args.output, faces, &out),
                 None => write_off(&args.output, &mesh.topology, &out),
@@ -279,7 +377,7 @@ pub fn run(args: &ParamArgs) -> Result<(), CliError> {
                 if args.stats {
                     distortion()
                 } else {
-                    [Summary::of([]); 3]
+                    Figures::none()
                 }
             },
         );
@@ -301,10 +399,20 @@ pub fn run(args: &ParamArgs) -> Result<(), CliError> {
                 write_seconds,
                 factorization,
                 flipped,
-                area_distortion: area,
-                area_log_distortion: area_log,
-                angle_distortion: angle,
+                area_distortion: figures.area,
+                area_log_distortion: figures.area_log,
+                angle_distortion: figures.angle,
+                area_log_rms: figures.area_log_rms,
+                stretch_l2: figures.stretch,
                 relax_sweeps,
+                simplify: match map {
+                    Some(SphereMap::Simplified { report }) => Some(report),
+                    _ => None,
+                },
+                axis: match map {
+                    Some(SphereMap::Cylindrical { axis, .. }) => Some(axis),
+                    _ => None,
+                },
             };
             let line = serde_json::to_string(&stats).map_err(CliError::input)?;
             println!("{line}");

@@ -340,10 +340,10 @@ fn collapse_to_tetrahedron(
                 report.folding_collapses += 1;
             }
             progress = true;
-            // The edges whose link condition or fold test may have changed.
-            for w in [v, a, b] {
-                push_ring_edges(&mut queue, rings, pos, w);
-            }
+            // The new edges, and v's others (their fold test changed with v's star). Edges
+            // elsewhere whose link condition changed wait for the next refill.
+            let _ = (a, b);
+            push_ring_edges(&mut queue, rings, pos, v);
         }
         if rings.alive_count <= 4 {
             return Ok(records);
