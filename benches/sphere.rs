@@ -22,7 +22,11 @@ use shapespace::param::TopologySummary;
 static ALLOCATOR: shapespace::alloc::HugePages = shapespace::alloc::HugePages;
 
 fn meshes() -> Vec<PathBuf> {
-    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/data/meshes");
+    // As the tests: `$SHAPESPACE_MESH_DIR`, else `../shared/data/meshes` beside the checkout.
+    let dir = std::env::var_os("SHAPESPACE_MESH_DIR").map_or_else(
+        || PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/data/meshes"),
+        PathBuf::from,
+    );
     let only: Option<Vec<String>> = std::env::var("SHAPESPACE_BENCH_MESHES")
         .ok()
         .map(|s| s.split(',').map(str::to_string).collect());
