@@ -16,7 +16,8 @@ use shapespace::gen::grid_disk;
 use shapespace::kernel::plane::orient2d;
 use shapespace::kernel::Sign;
 use shapespace::mesh::{FaceId, Mesh};
-use shapespace::param::{check_disk, parameterize_disk, DiskOptions, FlipPolicy, Spacing, Weights};
+use shapespace::embed::check_disk;
+use shapespace::param::{parameterize_disk, DiskOptions, FlipPolicy, Spacing, Weights};
 
 #[derive(Arbitrary, Debug)]
 enum Source {

@@ -2,9 +2,9 @@
 //! or the mesh (A or B) it is about.
 
 use super::layout::LayoutFailure;
+use crate::embed::EmbeddingDefect;
 use crate::mesh::FaceId;
 use crate::mesh::Input;
-use crate::param::EmbeddingDefect;
 
 /// Why two sphere embeddings could not be aligned.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]

@@ -13,7 +13,6 @@ pub(crate) mod error;
 pub mod solve;
 pub mod sphere;
 
-pub use crate::embed::{check_disk, check_sphere, EmbeddingDefect};
 pub use disk::{parameterize_disk, tutte_disk, DiskOptions, DiskParam, FlipPolicy, Spacing, Weights};
 pub use error::ParamError;
 
