@@ -4,8 +4,9 @@
 use std::sync::Arc;
 
 use shapespace::anim::coder::{decode_ints, encode_ints};
-use shapespace::anim::normalize::normalize;
+use shapespace::anim::normalize::{normalize, Affine};
 use shapespace::anim::pca::{DataMatrix, Decomposition, Layout};
+use shapespace::anim::quantize::{mean_step, QuantBasis, Quantized};
 use shapespace::anim::stream::{read, read_prefix, write};
 use shapespace::anim::{compress, decompress, read_frames, Analysis, Options, Quality};
 use shapespace::kernel::Point3;
@@ -541,5 +542,117 @@ fn mutated_payloads_with_valid_checksums_decode_or_fail_without_panicking() {
             refused > 0 && ok + refused == 3000,
             "{layout:?}: {ok} decoded, {refused} refused"
         );
+    }
+}
+
+/// `a · b` summed as the model documents: four partial sums of the j ≡ 0 … 3 (mod 4)
+/// below the last multiple of 4, `(s₀ + s₁) + (s₂ + s₃)`, plus the sum of the rest.
+fn reference_dot(a: &[f64], b: &[f64]) -> f64 {
+    let whole = a.len() / 4 * 4;
+    let mut s = [0.0f64; 4];
+    for j in 0..whole {
+        s[j % 4] += a[j] * b[j];
+    }
+    let rest: f64 = (whole..a.len()).map(|j| a[j] * b[j]).sum();
+    (s[0] + s[1]) + (s[2] + s[3]) + rest
+}
+
+/// Frame `t` of `q` with `k` bases, synthesised value by value from the stored integers.
+fn reference_frame(q: &Quantized, k: usize, t: usize) -> Vec<Point3> {
+    let (f, v) = (q.frames, q.vertices);
+    let n = match q.layout {
+        Layout::Shapes => f,
+        Layout::Trajectories => v,
+    };
+    let ms = mean_step(q.step, n);
+    let bases = &q.bases[..k.min(q.bases.len())];
+    (0..v)
+        .map(|i| {
+            let p: Point3 = std::array::from_fn(|c| {
+                let (sample, dim) = match q.layout {
+                    Layout::Shapes => (t, 3 * i + c),
+                    Layout::Trajectories => (i, c * f + t),
+                };
+                let coef: Vec<f64> = bases
+                    .iter()
+                    .map(|b| q.step * q.step / b.sigma * b.u[sample] as f64)
+                    .collect();
+                let basis: Vec<f64> = bases.iter().map(|b| b.w[dim] as f64).collect();
+                ms * q.mean[dim] as f64 + reference_dot(&coef, &basis)
+            });
+            q.maps.get(t).map_or(p, |m| m.apply(p))
+        })
+        .collect()
+}
+
+#[test]
+fn decoded_frames_equal_a_value_by_value_synthesis_bit_for_bit() {
+    let (topo, _) = grid(61, 67); // 4087 vertices: not a multiple of the blocks
+    let topo = Arc::new(topo);
+    let (f, v) = (9usize, topo.vertex_count());
+    let mut state = 3u64;
+    let mut next = move |m: i64| {
+        state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        ((state >> 33) as i64 % (2 * m + 1)) - m
+    };
+    for layout in [Layout::Shapes, Layout::Trajectories] {
+        for normalized in [false, true] {
+            let (n, d) = match layout {
+                Layout::Shapes => (f, 3 * v),
+                Layout::Trajectories => (v, 3 * f),
+            };
+            let maps = if normalized {
+                (0..f)
+                    .map(|_| Affine {
+                        linear: std::array::from_fn(|_| std::array::from_fn(|_| next(1000) as f64 / 300.0)),
+                        offset: std::array::from_fn(|_| next(1000) as f64 / 7.0),
+                    })
+                    .collect()
+            } else {
+                Vec::new()
+            };
+            let q = Quantized {
+                layout,
+                frames: f,
+                vertices: v,
+                step: 0.37e-3,
+                maps,
+                mean: (0..d).map(|_| next(100_000)).collect(),
+                bases: (0..f.min(d).min(9))
+                    .map(|j| QuantBasis {
+                        sigma: 1.7 / (j + 1) as f64,
+                        u: (0..n).map(|_| next(5000 >> j)).collect(),
+                        w: (0..d).map(|_| next(3000)).collect(),
+                    })
+                    .collect(),
+            };
+            for k in [0, 1, 3, 4, 5, 9] {
+                let model = q.model(k);
+                for t in [0, 4, f - 1] {
+                    let want = reference_frame(&q, k, t);
+                    let got = model.frame(t);
+                    for (i, (a, b)) in got.values().iter().zip(&want).enumerate() {
+                        assert!(
+                            (0..3).all(|c| a[c].to_bits() == b[c].to_bits()),
+                            "{layout:?} normalized {normalized} k {k} frame {t} vertex {i}: {a:?} ≠ {b:?}"
+                        );
+                    }
+                }
+            }
+            // The whole decoder, from bytes.
+            let set = decompress(&write(&q, &topo), None).expect("decode");
+            for (t, g) in set.geometries().iter().enumerate() {
+                let want = reference_frame(&q, usize::MAX, t);
+                assert!(
+                    g.values()
+                        .iter()
+                        .zip(&want)
+                        .all(|(a, b)| (0..3).all(|c| a[c].to_bits() == b[c].to_bits())),
+                    "{layout:?} normalized {normalized}: decompressed frame {t} differs"
+                );
+            }
+        }
     }
 }

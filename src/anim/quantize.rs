@@ -55,6 +55,21 @@ fn quant(x: f64, step: f64) -> Option<i64> {
     (q.abs() < MAX_QUANT).then_some(q as i64)
 }
 
+/// Whether σ·u rounds to zero everywhere at `step` and σ·w to values in range, known from
+/// the largest magnitudes alone: |σ·x| ≤ σ·max|x| holds after rounding too, so the basis
+/// would be dropped by the full quantization, which is skipped.
+fn rounds_to_zero(s: f64, u: &[f64], w: &[f64], step: f64) -> bool {
+    let largest = |v: &[f64]| {
+        v.iter()
+            .fold(0.0f64, |m, x| if x.abs() > m || x.is_nan() { x.abs() } else { m })
+    };
+    if !(s.is_finite() && s > 0.0) {
+        return false;
+    }
+    let (mu, mw) = (largest(u), largest(w));
+    mu.is_finite() && mw.is_finite() && s * mu / step < 0.5 && s * mw / step < MAX_QUANT / 2.0
+}
+
 /// The step of the mean for `n` samples.
 pub fn mean_step(step: f64, n: usize) -> f64 {
     step / (n.max(1) as f64).sqrt()
@@ -83,6 +98,9 @@ impl Quantized {
         let mut bases = Vec::new();
         for j in 0..dec.len().min(max_bases) {
             let s = dec.singular[j];
+            if rounds_to_zero(s, &dec.coefficients[j], &dec.bases[j], step) {
+                continue;
+            }
             let u = dec.coefficients[j]
                 .iter()
                 .map(|&x| quant(s * x, step))
@@ -143,6 +161,11 @@ impl Quantized {
                 bases[i * k + j] = q as f64;
             }
         }
+        // The side whose vectors a frame reads in full is stored in lane blocks.
+        let (coefficients, bases) = match self.layout {
+            Layout::Trajectories => (lanes(&coefficients, k), bases),
+            Layout::Shapes => (coefficients, lanes(&bases, k)),
+        };
         Model {
             layout: self.layout,
             frames: self.frames,
@@ -156,7 +179,32 @@ impl Quantized {
     }
 }
 
+/// Values per lane block of [`Model`]: 4 rows side by side.
+const LANES: usize = 4;
+/// Rows per parallel task of [`Model::frame`].
+const TASK_ROWS: usize = 2048;
+
+/// The row-major `rows × k` matrix `m` in lane blocks: block b holds rows 4b … 4b + 3
+/// as `[j][lane]`, rows past the end zero.
+fn lanes(m: &[f64], k: usize) -> Vec<f64> {
+    let rows = m.len().checked_div(k).unwrap_or(0);
+    let mut out = vec![0.0; rows.div_ceil(LANES) * LANES * k];
+    for (r, row) in m.chunks_exact(k.max(1)).enumerate() {
+        let block = &mut out[(r / LANES) * LANES * k..][..LANES * k];
+        for (j, &x) in row.iter().enumerate() {
+            block[j * LANES + r % LANES] = x;
+        }
+    }
+    out
+}
+
 /// A dequantized decomposition, laid out for playing one frame fast.
+///
+/// A played value is `mean + Σ_j coefficient_j · basis_j` over the sample's coefficients
+/// and the dimension's basis values, summed as four partial sums s₀ … s₃ of the j ≡ 0 … 3
+/// (mod 4) below the last multiple of 4, then `(s₀ + s₁) + (s₂ + s₃) + rest`. The vectors
+/// a frame reads for every vertex (coefficients for trajectories, bases for shapes) are
+/// stored four rows side by side, so that four such sums run in the lanes of one vector.
 #[derive(Clone, Debug)]
 pub struct Model {
     layout: Layout,
@@ -165,9 +213,9 @@ pub struct Model {
     k: usize,
     maps: Vec<Affine>,
     mean: Vec<f64>,
-    /// n × k, sample-major: Δ²·q_u / σ.
+    /// Δ²·q_u / σ: n × k, lane blocks for trajectories, row-major for shapes.
     coefficients: Vec<f64>,
-    /// d × k, dimension-major: q_w.
+    /// q_w: d × k, row-major for trajectories, lane blocks for shapes.
     bases: Vec<f64>,
 }
 
@@ -184,27 +232,50 @@ impl Model {
 
     /// Frame `t` (`t < frames()`), normalization undone.
     pub fn frame(&self, t: usize) -> VertexData<Point3> {
-        let (f, v, k) = (self.frames, self.vertices, self.k);
-        let map = self.maps.get(t);
-        let mut out = vec![[0.0; 3]; v];
-        out.par_chunks_mut(4096).enumerate().for_each(|(chunk, slice)| {
-            for (o, p) in slice.iter_mut().enumerate() {
-                let i = chunk * 4096 + o;
-                let q: Point3 = std::array::from_fn(|c| {
-                    let (sample, dim) = match self.layout {
-                        Layout::Shapes => (t, 3 * i + c),
-                        Layout::Trajectories => (i, c * f + t),
-                    };
-                    self.mean[dim]
-                        + dot(
-                            &self.coefficients[sample * k..sample * k + k],
-                            &self.bases[dim * k..dim * k + k],
-                        )
-                });
-                *p = map.map_or(q, |m| m.apply(q));
-            }
-        });
+        let mut out = vec![[0.0; 3]; self.vertices];
+        self.frame_into(t, &mut out);
         VertexData::from_vec(out)
+    }
+
+    /// Writes frame `t` into `out` (one point per vertex).
+    fn frame_into(&self, t: usize, out: &mut [Point3]) {
+        let (f, k) = (self.frames, self.k);
+        let map = self.maps.get(t);
+        let finish = |q: Point3| map.map_or(q, |m| m.apply(q));
+        match self.layout {
+            Layout::Trajectories => {
+                // Vertex i is sample i; its coordinate c is dimension c·F + t.
+                let rows: [&[f64]; 3] = std::array::from_fn(|c| &self.bases[(c * f + t) * k..][..k]);
+                let mean: [f64; 3] = std::array::from_fn(|c| self.mean[c * f + t]);
+                out.par_chunks_mut(TASK_ROWS)
+                    .enumerate()
+                    .for_each(|(task, points)| {
+                        let blocks = &self.coefficients[task * TASK_ROWS * k..];
+                        for_lane_dots(&rows, blocks, points.len().div_ceil(LANES), |b, dots| {
+                            for (l, p) in points[b * LANES..].iter_mut().take(LANES).enumerate() {
+                                *p = finish(std::array::from_fn(|c| mean[c] + dots[c][l]));
+                            }
+                        });
+                    });
+            }
+            Layout::Shapes => {
+                // Frame t is sample t; coordinate c of vertex i is dimension 3i + c.
+                let row: [&[f64]; 1] = [&self.coefficients[t * k..][..k]];
+                let values = (3 * self.vertices).div_ceil(LANES);
+                let mut flat = vec![0.0; values * LANES];
+                flat.par_chunks_mut(TASK_ROWS)
+                    .enumerate()
+                    .for_each(|(task, dims)| {
+                        let blocks = &self.bases[task * TASK_ROWS * k..];
+                        for_lane_dots(&row, blocks, dims.len() / LANES, |b, dots| {
+                            dims[b * LANES..][..LANES].copy_from_slice(&dots[0]);
+                        });
+                    });
+                for (i, p) in out.iter_mut().enumerate() {
+                    *p = finish(std::array::from_fn(|c| self.mean[3 * i + c] + flat[3 * i + c]));
+                }
+            }
+        }
     }
 
     /// All frames.
@@ -213,7 +284,83 @@ impl Model {
     }
 }
 
-/// `a · b` with four independent accumulators, so that the compiler can vectorize it.
+/// Calls `emit(b, dots)` for the first `count` lane blocks b of `blocks` (see [`lanes`]),
+/// with `dots[r][lane]` the sum of products of `rows[r]` and the lane in the order of the
+/// [`Model`] documentation. Runs with the widest vector instructions of the machine.
+fn for_lane_dots<const R: usize, E: FnMut(usize, [[f64; LANES]; R])>(
+    rows: &[&[f64]; R],
+    blocks: &[f64],
+    count: usize,
+    emit: E,
+) {
+    pulp::Arch::new().dispatch(LaneDots {
+        rows,
+        blocks,
+        count,
+        emit,
+    });
+}
+
+/// The loop of [`for_lane_dots`], compiled for each instruction set.
+struct LaneDots<'a, const R: usize, E> {
+    rows: &'a [&'a [f64]; R],
+    blocks: &'a [f64],
+    count: usize,
+    emit: E,
+}
+
+impl<const R: usize, E: FnMut(usize, [[f64; LANES]; R])> pulp::WithSimd for LaneDots<'_, R, E> {
+    type Output = ();
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(mut self, _: S) {
+        let k = self.rows.first().map_or(0, |r| r.len());
+        for b in 0..self.count {
+            let block = &self.blocks[b * LANES * k..][..LANES * k];
+            let mut dots = [[0.0; LANES]; R];
+            for (dot, row) in dots.iter_mut().zip(self.rows) {
+                *dot = lane_dot(row, block);
+            }
+            (self.emit)(b, dots);
+        }
+    }
+}
+
+/// Sums of products of `row` with each lane of `block`. (The partial sums start at +0
+/// and so are never −0: adding an empty rest, as [`Model`] documents, changes nothing.)
+#[inline(always)]
+fn lane_dot(row: &[f64], block: &[f64]) -> [f64; LANES] {
+    let k = row.len();
+    let whole = k / 4 * 4;
+    let (mut s0, mut s1, mut s2, mut s3) =
+        ([0.0f64; LANES], [0.0f64; LANES], [0.0f64; LANES], [0.0f64; LANES]);
+    for (cols, ys) in block[..whole * LANES]
+        .chunks_exact(4 * LANES)
+        .zip(row[..whole].chunks_exact(4))
+    {
+        for l in 0..LANES {
+            s0[l] += cols[l] * ys[0];
+            s1[l] += cols[LANES + l] * ys[1];
+            s2[l] += cols[2 * LANES + l] * ys[2];
+            s3[l] += cols[3 * LANES + l] * ys[3];
+        }
+    }
+    let mut out = [0.0; LANES];
+    for l in 0..LANES {
+        out[l] = (s0[l] + s1[l]) + (s2[l] + s3[l]);
+    }
+    if whole < k {
+        for (l, o) in out.iter_mut().enumerate() {
+            let rest: f64 = (whole..k).map(|j| block[j * LANES + l] * row[j]).sum();
+            *o += rest;
+        }
+    }
+    out
+}
+
+/// `a · b` in the order of the [`Model`] documentation, one sum at a time (the reference
+/// of the tests).
+#[cfg(test)]
 fn dot(a: &[f64], b: &[f64]) -> f64 {
     let mut acc = [0.0f64; 4];
     let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
@@ -229,4 +376,43 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
         }
     }
     (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn lane_dots_repeat_dot_bit_for_bit() {
+        let mut state = 7u64;
+        let mut next = move || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            // Values of very different magnitudes, so that any change of order shows.
+            let m = ((state >> 11) as f64 / (1u64 << 53) as f64) - 0.5;
+            m * 2f64.powi(((state >> 3) % 40) as i32 - 20)
+        };
+        for k in (0..=13).chain([31, 32, 33]) {
+            let rows_count = 7;
+            let m: Vec<f64> = (0..rows_count * k).map(|_| next()).collect();
+            let blocked = lanes(&m, k);
+            let r: [Vec<f64>; 3] = std::array::from_fn(|_| (0..k).map(|_| next()).collect());
+            let rows: [&[f64]; 3] = std::array::from_fn(|c| r[c].as_slice());
+            let mut seen = 0;
+            for_lane_dots(&rows, &blocked, rows_count.div_ceil(LANES), |b, dots| {
+                for (c, per_lane) in dots.iter().enumerate() {
+                    for (l, got) in per_lane.iter().enumerate() {
+                        let i = b * LANES + l;
+                        if i < rows_count {
+                            let want = dot(&m[i * k..][..k], rows[c]);
+                            assert_eq!(got.to_bits(), want.to_bits(), "k {k} row {i} c {c}");
+                            seen += 1;
+                        }
+                    }
+                }
+            });
+            assert_eq!(seen, 3 * rows_count);
+        }
+    }
 }
