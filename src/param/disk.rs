@@ -21,7 +21,7 @@
 //! collinear in all three axis projections by [`orient2d`]), or with a weight that is not
 //! finite and positive, takes uniform weights instead, for that row only. The weights of
 //! every row are still positive, so the result is an embedding by Floater's theorem, and
-//! [`flipped_faces`] checks it exactly all the same.
+//! [`flipped_faces_plane`] checks it exactly all the same.
 //!
 //! # Boundary convention (shared with CGAL's `Circular_border_*_parameterizer_3`)
 //! The walk starts at the boundary vertex of smallest index and follows the boundary

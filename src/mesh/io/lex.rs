@@ -210,6 +210,24 @@ pub(crate) fn parse_u64(tok: &[u8]) -> Option<u64> {
     Some(v)
 }
 
+/// The three coordinates of vertex `vertex` from `toks`, or the parse error naming it
+/// and the line `lines` is at.
+pub(crate) fn parse_point<R: BufRead>(
+    toks: &mut Tokens<'_>,
+    lines: &Lines<R>,
+    vertex: usize,
+) -> Result<[f64; 3], IoError> {
+    let mut p = [0.0f64; 3];
+    for (axis, slot) in p.iter_mut().enumerate() {
+        let tok = toks
+            .next()
+            .ok_or_else(|| lines.error(format!("vertex {vertex}: expected 3 coordinates, found {axis}")))?;
+        *slot = parse_f64(tok)
+            .ok_or_else(|| lines.error(format!("vertex {vertex}: bad coordinate {:?}", show(tok))))?;
+    }
+    Ok(p)
+}
+
 /// A token for an error message: lossy UTF-8, shortened if long.
 pub(crate) fn show(tok: &[u8]) -> String {
     const MAX: usize = 40;

@@ -9,7 +9,7 @@
 //! is refused with its line. Line continuations (`\` at the end of a line) are not
 //! supported.
 
-use super::lex::{is_blank, parse_f64, parse_i64, show, strip_comment, Lines, Tokens};
+use super::lex::{is_blank, parse_i64, parse_point, show, strip_comment, Lines, Tokens};
 use super::polygon::FaceSink;
 use super::{capped_capacity, IoError, Location, ReadOptions, ReadReport, Soup};
 use std::io::BufRead;
@@ -83,22 +83,7 @@ pub fn read_with<R: BufRead>(
         let Some(kw) = toks.next() else { continue };
         match kw {
             b"v" => {
-                let mut p = [0.0f64; 3];
-                for (axis, slot) in p.iter_mut().enumerate() {
-                    let tok = toks.next().ok_or_else(|| {
-                        lines.error(format!(
-                            "vertex {}: expected 3 coordinates, found {axis}",
-                            positions.len()
-                        ))
-                    })?;
-                    *slot = parse_f64(tok).ok_or_else(|| {
-                        lines.error(format!(
-                            "vertex {}: bad coordinate {:?}",
-                            positions.len(),
-                            show(tok)
-                        ))
-                    })?;
-                }
+                let p = parse_point(&mut toks, &lines, positions.len())?;
                 positions.push(p);
             }
             b"f" => {

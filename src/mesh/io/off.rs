@@ -19,7 +19,7 @@
 //! hands the same bytes to [`read`], so results and error messages are the streaming
 //! reader's in every case.
 
-use super::lex::{is_blank, parse_f64, parse_u64, show, strip_comment, Cursor, Lines, Tokens};
+use super::lex::{is_blank, parse_point, parse_u64, show, strip_comment, Cursor, Lines, Tokens};
 use super::polygon::FaceSink;
 use super::{capped_capacity, IoError, Location, ReadOptions, ReadReport, Soup};
 use std::io::BufRead;
@@ -248,23 +248,7 @@ pub fn read_with<R: BufRead>(
         if is_blank(line) {
             continue;
         }
-        let mut p = [0.0f64; 3];
-        let mut toks = Tokens::new(line);
-        for (axis, slot) in p.iter_mut().enumerate() {
-            let tok = toks.next().ok_or_else(|| {
-                lines.error(format!(
-                    "vertex {}: expected 3 coordinates, found {axis}",
-                    positions.len()
-                ))
-            })?;
-            *slot = parse_f64(tok).ok_or_else(|| {
-                lines.error(format!(
-                    "vertex {}: bad coordinate {:?}",
-                    positions.len(),
-                    show(tok)
-                ))
-            })?;
-        }
+        let p = parse_point(&mut Tokens::new(line), &lines, positions.len())?;
         positions.push(p);
     }
 
