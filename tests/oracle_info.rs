@@ -37,12 +37,32 @@ fn json_of(program: &Path, args: &[&str], mesh: &Path) -> Result<Value, String> 
         .map_err(|e| format!("{}: bad JSON {stdout:?}: {e}", program.display()))
 }
 
+/// `shapespace info --json` on `mesh`, without the key OpenMesh has no counterpart for:
+/// `ear_clipped_faces`, which must be 0 here (OpenMesh keeps polygons whole, so its counts
+/// match ours only when no face needed ear clipping).
+fn ours(mesh: &Path) -> Result<Value, String> {
+    let mut v = json_of(
+        Path::new(env!("CARGO_BIN_EXE_shapespace")),
+        &["info", "--json"],
+        mesh,
+    )?;
+    let clipped = v
+        .as_object_mut()
+        .and_then(|o| o.remove("ear_clipped_faces"))
+        .ok_or_else(|| format!("no ear_clipped_faces key in {v}"))?;
+    if clipped != 0 {
+        return Err(format!(
+            "{clipped} ear-clipped faces: counts not comparable with OpenMesh's"
+        ));
+    }
+    Ok(v)
+}
+
 /// Compares shapespace with OpenMesh on each file; returns one message per disagreement.
 fn compare_all(om_stats: &Path, files: &[PathBuf]) -> Vec<String> {
-    let shapespace = Path::new(env!("CARGO_BIN_EXE_shapespace"));
     let mut failures = Vec::new();
     for file in files {
-        let ours = json_of(shapespace, &["info", "--json"], file);
+        let ours = ours(file);
         let theirs = json_of(om_stats, &[], file);
         match (ours, theirs) {
             (Ok(a), Ok(b)) if a == b => eprintln!("agree: {}: {a}", file.display()),
@@ -110,12 +130,7 @@ fn comparison_detects_a_difference() {
     let path = dir.path().join("grid.off");
     std::fs::write(&path, grid.off_text(false)).expect("write");
     let theirs = json_of(&om_stats, &[], &path).expect("om_stats runs");
-    let ours = json_of(
-        Path::new(env!("CARGO_BIN_EXE_shapespace")),
-        &["info", "--json"],
-        &path,
-    )
-    .expect("shapespace runs");
+    let ours = ours(&path).expect("shapespace runs");
     assert_eq!(ours, theirs);
     let mut altered = theirs.clone();
     altered["faces"] = Value::from(theirs["faces"].as_u64().expect("faces") + 1);
