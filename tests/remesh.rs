@@ -359,9 +359,10 @@ fn the_driver_names_the_base_that_is_not_closed_genus_0() {
     )
     .unwrap_err();
     match &e {
-        RemeshError::WrongTopology { index, name, reason } => {
+        RemeshError::WrongTopology { index, name, found } => {
             assert_eq!((*index, name.as_str()), (1, "b1"));
-            assert!(reason.contains("genus 1"), "{reason}");
+            assert_eq!(found.genus(), Some(1), "{found}");
+            assert!(e.to_string().contains("genus 1"), "{e}");
         }
         e => panic!("{e}"),
     }

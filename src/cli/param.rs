@@ -18,7 +18,7 @@
 //! no: exit 1, naming the first face the axis does not see from inside.
 
 use std::path::PathBuf;
-use std::sync::{Mutex, OnceLock};
+use std::sync::OnceLock;
 use std::time::Instant;
 
 use crate::cli::{warn_dropped, CliError, ReadArgs};
@@ -27,12 +27,14 @@ use crate::mesh::io::{
     write_off, write_off_in_input_numbering, write_off_with_faces, LoadError, OffFaces, Soup,
 };
 use crate::mesh::Mesh;
-use crate::param::disk::{parameterize_disk_ordered, vertex_ordering, VertexOrdering};
 use crate::param::distortion::{disk_distortion, Distortion, Summary};
 use crate::param::sphere::{
     embed_sphere, SimplifyReport, SphereError, SphereMap, SphereMethod, SphereOptions,
 };
-use crate::param::{DiskOptions, FlipPolicy, Spacing, Weights};
+use crate::param::{
+    parameterize_disk_triangles, DiskFromTriangles, DiskOptions, FlipPolicy, ParamError, PipelineError,
+    Spacing, Weights,
+};
 
 /// Parameter domain.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
@@ -200,6 +202,35 @@ pub fn parse_axis(text: &str) -> Result<Point3, String> {
     }
 }
 
+/// The disk options of the arguments.
+///
+/// # Errors
+/// [`CliError::input`] for a sphere method.
+fn disk_options(args: &ParamArgs) -> Result<DiskOptions, CliError> {
+    let weights = match args.method.unwrap_or(Method::Tutte) {
+        Method::Tutte => Weights::Uniform,
+        Method::MeanValue => Weights::MeanValue,
+        Method::Cotan => Weights::Cotangent,
+        other => {
+            return Err(CliError::input(format!(
+                "method {other:?} is a sphere method; the disk takes tutte, mean-value or cotan"
+            )))
+        }
+    };
+    Ok(DiskOptions {
+        weights,
+        spacing: match args.spacing {
+            SpacingArg::Uniform => Spacing::Uniform,
+            SpacingArg::Chord => Spacing::Chord,
+        },
+        on_flip: match args.on_flip {
+            OnFlip::Error => FlipPolicy::Error,
+            OnFlip::Fallback => FlipPolicy::FallBackToMeanValue,
+            OnFlip::Keep => FlipPolicy::Keep,
+        },
+    })
+}
+
 /// Runs `shapespace param`.
 ///
 /// # Errors
@@ -227,100 +258,64 @@ pub fn run(args: &ParamArgs) -> Result<(), CliError> {
     }
     let Soup { positions, triangles } = soup;
     let read_seconds = t0.elapsed().as_secs_f64();
-    // The disk's fill-reducing ordering needs only the triangles: it is computed on another
-    // thread while the topology is built and the rows of the system are assembled, and
-    // asked for just before the factorization.
-    let nv = positions.len();
-    let (send, receive) = std::sync::mpsc::channel::<Vec<u32>>();
-    // Received once and kept (the mean value fallback of `--on-flip fallback` solves
-    // again); an empty ordering (the thread failed and dropped the sender) is ignored.
-    let received = Mutex::new((receive, None::<Vec<u32>>));
-    // The output's face section, when it was formatted while waiting for the ordering.
+    let mesh_error = |source| {
+        CliError::input(LoadError::Mesh {
+            path: args.mesh.clone(),
+            source,
+        })
+    };
+    let fail = |e: &dyn std::fmt::Display| CliError::input(format!("{}: {e}", args.mesh.display()));
+    // The output's face section, when it was formatted while the disk's solver waited.
     let faces_early: OnceLock<OffFaces> = OnceLock::new();
-    std::thread::scope(|scope| {
-        if args.domain == Domain::Disk {
-            let triangles = &triangles;
-            scope.spawn(move || send.send(vertex_ordering(nv, triangles)));
-        }
-        let t = Instant::now();
-        let mesh = Mesh::from_triangles(positions, &triangles).map_err(|source| {
-            CliError::input(LoadError::Mesh {
-                path: args.mesh.clone(),
-                source,
+    let (
+        mesh,
+        out,
+        method,
+        flipped,
+        factorization,
+        distortion,
+        build_seconds,
+        embed_seconds,
+        relax_sweeps,
+        map,
+    ) = match args.domain {
+        Domain::Disk => {
+            let opts = disk_options(args)?;
+            let done = parameterize_disk_triangles(positions, &triangles, &opts, |topology| {
+                faces_early.get_or_init(|| OffFaces::on_this_thread(topology));
             })
-        })?;
-        let build_seconds = t.elapsed().as_secs_f64();
-        let fail = |e: &dyn std::fmt::Display| CliError::input(format!("{}: {e}", args.mesh.display()));
-        let (out, method, flipped, factorization, distortion, embed_seconds, relax_sweeps, map) = match args
-            .domain
-        {
-            Domain::Disk => {
-                let method = args.method.unwrap_or(Method::Tutte);
-                let weights = match method {
-                    Method::Tutte => Weights::Uniform,
-                    Method::MeanValue => Weights::MeanValue,
-                    Method::Cotan => Weights::Cotangent,
-                    other => {
-                        return Err(CliError::input(format!(
-                            "method {other:?} is a sphere method; the disk takes tutte, mean-value or cotan"
-                        )))
-                    }
-                };
-                let opts = DiskOptions {
-                    weights,
-                    spacing: match args.spacing {
-                        SpacingArg::Uniform => Spacing::Uniform,
-                        SpacingArg::Chord => Spacing::Chord,
-                    },
-                    on_flip: match args.on_flip {
-                        OnFlip::Error => FlipPolicy::Error,
-                        OnFlip::Fallback => FlipPolicy::FallBackToMeanValue,
-                        OnFlip::Keep => FlipPolicy::Keep,
-                    },
-                };
-                // Asked for after the system is assembled. If the ordering is not ready yet,
-                // this thread would only wait: it formats the output's faces first (alone: the
-                // ordering's thread is the one to keep going).
-                let ordering = || {
-                    let Ok(mut guard) = received.lock() else {
-                        return Vec::new();
-                    };
-                    let (receive, kept) = &mut *guard;
-                    kept.get_or_insert_with(|| {
-                        receive.try_recv().unwrap_or_else(|_| {
-                            faces_early.get_or_init(|| OffFaces::on_this_thread(&mesh.topology));
-                            receive.recv().unwrap_or_default()
-                        })
-                    })
-                    .clone()
-                };
-                let t = Instant::now();
-                let param = parameterize_disk_ordered(&mesh, &opts, VertexOrdering::Deferred(&ordering))
-                    .map_err(|e| match e {
-                        crate::param::ParamError::Flipped { .. } => {
-                            CliError::negative(format!("{}: {e}", args.mesh.display()))
-                        }
-                        e => fail(&e),
-                    })?;
-                let embed_seconds = t.elapsed().as_secs_f64();
-                let out = param.uv.map(|p| [p[0], p[1], 0.0]);
-                let uv = param.uv;
-                let mesh_ref = &mesh;
-                let distortion: Box<dyn FnOnce() -> Figures + Send + '_> =
-                    Box::new(move || Figures::of(&disk_distortion(mesh_ref, &uv)));
-                (
-                    out,
-                    param.weights_used.name(),
-                    param.flipped.len(),
-                    Some(param.factorization.name()),
-                    distortion,
-                    embed_seconds,
-                    None,
-                    None,
-                )
-            }
-            Domain::Sphere => {
-                let method = match args.method.unwrap_or(Method::Stereo) {
+            .map_err(|e| match e {
+                PipelineError::Mesh(source) => mesh_error(source),
+                PipelineError::Param(e @ ParamError::Flipped { .. }) => {
+                    CliError::negative(format!("{}: {e}", args.mesh.display()))
+                }
+                PipelineError::Param(e) => fail(&e),
+            })?;
+            let DiskFromTriangles {
+                mesh,
+                param,
+                build_seconds,
+                embed_seconds,
+            } = done;
+            let out = param.uv.map(|p| [p[0], p[1], 0.0]);
+            let uv = param.uv;
+            let distortion: Box<dyn FnOnce(&Mesh) -> Figures + Send> =
+                Box::new(move |mesh: &Mesh| Figures::of(&disk_distortion(mesh, &uv)));
+            (
+                mesh,
+                out,
+                param.weights_used.name(),
+                param.flipped.len(),
+                Some(param.factorization.name()),
+                distortion,
+                build_seconds,
+                embed_seconds,
+                None,
+                None,
+            )
+        }
+        Domain::Sphere => {
+            let method = match args.method.unwrap_or(Method::Stereo) {
                     Method::Star => SphereMethod::Star,
                     Method::Stereo => SphereMethod::Stereo,
                     Method::Relax => SphereMethod::Relax,
@@ -332,100 +327,104 @@ pub fn run(args: &ParamArgs) -> Result<(), CliError> {
                         )))
                     }
                 };
-                let bar = indicatif::ProgressBar::new(0);
-                bar.set_style(
-                    indicatif::ProgressStyle::with_template("relax {bar:40} {pos}/{len} sweeps")
-                        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-                );
-                let mut progress = |done: usize, total: usize| {
-                    bar.set_length(total as u64);
-                    bar.set_position(done as u64);
-                };
-                let t = Instant::now();
-                let opts = SphereOptions {
-                    axis,
-                    ..SphereOptions::default()
-                };
-                let emb = embed_sphere(&mesh, method, &opts, &mut progress).map_err(|e| match e {
-                    SphereError::NotStarShapedAroundAxis { .. } => {
-                        CliError::negative(format!("{}: {e}", args.mesh.display()))
-                    }
-                    e => fail(&e),
-                })?;
-                bar.finish_and_clear();
-                let embed_seconds = t.elapsed().as_secs_f64();
-                // The embedding is checked: no face is flipped.
-                let flipped = 0;
-                let figures = Figures::of(&emb.distortion);
-                let distortion: Box<dyn FnOnce() -> Figures + Send + '_> = Box::new(move || figures);
-                let sweeps = emb.relax.map(|r| r.iterations);
-                let out: crate::mesh::VertexData<Point3> = emb.embedding.into_mesh().positions;
-                (
-                    out,
-                    method.name(),
-                    flipped,
-                    None,
-                    distortion,
-                    embed_seconds,
-                    sweeps,
-                    Some(emb.map),
-                )
-            }
-        };
-        // Measure the distortion (only for --stats) while the output is written.
-        let t = Instant::now();
-        let (written, figures) = rayon::join(
-            || match (&remap, faces_early.get()) {
-                (Some(remap), _) => {
-                    write_off_in_input_numbering(&args.output, &mesh.topology, &out, remap, [0.0; 3])
+            let t = Instant::now();
+            let mesh = Mesh::from_triangles(positions, &triangles).map_err(mesh_error)?;
+            let build_seconds = t.elapsed().as_secs_f64();
+            let bar = indicatif::ProgressBar::new(0);
+            bar.set_style(
+                indicatif::ProgressStyle::with_template("relax {bar:40} {pos}/{len} sweeps")
+                    .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+            );
+            let mut progress = |done: usize, total: usize| {
+                bar.set_length(total as u64);
+                bar.set_position(done as u64);
+            };
+            let t = Instant::now();
+            let opts = SphereOptions {
+                axis,
+                ..SphereOptions::default()
+            };
+            let emb = embed_sphere(&mesh, method, &opts, &mut progress).map_err(|e| match e {
+                SphereError::NotStarShapedAroundAxis { .. } => {
+                    CliError::negative(format!("{}: {e}", args.mesh.display()))
                 }
-                (None, Some(faces)) => write_off_with_faces(&args.output, faces, &out),
-                (None, None) => write_off(&args.output, &mesh.topology, &out),
-            },
-            || {
-                if args.stats {
-                    distortion()
-                } else {
-                    Figures::none()
-                }
-            },
-        );
-        written.map_err(CliError::input)?;
-        let write_seconds = t.elapsed().as_secs_f64();
-        if args.stats {
-            let stats = Stats {
-                domain: match args.domain {
-                    Domain::Disk => "disk",
-                    Domain::Sphere => "sphere",
-                },
-                method,
-                vertices: mesh.topology.vertex_count(),
-                faces: mesh.topology.face_count(),
-                seconds: t0.elapsed().as_secs_f64(),
-                read_seconds,
+                e => fail(&e),
+            })?;
+            bar.finish_and_clear();
+            let embed_seconds = t.elapsed().as_secs_f64();
+            // The embedding is checked: no face is flipped.
+            let flipped = 0;
+            let figures = Figures::of(&emb.distortion);
+            let distortion: Box<dyn FnOnce(&Mesh) -> Figures + Send> = Box::new(move |_: &Mesh| figures);
+            let sweeps = emb.relax.map(|r| r.iterations);
+            let out: crate::mesh::VertexData<Point3> = emb.embedding.into_mesh().positions;
+            (
+                mesh,
+                out,
+                method.name(),
+                flipped,
+                None,
+                distortion,
                 build_seconds,
                 embed_seconds,
-                write_seconds,
-                factorization,
-                flipped,
-                area_distortion: figures.area,
-                area_log_distortion: figures.area_log,
-                angle_distortion: figures.angle,
-                area_log_rms: figures.area_log_rms,
-                stretch_l2: figures.stretch,
-                relax_sweeps,
-                simplify: match map {
-                    Some(SphereMap::Simplified { report }) => Some(report),
-                    _ => None,
-                },
-                axis: match map {
-                    Some(SphereMap::Cylindrical { axis, .. }) => Some(axis),
-                    _ => None,
-                },
-            };
-            let line = serde_json::to_string(&stats).map_err(CliError::input)?;
-            println!("{line}");
+                sweeps,
+                Some(emb.map),
+            )
         }
-        Ok(())
-    })
+    };
+    // Measure the distortion (only for --stats) while the output is written.
+    let t = Instant::now();
+    let (written, figures) = rayon::join(
+        || match (&remap, faces_early.get()) {
+            (Some(remap), _) => {
+                write_off_in_input_numbering(&args.output, &mesh.topology, &out, remap, [0.0; 3])
+            }
+            (None, Some(faces)) => write_off_with_faces(&args.output, faces, &out),
+            (None, None) => write_off(&args.output, &mesh.topology, &out),
+        },
+        || {
+            if args.stats {
+                distortion(&mesh)
+            } else {
+                Figures::none()
+            }
+        },
+    );
+    written.map_err(CliError::input)?;
+    let write_seconds = t.elapsed().as_secs_f64();
+    if args.stats {
+        let stats = Stats {
+            domain: match args.domain {
+                Domain::Disk => "disk",
+                Domain::Sphere => "sphere",
+            },
+            method,
+            vertices: mesh.topology.vertex_count(),
+            faces: mesh.topology.face_count(),
+            seconds: t0.elapsed().as_secs_f64(),
+            read_seconds,
+            build_seconds,
+            embed_seconds,
+            write_seconds,
+            factorization,
+            flipped,
+            area_distortion: figures.area,
+            area_log_distortion: figures.area_log,
+            angle_distortion: figures.angle,
+            area_log_rms: figures.area_log_rms,
+            stretch_l2: figures.stretch,
+            relax_sweeps,
+            simplify: match map {
+                Some(SphereMap::Simplified { report }) => Some(report),
+                _ => None,
+            },
+            axis: match map {
+                Some(SphereMap::Cylindrical { axis, .. }) => Some(axis),
+                _ => None,
+            },
+        };
+        let line = serde_json::to_string(&stats).map_err(CliError::input)?;
+        println!("{line}");
+    }
+    Ok(())
 }

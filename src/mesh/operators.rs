@@ -138,11 +138,85 @@ fn check_counts<P>(topology: &Topology, positions: &[P]) -> Result<(), OperatorE
     Ok(())
 }
 
-/// The three half-edges of triangle `f`, starting at its first.
-fn triangle_halfedges(topology: &Topology, f: FaceId) -> [HalfedgeId; 3] {
-    let h0 = topology.face_halfedge(f);
-    let h1 = topology.next(h0);
-    [h0, h1, topology.next(h1)]
+/// The weights `wᵢⱼ` of the half-edges leaving vertex `i`, in its counterclockwise order,
+/// into `out` (cleared first; `scratch` is reused). `out` is always filled, so that a
+/// caller can apply a policy of its own; the return value is the first face around `i`
+/// whose terms are not finite (for mean value weights: or not positive), if any.
+///
+/// Mean value: each corner's `tan(θ/2) = |a × b| / (|a||b| + a · b)` (stable for all
+/// θ < π) serves the two edges beside it and each edge's length all its uses (two square
+/// roots per edge instead of seven), then `wᵢⱼ = (tan(δ/2) + tan(γ/2)) / |pⱼ − pᵢ|`.
+/// Cotangent: `wᵢⱼ = (cot α + cot β) / 2`, one term on the boundary. Around a boundary
+/// vertex the outgoing boundary half-edge comes last and has no face, hence no corner.
+pub(crate) fn vertex_weights<P: Coordinates>(
+    topology: &Topology,
+    positions: &[P],
+    weights: Weights,
+    i: VertexId,
+    out: &mut Vec<(HalfedgeId, f64)>,
+    scratch: &mut Vec<(HalfedgeId, Point3, f64)>,
+) -> Option<FaceId> {
+    out.clear();
+    let p = |v: VertexId| positions[v.index()].xyz();
+    let mut bad = None;
+    match weights {
+        Weights::Uniform => out.extend(topology.outgoing(i).map(|h| (h, 1.0))),
+        Weights::Cotangent => {
+            let pi = p(i);
+            // cot of the angle opposite edge i j in the face of `side` (h or its twin).
+            let mut cot = |side: HalfedgeId, pj: Point3| {
+                let f = topology.face(side);
+                if f.is_none() {
+                    return 0.0;
+                }
+                let apex = p(topology.target(topology.next(side)));
+                let (a, b) = (sub(pi, apex), sub(pj, apex));
+                let c = dot(a, b) / norm(cross(a, b));
+                if !c.is_finite() {
+                    bad = bad.or(Some(f));
+                }
+                c
+            };
+            for h in topology.outgoing(i) {
+                let pj = p(topology.target(h));
+                let w = 0.5 * (cot(h, pj) + cot(h.twin(), pj));
+                out.push((h, w));
+            }
+        }
+        Weights::MeanValue => {
+            let pi = p(i);
+            scratch.clear();
+            scratch.extend(topology.outgoing(i).map(|h| {
+                let e = sub(p(topology.target(h)), pi);
+                (h, e, norm(e))
+            }));
+            let d = scratch.len();
+            if d == 0 {
+                return None;
+            }
+            // Counterclockwise, the face of half-edge k is (i, j_k, j_{k+1}): its angle at i
+            // is δ of edge k and γ of edge k + 1.
+            let mut corner = |k: usize| {
+                let ((h, a, na), (_, b, nb)) = (scratch[k], scratch[(k + 1) % d]);
+                let f = topology.face(h);
+                if f.is_none() {
+                    return 0.0;
+                }
+                let t = norm(cross(a, b)) / (na * nb + dot(a, b));
+                if !(t.is_finite() && t > 0.0) {
+                    bad = bad.or(Some(f));
+                }
+                t
+            };
+            let mut before = corner(d - 1);
+            for (k, &(h, _, length)) in scratch.iter().enumerate() {
+                let here = corner(k);
+                out.push((h, (here + before) / length));
+                before = here;
+            }
+        }
+    }
+    bad
 }
 
 /// The weight of every half-edge `i → j` as `wᵢⱼ`.
@@ -152,41 +226,18 @@ fn halfedge_weights<P: Coordinates>(
     weights: Weights,
 ) -> Result<Vec<f64>, OperatorError> {
     let mut w = vec![0.0f64; topology.halfedge_count()];
-    if weights == Weights::Uniform {
-        w.fill(1.0);
-        return Ok(w);
-    }
-    let p = |v: VertexId| positions[v.index()].xyz();
-    for f in topology.faces() {
-        let hs = triangle_halfedges(topology, f);
-        let corners = hs.map(|h| p(topology.origin(h)));
-        // Half-edge k runs from corner k to corner k + 1; corner k + 2 is opposite it.
-        for k in 0..3 {
-            let (a, b, c) = (corners[k], corners[(k + 1) % 3], corners[(k + 2) % 3]);
-            match weights {
-                Weights::Cotangent => {
-                    let (u, v) = (sub(a, c), sub(b, c));
-                    let half_cot = 0.5 * dot(u, v) / norm(cross(u, v));
-                    if !half_cot.is_finite() {
-                        return Err(OperatorError::DegenerateFace { face: f });
-                    }
-                    w[hs[k].index()] += half_cot;
-                    w[hs[k].twin().index()] += half_cot;
-                }
-                Weights::MeanValue => {
-                    // Corner a between edges a→b (half-edge k) and a→c (twin of k + 2).
-                    let (u, v) = (sub(b, a), sub(c, a));
-                    let (nu, nv) = (norm(u), norm(v));
-                    let tan_half = norm(cross(u, v)) / (nu * nv + dot(u, v));
-                    let (wu, wv) = (tan_half / nu, tan_half / nv);
-                    if !(wu.is_finite() && wv.is_finite() && tan_half > 0.0) {
-                        return Err(OperatorError::DegenerateFace { face: f });
-                    }
-                    w[hs[k].index()] += wu;
-                    w[hs[(k + 2) % 3].twin().index()] += wv;
-                }
-                Weights::Uniform => unreachable!("handled above"),
+    let (mut row, mut scratch) = (Vec::with_capacity(16), Vec::with_capacity(16));
+    for v in topology.vertices() {
+        if let Some(face) = vertex_weights(topology, positions, weights, v, &mut row, &mut scratch) {
+            return Err(OperatorError::DegenerateFace { face });
+        }
+        for &(h, wh) in &row {
+            if !wh.is_finite() {
+                return Err(OperatorError::DegenerateFace {
+                    face: topology.face(h),
+                });
             }
+            w[h.index()] = wh;
         }
     }
     Ok(w)
@@ -374,6 +425,95 @@ mod tests {
             .filter(|e| e.0 == r && e.1 == c)
             .map(|e| e.2)
             .sum()
+    }
+
+    /// A jittered triangulated grid of `n × n` vertices on a tilted plane in space: an
+    /// irregular disk with interior and boundary vertices.
+    fn jittered_grid(n: u32) -> (Topology, Vec<Point3>) {
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        let mut jitter = || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((state >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 0.4
+        };
+        let mut p = Vec::new();
+        for y in 0..n {
+            for x in 0..n {
+                let (u, v) = (x as f64 + jitter(), y as f64 + jitter());
+                p.push([4.0 + u, 9.0 + v, 13.0 + 0.3 * u - 0.2 * v]);
+            }
+        }
+        let mut tris = Vec::new();
+        for y in 0..n - 1 {
+            for x in 0..n - 1 {
+                let a = y * n + x;
+                tris.push([a, a + 1, a + n + 1]);
+                tris.push([a, a + n + 1, a + n]);
+            }
+        }
+        (Topology::from_triangles(p.len(), &tris).expect("grid"), p)
+    }
+
+    /// `tan(θ/2)` of the angle between `a` and `b` on its own.
+    fn tan_half_angle(a: Point3, b: Point3) -> f64 {
+        norm(cross(a, b)) / (norm(a) * norm(b) + dot(a, b))
+    }
+
+    #[test]
+    fn shared_corner_angles_give_each_weight_bit_for_bit() {
+        // Each weight from its closed form, computed alone: mean value
+        // (tan(δ/2) + tan(γ/2)) / |pⱼ − pᵢ| and cotangent (cot α + cot β) / 2, one term
+        // where the edge is on the boundary.
+        let (topo, p) = jittered_grid(12);
+        let at = |v: VertexId| p[v.index()];
+        let third = |h: HalfedgeId| at(topo.target(topo.next(h)));
+        let mean_value = |h: HalfedgeId| {
+            let (pi, pj) = (at(topo.origin(h)), at(topo.target(h)));
+            let e = sub(pj, pi);
+            let delta = if topo.is_boundary_halfedge(h) {
+                0.0
+            } else {
+                tan_half_angle(e, sub(third(h), pi))
+            };
+            let t = h.twin();
+            let gamma = if topo.is_boundary_halfedge(t) {
+                0.0
+            } else {
+                tan_half_angle(sub(third(t), pi), e)
+            };
+            (delta + gamma) / norm(e)
+        };
+        let cotangent = |h: HalfedgeId| {
+            let (pi, pj) = (at(topo.origin(h)), at(topo.target(h)));
+            let cot = |side: HalfedgeId| {
+                if topo.is_boundary_halfedge(side) {
+                    return 0.0;
+                }
+                let (a, b) = (sub(pi, third(side)), sub(pj, third(side)));
+                dot(a, b) / norm(cross(a, b))
+            };
+            0.5 * (cot(h) + cot(h.twin()))
+        };
+        let (mut out, mut scratch) = (Vec::new(), Vec::new());
+        let mut checked = 0;
+        for v in topo.vertices() {
+            for (weights, alone) in [
+                (Weights::MeanValue, &mean_value as &dyn Fn(HalfedgeId) -> f64),
+                (Weights::Cotangent, &cotangent),
+            ] {
+                assert_eq!(
+                    vertex_weights(&topo, &p, weights, v, &mut out, &mut scratch),
+                    None
+                );
+                let shared: Vec<(HalfedgeId, u64)> = out.iter().map(|&(h, w)| (h, w.to_bits())).collect();
+                let alone: Vec<(HalfedgeId, u64)> =
+                    topo.outgoing(v).map(|h| (h, alone(h).to_bits())).collect();
+                assert_eq!(shared, alone, "{weights:?} at vertex {v:?}");
+                checked += alone.len();
+            }
+        }
+        assert!(checked > 2000, "{checked} weights");
     }
 
     #[test]

@@ -252,6 +252,26 @@ impl TopologySummary {
     pub fn is_sphere(&self) -> bool {
         self.components == 1 && self.boundary_loops == 0 && self.euler == 2
     }
+
+    /// The total genus g = (2C − B − χ) / 2.
+    pub fn genus(&self) -> Option<u32> {
+        genus_from_counts(self.euler, self.components, self.boundary_loops)
+    }
+}
+
+/// "C component(s), B boundary loop(s) and genus g", as errors name a mesh that does not fit.
+impl std::fmt::Display for TopologySummary {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "{} component(s), {} boundary loop(s) and genus ",
+            self.components, self.boundary_loops
+        )?;
+        match self.genus() {
+            Some(g) => write!(f, "{g}"),
+            None => f.write_str("?"),
+        }
+    }
 }
 
 /// g = (2C − B − χ) / 2, or `None` when that is negative or not an integer.

@@ -25,7 +25,7 @@ use std::time::Instant;
 
 use crate::align::{self, AlignError, AlignOptions, AlignReport, FeaturePair, Split};
 use crate::kernel::Point3;
-use crate::mesh::{Mesh, MeshError, ShapeSet, ShapeSetError, VertexData, VertexId};
+use crate::mesh::{Mesh, MeshError, ShapeSet, ShapeSetError, TopologySummary, VertexData, VertexId};
 use crate::overlay::{overlay_plane, overlay_sphere_embeddings, CommonMesh, OverlayError, OverlayStats};
 use crate::param::sphere::{embed_sphere, SphereError, SphereMethod, SphereOptions};
 use crate::param::{parameterize_disk, DiskOptions, FlipPolicy, ParamError};
@@ -46,24 +46,34 @@ pub enum Domain {
     Disk,
 }
 
+/// The kind of mesh a domain takes: "a closed genus-0 mesh" or "a disk".
+impl std::fmt::Display for Domain {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Domain::Sphere => "a closed genus-0 mesh",
+            Domain::Disk => "a disk",
+        })
+    }
+}
+
 /// Why a morph could not be built.
 #[derive(Debug, thiserror::Error)]
 pub enum MorphError {
     /// An input is not a mesh of the domain's kind (wrong genus, boundary, components).
-    #[error("mesh {input}: {reason}")]
+    #[error("mesh {input}: has {found}; a morph needs two closed genus-0 meshes or two disks")]
     WrongTopology {
         /// Which input.
         input: Input,
-        /// What is wrong, in words.
-        reason: String,
+        /// Its counts.
+        found: TopologySummary,
     },
     /// The two inputs are of different kinds (a disk and a closed mesh).
     #[error("mesh A is {a} but mesh B is {b}: both must be closed genus-0 meshes or both disks")]
     DifferentKinds {
         /// A's kind.
-        a: &'static str,
+        a: Domain,
         /// B's kind.
-        b: &'static str,
+        b: Domain,
     },
     /// Deciding which way a closed input faces failed (a component of zero volume).
     #[error("mesh {input}: {source}")]
@@ -287,13 +297,15 @@ fn timed<T>(
     out
 }
 
-/// What kind of surface a mesh is, for the domain choice.
-fn kind_of(mesh: &Mesh) -> &'static str {
-    let info = crate::mesh::MeshInfo::of(&mesh.topology);
-    match (info.components, info.boundary_loops, info.genus) {
-        (1, Some(0), Some(0)) => "a closed genus-0 mesh",
-        (1, Some(1), Some(0)) => "a disk",
-        _ => "neither a closed genus-0 mesh nor a disk",
+/// The domain a mesh can be embedded on, or its counts when it fits none.
+fn kind_of(mesh: &Mesh) -> Result<Domain, TopologySummary> {
+    let found = TopologySummary::of(&mesh.topology);
+    if found.is_sphere() {
+        Ok(Domain::Sphere)
+    } else if found.is_disk() {
+        Ok(Domain::Disk)
+    } else {
+        Err(found)
     }
 }
 
@@ -304,25 +316,10 @@ fn kind_of(mesh: &Mesh) -> &'static str {
 /// boundary loops and components), [`MorphError::DifferentKinds`] for a disk and a closed
 /// mesh.
 pub fn domain_of(a: &Mesh, b: &Mesh) -> Result<Domain, MorphError> {
-    for (input, m) in [(Input::A, a), (Input::B, b)] {
-        let info = crate::mesh::MeshInfo::of(&m.topology);
-        if kind_of(m).starts_with("neither") {
-            let show = |x: Option<String>| x.unwrap_or_else(|| "?".to_string());
-            return Err(MorphError::WrongTopology {
-                input,
-                reason: format!(
-                    "has {} component(s), {} boundary loop(s) and genus {}; a morph needs two \
-                     closed genus-0 meshes or two disks",
-                    info.components,
-                    show(info.boundary_loops.map(|x| x.to_string())),
-                    show(info.genus.map(|x| x.to_string()))
-                ),
-            });
-        }
-    }
-    match (kind_of(a), kind_of(b)) {
-        (x, y) if x == y && x.contains("closed") => Ok(Domain::Sphere),
-        (x, y) if x == y => Ok(Domain::Disk),
+    let kind =
+        |m: &Mesh, input: Input| kind_of(m).map_err(|found| MorphError::WrongTopology { input, found });
+    match (kind(a, Input::A)?, kind(b, Input::B)?) {
+        (x, y) if x == y => Ok(x),
         (x, y) => Err(MorphError::DifferentKinds { a: x, b: y }),
     }
 }
@@ -369,8 +366,8 @@ pub fn sphere_morph(
         |_| -> Result<_, MorphError> {
             if domain_of(a, b)? != Domain::Sphere {
                 return Err(MorphError::DifferentKinds {
-                    a: kind_of(a),
-                    b: kind_of(b),
+                    a: Domain::Disk,
+                    b: Domain::Disk,
                 });
             }
             let mut reversed = Vec::new();
@@ -502,8 +499,8 @@ pub fn disk_morph(
         match domain_of(a, b)? {
             Domain::Disk => Ok(()),
             Domain::Sphere => Err(MorphError::DifferentKinds {
-                a: kind_of(a),
-                b: kind_of(b),
+                a: Domain::Sphere,
+                b: Domain::Sphere,
             }),
         }
     })?;

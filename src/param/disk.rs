@@ -35,9 +35,9 @@ use super::error::ParamError;
 use super::solve::{solve_assembled, Factorization, RowSystem, Structure};
 use super::TopologySummary;
 use crate::embed::flipped_faces_plane;
-use crate::kernel::vec::{cross, dot, norm, sub};
+use crate::kernel::vec::sub;
 use crate::kernel::{plane::orient2d, Point2, Point3, Sign};
-use crate::mesh::{FaceId, HalfedgeId, Mesh, Topology, VertexData, VertexId};
+use crate::mesh::{operators, FaceId, HalfedgeId, Mesh, Topology, VertexData, VertexId};
 use crate::sparse::symbolic::{amd, restrict_ordering, Graph, Symbolic};
 use rayon::prelude::*;
 
@@ -323,19 +323,40 @@ pub fn solve_fixed_ordered(
         }
     }
     let n = free.len();
-    // The weights of the half-edges leaving a free vertex (its row), counterclockwise.
-    let weights_of = |v: VertexId, out: &mut Vec<(HalfedgeId, f64)>, scratch: &mut Vec<(Point3, f64)>| {
-        out.clear();
-        match (pos, weights) {
-            (Some(p), Weights::MeanValue) => mean_value_weights(topology, p, v, out, scratch),
-            (Some(p), Weights::Cotangent) => {
-                out.extend(
-                    topology
-                        .outgoing(v)
-                        .map(|h| (h, cotangent_weight(topology, p, h))),
-                );
+    // The weights of the half-edges leaving a free vertex (its row), counterclockwise; a
+    // degenerate mean value row becomes uniform (module doc).
+    let weights_of = |v: VertexId,
+                      out: &mut Vec<(HalfedgeId, f64)>,
+                      scratch: &mut Vec<(HalfedgeId, Point3, f64)>| match (pos, weights)
+    {
+        (Some(p), Weights::MeanValue) => {
+            operators::vertex_weights(
+                topology,
+                p.values(),
+                operators::Weights::MeanValue,
+                v,
+                out,
+                scratch,
+            );
+            if has_degenerate_mean_value_row(topology, p, v, out) {
+                for (_, w) in out.iter_mut() {
+                    *w = 1.0;
+                }
             }
-            _ => out.extend(topology.outgoing(v).map(|h| (h, 1.0))),
+        }
+        (Some(p), Weights::Cotangent) => {
+            operators::vertex_weights(
+                topology,
+                p.values(),
+                operators::Weights::Cotangent,
+                v,
+                out,
+                scratch,
+            );
+        }
+        _ => {
+            out.clear();
+            out.extend(topology.outgoing(v).map(|h| (h, 1.0)));
         }
     };
     // Assemble all rows once (diagonal first), in parallel blocks of free vertices; the
@@ -390,7 +411,7 @@ pub fn solve_fixed_ordered(
                     non_finite: None,
                 };
                 let mut weights_buf: Vec<(HalfedgeId, f64)> = Vec::with_capacity(16);
-                let mut scratch: Vec<(Point3, f64)> = Vec::with_capacity(16);
+                let mut scratch: Vec<(HalfedgeId, Point3, f64)> = Vec::with_capacity(16);
                 for (k, &v) in vs.iter().enumerate() {
                     let i = b * BLOCK + k;
                     weights_of(v, &mut weights_buf, &mut scratch);
@@ -547,53 +568,6 @@ fn require_triangles(topology: &Topology) -> Result<(), ParamError> {
     Ok(())
 }
 
-/// `tan(θ/2)` of the angle θ between `a` and `b`, as `|a × b| / (|a||b| + a · b)`
-/// (stable for all θ < π).
-#[cfg(test)]
-fn tan_half_angle(a: Point3, b: Point3) -> f64 {
-    norm(cross(a, b)) / (norm(a) * norm(b) + dot(a, b))
-}
-
-/// Floater's weights of the half-edges leaving the interior vertex `i`, counterclockwise,
-/// into `out` (cleared first; `scratch` is reused), with `tan(θ/2) = |a × b| / (|a||b| + a · b)` (stable
-/// for all θ < π). Each corner's `tan(θ/2)` serves the two edges beside it and each edge's
-/// length all three of its uses: two square roots per edge instead of seven when every
-/// weight is computed on its own, by the same operations on the same operands, so the
-/// same bits.
-fn mean_value_weights(
-    topo: &Topology,
-    p: &VertexData<Point3>,
-    i: VertexId,
-    out: &mut Vec<(HalfedgeId, f64)>,
-    scratch: &mut Vec<(Point3, f64)>,
-) {
-    let pi = p[i];
-    out.clear();
-    scratch.clear();
-    scratch.extend(topo.outgoing(i).map(|h| {
-        let e = sub(p[topo.target(h)], pi);
-        (e, norm(e))
-    }));
-    let d = scratch.len();
-    // Counterclockwise, the face of half-edge k is (i, j_k, j_{k+1}): its angle at i is
-    // δ of edge k and γ of edge k + 1.
-    let corner = |k: usize| {
-        let ((a, na), (b, nb)) = (scratch[k], scratch[(k + 1) % d]);
-        norm(cross(a, b)) / (na * nb + dot(a, b))
-    };
-    let mut before = corner(d - 1);
-    for (k, h) in topo.outgoing(i).enumerate() {
-        let here = corner(k);
-        out.push((h, (here + before) / scratch[k].1));
-        before = here;
-    }
-    if has_degenerate_mean_value_row(topo, p, i, out) {
-        for (_, w) in out.iter_mut() {
-            *w = 1.0;
-        }
-    }
-}
-
 /// Whether the mean value row `out` of the interior vertex `i` is replaced by uniform
 /// weights (module doc): a weight is not finite and positive, or one of the faces around
 /// `i` has zero area. The float test comes first; the exact one decides the rest.
@@ -621,39 +595,24 @@ fn collinear(a: Point3, b: Point3, c: Point3) -> bool {
     on((0, 1)) && on((1, 2)) && on((2, 0))
 }
 
-/// Floater's weight of half-edge `h = i → j`: `(tan(δ/2) + tan(γ/2)) / |p_j − p_i|`, δ the
-/// angle at `i` in the face of `h`, γ the one in the face of its twin. Both faces exist
-/// because `i` is free, hence interior.
-#[cfg(test)]
-fn mean_value_weight(topo: &Topology, p: &VertexData<Point3>, h: HalfedgeId) -> f64 {
-    let i = topo.origin(h);
-    let j = topo.target(h);
-    let k = topo.target(topo.next(h)); // face (i, j, k)
-    let l = topo.target(topo.next(h.twin())); // face (j, i, l)
-    let (pi, pj) = (p[i], p[j]);
-    let eij = sub(pj, pi);
-    let delta = tan_half_angle(eij, sub(p[k], pi));
-    let gamma = tan_half_angle(sub(p[l], pi), eij);
-    (delta + gamma) / norm(eij)
-}
-
-/// Cotangent weight of edge `i j`: `(cot α + cot β) / 2` with α at `k` (face of `h`) and β
-/// at `l` (face of the twin).
-fn cotangent_weight(topo: &Topology, p: &VertexData<Point3>, h: HalfedgeId) -> f64 {
-    let i = topo.origin(h);
-    let j = topo.target(h);
-    let k = topo.target(topo.next(h));
-    let l = topo.target(topo.next(h.twin()));
-    let cot = |apex: Point3| {
-        let (a, b) = (sub(p[i], apex), sub(p[j], apex));
-        dot(a, b) / norm(cross(a, b))
-    };
-    0.5 * (cot(p[k]) + cot(p[l]))
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::kernel::vec::{cross, dot, norm};
+
+    /// Cotangent weight of edge `i j` from its closed form: `(cot α + cot β) / 2` with α at
+    /// `k` (face of `h`) and β at `l` (face of the twin).
+    fn cotangent_weight(topo: &Topology, p: &VertexData<Point3>, h: HalfedgeId) -> f64 {
+        let i = topo.origin(h);
+        let j = topo.target(h);
+        let k = topo.target(topo.next(h));
+        let l = topo.target(topo.next(h.twin()));
+        let cot = |apex: Point3| {
+            let (a, b) = (sub(p[i], apex), sub(p[j], apex));
+            dot(a, b) / norm(cross(a, b))
+        };
+        0.5 * (cot(p[k]) + cot(p[l]))
+    }
 
     /// A hexagon fan: centre 0, ring 1..=6 in the plane.
     fn fan(centre: Point3) -> Mesh {
@@ -683,25 +642,6 @@ mod tests {
             assert!(r.uv[r.boundary[1]][1] < 0.0);
             assert!(r.flipped.is_empty());
         }
-    }
-
-    #[test]
-    fn shared_corner_angles_give_each_mean_value_weight_bit_for_bit() {
-        let mesh = crate::gen::grid_disk(12, 3, 0.4, [4.0, 9.0, 13.0], false).expect("grid disk");
-        let topo = &mesh.topology;
-        let (mut out, mut scratch) = (Vec::new(), Vec::new());
-        let mut checked = 0;
-        for v in topo.vertices().filter(|&v| !topo.is_boundary_vertex(v)) {
-            mean_value_weights(topo, &mesh.positions, v, &mut out, &mut scratch);
-            let alone: Vec<(HalfedgeId, u64)> = topo
-                .outgoing(v)
-                .map(|h| (h, mean_value_weight(topo, &mesh.positions, h).to_bits()))
-                .collect();
-            let shared: Vec<(HalfedgeId, u64)> = out.iter().map(|&(h, w)| (h, w.to_bits())).collect();
-            assert_eq!(shared, alone, "vertex {v:?}");
-            checked += alone.len();
-        }
-        assert!(checked > 1000, "{checked} weights");
     }
 
     #[test]

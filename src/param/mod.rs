@@ -10,11 +10,13 @@
 pub mod disk;
 pub mod distortion;
 pub(crate) mod error;
+mod pipelined;
 pub mod solve;
 pub mod sphere;
 
 pub use disk::{parameterize_disk, tutte_disk, DiskOptions, DiskParam, FlipPolicy, Spacing, Weights};
 pub use error::ParamError;
+pub use pipelined::{parameterize_disk_triangles, DiskFromTriangles, PipelineError};
 
 /// Which domain a mesh can be embedded on; counted by `mesh::query`, refused here with a
 /// [`ParamError`].

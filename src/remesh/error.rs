@@ -2,7 +2,7 @@
 
 use crate::align::{AlignError, AutomaticFailure};
 use crate::kernel::KernelError;
-use crate::mesh::{MeshError, ShapeSetError};
+use crate::mesh::{FaceId, MeshError, ShapeSetError, TopologySummary};
 use crate::param::sphere::SphereError;
 
 /// Why [`super::refined_shapes`] or one of its steps failed. Variants about one base name
@@ -36,15 +36,25 @@ pub enum RemeshError {
         /// The largest level.
         max: usize,
     },
-    /// A base that is not one closed genus-0 triangle mesh.
-    #[error("base {index} ({name}): {reason}; every base must be one closed genus-0 triangle mesh")]
+    /// A base that is not one closed genus-0 mesh.
+    #[error("base {index} ({name}): it has {found}; every base must be one closed genus-0 triangle mesh")]
     WrongTopology {
         /// Position of the base.
         index: usize,
         /// Its name.
         name: String,
-        /// What is wrong, in words.
-        reason: String,
+        /// Its counts.
+        found: TopologySummary,
+    },
+    /// A base with a face that is not a triangle.
+    #[error("base {index} ({name}): face {face} is not a triangle; every base must be one closed genus-0 triangle mesh")]
+    NotTriangles {
+        /// Position of the base.
+        index: usize,
+        /// Its name.
+        name: String,
+        /// The first such face.
+        face: FaceId,
     },
     /// Deciding which way a base faces failed (a component of zero volume).
     #[error("base {index} ({name}): {source}")]

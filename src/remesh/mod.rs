@@ -32,7 +32,7 @@ use std::time::Instant;
 use crate::align::{self, AlignOptions, AlignReport, Candidate, FeaturePair, Split};
 use crate::embed::SphereEmbedding;
 use crate::kernel::Point3;
-use crate::mesh::{Mesh, MeshInfo, ShapeSet, VertexData};
+use crate::mesh::{Mesh, ShapeSet, TopologySummary, VertexData};
 use crate::param::sphere::{embed_sphere, RelaxWeights, SphereMethod, SphereOptions};
 
 /// How bases 1..n are made to correspond to base 0.
@@ -147,23 +147,24 @@ fn outward(mesh: &Mesh, index: usize, name: &str) -> Result<(Mesh, bool), Remesh
 
 /// Checks one base: a closed genus-0 triangle mesh.
 fn check_base(mesh: &Mesh, index: usize, name: &str) -> Result<(), RemeshError> {
-    let info = MeshInfo::of(&mesh.topology);
-    let show = |x: Option<String>| x.unwrap_or_else(|| "?".to_string());
-    let wrong = |reason: String| RemeshError::WrongTopology {
-        index,
-        name: name.to_string(),
-        reason,
-    };
-    if (info.components, info.boundary_loops, info.genus) != (1, Some(0), Some(0)) {
-        return Err(wrong(format!(
-            "it has {} component(s), {} boundary loop(s) and genus {}",
-            info.components,
-            show(info.boundary_loops.map(|x| x.to_string())),
-            show(info.genus.map(|x| x.to_string()))
-        )));
+    let found = TopologySummary::of(&mesh.topology);
+    if !found.is_sphere() {
+        return Err(RemeshError::WrongTopology {
+            index,
+            name: name.to_string(),
+            found,
+        });
     }
-    if !mesh.topology.is_triangle_mesh() {
-        return Err(wrong("it has faces that are not triangles".into()));
+    let topo = &mesh.topology;
+    if let Some(face) = topo
+        .faces()
+        .find(|&f| topo.face_halfedges(f).take(4).count() != 3)
+    {
+        return Err(RemeshError::NotTriangles {
+            index,
+            name: name.to_string(),
+            face,
+        });
     }
     Ok(())
 }
