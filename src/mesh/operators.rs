@@ -17,10 +17,11 @@ use super::topology::Topology;
 use crate::kernel::vec::{cross, dot, norm, scale, sub};
 use crate::kernel::{Point2, Point3};
 
-/// Edge weights of a Laplacian.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// Edge weights of a Laplacian (and of the disk parameterization's linear system).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default, serde::Serialize)]
 pub enum Weights {
     /// `wᵢⱼ = 1` for every edge (Tutte's graph Laplacian; no geometry).
+    #[default]
     Uniform,
     /// `wᵢⱼ = (cot α + cot β) / 2`, α, β the angles opposite edge `ij` (one on the
     /// boundary). Symmetric; negative for edges opposite two obtuse angles.
@@ -28,6 +29,17 @@ pub enum Weights {
     /// Floater's mean value weights `wᵢⱼ = (tan(δ/2) + tan(γ/2)) / |pⱼ − pᵢ|`, δ, γ the
     /// angles at `i` beside edge `ij`. Positive, not symmetric.
     MeanValue,
+}
+
+impl Weights {
+    /// Lower-case name, as the commands print it (`tutte` for uniform weights).
+    pub fn name(self) -> &'static str {
+        match self {
+            Weights::Uniform => "tutte",
+            Weights::MeanValue => "mean-value",
+            Weights::Cotangent => "cotan",
+        }
+    }
 }
 
 /// How the area of the mesh is shared among its vertices.

@@ -41,30 +41,8 @@ use crate::mesh::{operators, FaceId, HalfedgeId, Mesh, Topology, VertexData, Ver
 use crate::sparse::symbolic::{amd, restrict_ordering, Graph, Symbolic};
 use rayon::prelude::*;
 
-/// Interior weights of the linear system.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default, serde::Serialize)]
-pub enum Weights {
-    /// `w_ij = 1`: Tutte's barycentric embedding.
-    #[default]
-    Uniform,
-    /// Floater's mean value weights `(tan(δ/2) + tan(γ/2)) / |p_i − p_j|`, with `δ, γ` the
-    /// angles at `i` beside edge `ij`. Positive, not symmetric.
-    MeanValue,
-    /// Cotangent weights `(cot α + cot β) / 2`, with `α, β` the angles opposite edge `ij`.
-    /// Symmetric; negative across "obtuse" edges.
-    Cotangent,
-}
-
-impl Weights {
-    /// Lower-case name, as on the command line.
-    pub fn name(self) -> &'static str {
-        match self {
-            Weights::Uniform => "tutte",
-            Weights::MeanValue => "mean-value",
-            Weights::Cotangent => "cotan",
-        }
-    }
-}
+/// Interior weights of the linear system: the Laplacian's (one definition for both).
+pub use crate::mesh::operators::Weights;
 
 /// How the boundary vertices are spread over the circle.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
@@ -330,14 +308,7 @@ pub fn solve_fixed_ordered(
                       scratch: &mut Vec<(HalfedgeId, Point3, f64)>| match (pos, weights)
     {
         (Some(p), Weights::MeanValue) => {
-            operators::vertex_weights(
-                topology,
-                p.values(),
-                operators::Weights::MeanValue,
-                v,
-                out,
-                scratch,
-            );
+            operators::vertex_weights(topology, p.values(), Weights::MeanValue, v, out, scratch);
             if has_degenerate_mean_value_row(topology, p, v, out) {
                 for (_, w) in out.iter_mut() {
                     *w = 1.0;
@@ -345,14 +316,7 @@ pub fn solve_fixed_ordered(
             }
         }
         (Some(p), Weights::Cotangent) => {
-            operators::vertex_weights(
-                topology,
-                p.values(),
-                operators::Weights::Cotangent,
-                v,
-                out,
-                scratch,
-            );
+            operators::vertex_weights(topology, p.values(), Weights::Cotangent, v, out, scratch);
         }
         _ => {
             out.clear();
