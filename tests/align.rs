@@ -1250,3 +1250,168 @@ fn layout_falls_back_to_the_warp() {
         forbidden,
     );
 }
+
+// ---- moved from the unit tests of `align::layout` and `align::refine` (they use `gen`) --
+
+/// B (a random mesh, directions as positions) with a vertex added inside the face whose
+/// corners are nearest `near`: three edges, an exact embedding. Also the new vertex.
+fn with_a_vertex_of_degree_three(seed: u64, near: Point3) -> (Mesh, VertexId) {
+    let m = random_genus0(seed, 600, 0.0);
+    let d = embed(&m, SphereMethod::Star);
+    let unit = |v: u32| vec::normalize(d[VertexId(v)]);
+    let mut triangles = m.topology.triangles();
+    let centroid = |t: [u32; 3]| vec::normalize(vec::add(vec::add(unit(t[0]), unit(t[1])), unit(t[2])));
+    let k = (0..triangles.len())
+        .max_by(|&x, &y| {
+            vec::dot(centroid(triangles[x]), near).total_cmp(&vec::dot(centroid(triangles[y]), near))
+        })
+        .expect("faces");
+    let [p, q, r] = triangles[k];
+    let c = d.len() as u32;
+    let mut points = d.values().to_vec();
+    points.push(centroid([p, q, r]));
+    triangles[k] = [p, q, c];
+    triangles.extend([[q, r, c], [r, p, c]]);
+    let b = Mesh::from_triangles(points, &triangles).expect("B");
+    check_sphere(&b.topology, &b.positions).expect("B is an embedding");
+    assert_eq!(b.topology.degree(VertexId(c)), 3);
+    (b, VertexId(c))
+}
+
+/// Pairs of A's `corners` with B's vertices: line 1 with `first`, the others with B's
+/// vertex nearest in direction that has at least `degree` edges and is at least 3 edges
+/// from the others.
+fn pairs_near(b: &Mesh, first: VertexId, corners: &[Point3], degree: usize) -> Vec<FeaturePair> {
+    let mut taken = within(&b.topology, first, 2);
+    let mut list = vec![(VertexId(0), first)];
+    for (i, &c) in corners.iter().enumerate().skip(1) {
+        let c = vec::normalize(c);
+        let w = (0..b.topology.vertex_count() as u32)
+            .map(VertexId)
+            .filter(|&w| !taken.contains(&w) && b.topology.degree(w) >= degree)
+            .max_by(|&x, &y| {
+                let at = |w: VertexId| vec::dot(vec::normalize(b.positions[w]), c);
+                at(x).total_cmp(&at(y))
+            })
+            .expect("a vertex");
+        taken.extend(within(&b.topology, w, 2));
+        list.push((VertexId(i as u32), w));
+    }
+    pairs_of(&list)
+}
+
+/// The triangles of T containing corner 0.
+fn degree_of_first(faces: &[[u32; 3]]) -> usize {
+    faces.iter().flatten().filter(|&&v| v == 0).count()
+}
+
+/// The flips that bring a feature's degree in T down to its degree in B: on the
+/// octahedron every flip would need a triangle through two antipodal corners, so no
+/// degree can drop below 4 and a feature with three edges in B is crowded; with one pole
+/// tilted, the feature's degree comes down to 3 and T is still an embedding.
+#[test]
+fn degrees_come_down_by_flips_where_the_targets_allow() {
+    let octahedron: Vec<Point3> = common::AXES.to_vec();
+    let (b, v) = with_a_vertex_of_degree_three(47, octahedron[0]);
+    let plan_for = |q: &[Point3]| {
+        let pairs = pairs_near(&b, v, q, 6);
+        let targets = Target::from_pairs(&pairs, &VertexData::from_vec(q.to_vec()));
+        layout::plan(&b.topology, &b.positions, &targets)
+    };
+    assert_eq!(
+        plan_for(&octahedron),
+        Err(LayoutFailure::CrowdedFeature {
+            line: 1,
+            vertex: v.0,
+            degree: 3,
+            needed: 4,
+        })
+    );
+    // Tilt one pole: now corner 0 can lose an edge.
+    let mut q = octahedron;
+    q[4] = [0.3, 0.2, 1.0];
+    let before = degree_of_first(&convex_hull(&q).expect("hull"));
+    assert!(before >= 4);
+    let plan = plan_for(&q).unwrap_or_else(|e| panic!("{e}"));
+    let graph = &plan.corners.graph;
+    assert_eq!(degree_of_first(&graph.faces), before - 1);
+    assert_eq!(graph.rotation[0].len(), 3);
+    let t = Topology::from_triangles(plan.corners.targets.len(), &graph.faces).expect("T");
+    let corners = VertexData::from_vec(plan.corners.targets.iter().map(|x| x.direction).collect());
+    check_sphere(&t, &corners).expect("T is still an embedding");
+}
+
+/// A bipyramid over a regular `k`-gon on the equator (exactly in z = 0): the poles
+/// first, north then south, each with `k` neighbours, none of which a flip can remove
+/// (the equator's corners are coplanar with the centre).
+fn bipyramid(k: usize) -> Mesh {
+    let mut p: Vec<Point3> = vec![[0.0, 0.0, 1.0], [0.0, 0.0, -1.0]];
+    p.extend((0..k).map(|i| {
+        let (s, c) = (std::f64::consts::TAU * i as f64 / k as f64).sin_cos();
+        [c, s, 0.0]
+    }));
+    let a = Mesh::from_triangles(p.clone(), &convex_hull(&p).expect("hull")).expect("A");
+    check_sphere(&a.topology, &a.positions).expect("A is an embedding");
+    a
+}
+
+/// Splitting edges of a crowded feature's link (through `align_refining`): two splits
+/// where the feature has three edges and five paths to send out; each adds an edge at
+/// the feature only (the new vertex joins the feature and both ends of its edge, which
+/// no longer join each other), and B's data follows by midpoints. A feature needing
+/// more splits than it has link edges is not refined.
+#[test]
+fn splitting_the_link_adds_edges_only_at_the_vertex() {
+    let opts = AlignOptions {
+        rotate: false,
+        ..AlignOptions::default()
+    };
+    let a = bipyramid(5);
+    let (b, v) = with_a_vertex_of_degree_three(48, a.positions[VertexId(0)]);
+    let pairs = pairs_near(&b, v, a.positions.values(), 6);
+    let sphere = |m: &Mesh| SphereEmbedding::new(m.topology.clone(), m.positions.clone()).expect("embedding");
+    let (refined, report) = align_refining(&sphere(&a), &sphere(&b), &pairs, &opts, &mut |_, _| {})
+        .unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(report.method, Method::Layout, "{report:?}");
+    assert_eq!(refined.splits.len(), 2);
+    assert_refined(&a, &a.positions, &b, &refined, &pairs);
+    let t = refined.embedding.topology();
+    assert_eq!(t.degree(v), 5);
+    for s in &refined.splits {
+        let nb: Vec<VertexId> = t.neighbors(s.vertex).collect();
+        assert!(nb.contains(&v) && s.ends.iter().all(|e| nb.contains(e)));
+        assert!(!t.neighbors(s.ends[0]).any(|x| x == s.ends[1]));
+    }
+    let mids = Split::midpoints(&b.positions, &refined.splits);
+    let s = refined.splits[1];
+    assert_eq!(
+        mids[s.vertex],
+        vec::lerp(b.positions[s.ends[0]], b.positions[s.ends[1]], 0.5)
+    );
+    // Seven paths from a feature with three edges: four splits, but there are only
+    // three link edges. The layout's reason stays, from B as it was.
+    let a = bipyramid(7);
+    let (b, v) = with_a_vertex_of_degree_three(48, a.positions[VertexId(0)]);
+    let pairs = pairs_near(&b, v, a.positions.values(), 6);
+    let quick = AlignOptions {
+        warp: WarpOptions {
+            max_iterations: 60,
+            ..WarpOptions::default()
+        },
+        ..opts
+    };
+    let crowded = LayoutFailure::CrowdedFeature {
+        line: 1,
+        vertex: v.0,
+        degree: 3,
+        needed: 7,
+    };
+    match align_refining(&sphere(&a), &sphere(&b), &pairs, &quick, &mut |_, _| {}) {
+        Ok((refined, report)) => {
+            assert!(refined.splits.is_empty());
+            assert_eq!(report.layout_failure, Some(crowded));
+        }
+        Err(AlignError::WarpDidNotConverge { layout, .. }) => assert_eq!(layout, Some(crowded)),
+        Err(e) => panic!("unexpected {e:?}"),
+    }
+}

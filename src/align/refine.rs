@@ -106,34 +106,3 @@ pub fn split_link_edges(
     check_sphere(&refined, &directions).ok()?;
     Some((refined, directions, splits))
 }
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::gen::octahedron;
-
-    #[test]
-    fn splitting_the_link_adds_edges_only_at_the_vertex() {
-        let o = octahedron();
-        let (t, d, splits) = split_link_edges(&o.topology, &o.positions, VertexId(0), 2).expect("split");
-        assert_eq!(t.validate(), Ok(()));
-        assert_eq!((t.vertex_count(), t.face_count()), (8, 12));
-        assert_eq!(t.degree(VertexId(0)), 6);
-        check_sphere(&t, &d).expect("still an embedding");
-        for s in &splits {
-            // The new vertex joins the feature and both ends of its edge, which no
-            // longer join each other.
-            let nb: Vec<VertexId> = t.neighbors(s.vertex).collect();
-            assert!(nb.contains(&VertexId(0)) && s.ends.iter().all(|e| nb.contains(e)));
-            assert!(!t.neighbors(s.ends[0]).any(|x| x == s.ends[1]));
-        }
-        let mids = Split::midpoints(&o.positions, &splits);
-        let s = splits[1];
-        assert_eq!(
-            mids[s.vertex],
-            vec::lerp(o.positions[s.ends[0]], o.positions[s.ends[1]], 0.5)
-        );
-        // A vertex has only so many link edges.
-        assert!(split_link_edges(&o.topology, &o.positions, VertexId(0), 5).is_none());
-    }
-}
