@@ -319,3 +319,89 @@ fn jump_walks_do_not_change_the_overlay() {
         "same vertices, bit for bit"
     );
 }
+
+// ---- moved from the unit tests of `overlay::build` (they use `gen`) ---------------------
+
+/// `m` renumbered with scattered pairs of neighbours first, each pair at least three
+/// edges from the others: no vertex of a pair has a located neighbour at its turn, so
+/// each needs a jump walk from far away, and once the budget is spent the edge inside
+/// a pair joins two vertices that both waited.
+fn far_apart_first(m: &Mesh) -> Mesh {
+    let t = &m.topology;
+    let n = t.vertex_count();
+    let mut blocked = vec![false; n];
+    let mut first = Vec::new();
+    for k in 0..n {
+        let v = VertexId(((k * 7919) % n) as u32);
+        let w = t.target(t.vertex_halfedge(v));
+        if blocked[v.index()] || blocked[w.index()] {
+            continue;
+        }
+        first.extend([v, w]);
+        for u in [v, w] {
+            for h in t.outgoing(u) {
+                for g in t.outgoing(t.target(h)) {
+                    blocked[t.target(g).index()] = true;
+                }
+            }
+        }
+    }
+    let mut picked = vec![false; n];
+    for v in &first {
+        picked[v.index()] = true;
+    }
+    let rest = t.vertices().filter(|v| !picked[v.index()]);
+    let vertices: Vec<VertexId> = first.iter().copied().chain(rest).collect();
+    m.renumbered(&Renumbering {
+        vertices,
+        edges: (0..t.edge_count() as u32).map(EdgeId).collect(),
+        faces: t.faces().collect(),
+    })
+}
+
+/// Vertices numbered so that the jump walks spend their budget and vertices wait for an
+/// edge to reach them (the unit test in `overlay::build::trace` checks that they do, for
+/// this numbering): the overlay is the same, bit for bit.
+#[test]
+fn jump_walks_stay_in_budget_and_deferred_vertices_are_traced_late() {
+    let a = shapespace::gen::random_plane(4_000, 1).expect("generated");
+    let b = shapespace::gen::random_plane(4_000, 2).expect("generated");
+    let fa = far_apart_first(&a);
+    let (o, fo) = (
+        overlay_plane(&a, &b).expect("overlay"),
+        overlay_plane(&fa, &b).expect("overlay"),
+    );
+    assert_eq!(counts(&o), counts(&fo));
+    assert_eq!(
+        sorted_positions(&o),
+        sorted_positions(&fo),
+        "same vertices, bit for bit"
+    );
+}
+
+/// Crossing groups of one B-edge up to this long are searched in order, longer ones by
+/// binary search (`SHORT_GROUP` in `overlay::build::vertices`).
+const SHORT_GROUP: usize = 16;
+
+#[test]
+fn long_crossing_groups_are_found_like_short_ones() {
+    // A coarse B: most of its edges are crossed by more A-edges than a short group
+    // holds, so the B pass finds its crossings by binary search; swapped, every group
+    // is short. Both orders must give the same subdivision.
+    let fine = shapespace::gen::random_sphere(3_000, 5).expect("generated");
+    let coarse = shapespace::gen::random_sphere(12, 6).expect("generated");
+    let fc = overlay_sphere(&fine, &coarse).expect("overlay");
+    let cf = overlay_sphere(&coarse, &fine).expect("overlay");
+    let mut per_b_edge = vec![0usize; coarse.topology.edge_count()];
+    for p in fc.provenance.values().iter().filter(|p| p.is_crossing()) {
+        if let Location::Edge { halfedge, .. } = p.b {
+            per_b_edge[halfedge.edge().index()] += 1;
+        }
+    }
+    let long = per_b_edge.iter().filter(|&&c| c > SHORT_GROUP).count();
+    assert!(long > per_b_edge.len() / 2, "{per_b_edge:?}");
+    assert_eq!(counts(&fc), counts(&cf));
+    let (v, e, f, k) = counts(&fc);
+    assert_eq!(v, 3_000 + 12 + k, "generic inputs: no merged vertices");
+    assert_eq!(v + f, e + 2, "Euler on the sphere");
+}
