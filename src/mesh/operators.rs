@@ -525,7 +525,8 @@ mod tests {
                 checked += alone.len();
             }
         }
-        assert!(checked > 2000, "{checked} weights");
+        // Every half-edge leaves one vertex, the boundary ones included; both weightings.
+        assert_eq!(checked, 2 * topo.halfedge_count());
     }
 
     #[test]

@@ -290,30 +290,14 @@ impl Symbolic {
             }
         }
         // Supernode tree (children in increasing order).
-        let mut child_ptr = vec![0usize; ns + 1];
         let sn_parent: Vec<u32> = (0..ns)
             .map(|s| match parent[sn[s + 1] as usize - 1] {
                 NONE => NONE,
                 p => col_sn[p as usize],
             })
             .collect();
-        for &p in &sn_parent {
-            if p != NONE {
-                child_ptr[p as usize + 1] += 1;
-            }
-        }
-        for s in 0..ns {
-            child_ptr[s + 1] += child_ptr[s];
-        }
-        let mut children = vec![0u32; child_ptr[ns]];
-        let mut fill = child_ptr.clone();
-        for (s, &p) in sn_parent.iter().enumerate() {
-            if p != NONE {
-                children[fill[p as usize]] = s as u32;
-                fill[p as usize] += 1;
-            }
-        }
-        drop((fill, sn_parent, col_sn));
+        let (child_ptr, children) = children_of(&sn_parent);
+        drop((sn_parent, col_sn));
         // Row structures: the matrix rows of the block's columns past the block, and the
         // children's structures past the block.
         let mut row_ptr = Vec::with_capacity(ns + 1);
@@ -520,8 +504,9 @@ pub(super) fn column_counts(g: &Graph, perm: &[u32], iperm: &[u32], parent: &[u3
     delta.into_iter().map(|c| (c - 1) as u32).collect()
 }
 
-/// Postorder of a forest given by parents (roots and children in increasing order).
-fn postorder(parent: &[u32]) -> Vec<u32> {
+/// The children of every node of a forest given by parents, in increasing order: node
+/// `v`'s are `kids[head[v]..head[v + 1]]`.
+fn children_of(parent: &[u32]) -> (Vec<usize>, Vec<u32>) {
     let n = parent.len();
     let mut head = vec![0usize; n + 1];
     for &p in parent {
@@ -540,6 +525,13 @@ fn postorder(parent: &[u32]) -> Vec<u32> {
             fill[p as usize] += 1;
         }
     }
+    (head, kids)
+}
+
+/// Postorder of a forest given by parents (roots and children in increasing order).
+fn postorder(parent: &[u32]) -> Vec<u32> {
+    let n = parent.len();
+    let (head, kids) = children_of(parent);
     let mut post = Vec::with_capacity(n);
     let mut stack: Vec<(u32, usize)> = Vec::new();
     for root in (0..n).filter(|&v| parent[v] == NONE) {
