@@ -4,6 +4,7 @@
 //! the rate of a prefix is its real byte length, as a viewer receiving the file sees it),
 //! and over the quantization step (whole streams at several bit settings).
 
+#[cfg(feature = "png")]
 use std::path::Path;
 
 use super::compress::Analysis;
@@ -12,7 +13,9 @@ use super::metrics::{bpvf, kg_error, max_error};
 use super::pca::to_frames;
 use super::quantize::Quantized;
 use super::stream::write;
-use crate::mesh::io::write::atomically;
+use crate::render::Image;
+#[cfg(feature = "png")]
+use crate::render::RenderError;
 
 /// One measured point.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
@@ -186,7 +189,19 @@ impl Canvas {
 ///
 /// # Errors
 /// [`AnimError::Write`]; [`AnimError::Parameter`] when no point has positive error.
+#[cfg(feature = "png")]
 pub fn plot_png(path: &Path, curves: &[Curve]) -> Result<(), AnimError> {
+    plot(curves)?.write_png(path).map_err(|e| match e {
+        RenderError::Write(e) => AnimError::Write(e),
+        e => AnimError::Parameter(e.to_string()),
+    })
+}
+
+/// The picture of [`plot_png`], 900 × 600 pixels.
+///
+/// # Errors
+/// [`AnimError::Parameter`] when no point has positive error.
+pub fn plot(curves: &[Curve]) -> Result<Image, AnimError> {
     let pts = || {
         curves
             .iter()
@@ -251,15 +266,7 @@ pub fn plot_png(path: &Path, curves: &[Curve]) -> Result<(), AnimError> {
             }
         }
     }
-    atomically(path, |out| {
-        let mut enc = png::Encoder::new(out, w as u32, h as u32);
-        enc.set_color(png::ColorType::Rgb);
-        enc.set_depth(png::BitDepth::Eight);
-        let mut wr = enc.write_header().map_err(std::io::Error::other)?;
-        wr.write_image_data(&cv.rgb).map_err(std::io::Error::other)?;
-        wr.finish().map_err(std::io::Error::other)
-    })?;
-    Ok(())
+    Image::from_rgb(w as u32, h as u32, &cv.rgb).ok_or_else(|| AnimError::Parameter("plot size".into()))
 }
 
 /// 1, 2 or 5 times a power of ten, at least `x`.

@@ -3,6 +3,9 @@
 //! edges). Flipped triangles are drawn red.
 
 use crate::kernel::Point2;
+use crate::render::Image;
+#[cfg(feature = "png")]
+use crate::render::RenderError;
 use std::fmt::Write as _;
 
 /// Pixel size of one frame cell in a strip.
@@ -67,12 +70,19 @@ pub fn svg_strip(triangles: &[[u32; 3]], frames: &[Vec<Point2>], flipped: &[Vec<
 /// The frames side by side as an RGB PNG (encoded bytes), one scale for all.
 ///
 /// # Errors
-/// The encoder's error (not expected when writing to memory).
+/// [`RenderError`] for an empty strip, or if the encoder fails (not expected in memory).
+#[cfg(feature = "png")]
 pub fn png_strip(
     triangles: &[[u32; 3]],
     frames: &[Vec<Point2>],
     flipped: &[Vec<bool>],
-) -> Result<Vec<u8>, png::EncodingError> {
+) -> Result<Vec<u8>, RenderError> {
+    strip_image(triangles, frames, flipped).png_bytes()
+}
+
+/// The picture of [`png_strip`]: the frames side by side, one scale for all, flipped
+/// triangles red (an empty image for no frames).
+pub fn strip_image(triangles: &[[u32; 3]], frames: &[Vec<Point2>], flipped: &[Vec<bool>]) -> Image {
     let [x0, y0, x1, y1] = bounds(frames);
     let span = (x1 - x0).max(y1 - y0).max(f64::MIN_POSITIVE);
     let s = (CELL as f64 - 16.0) / span;
@@ -128,13 +138,5 @@ pub fn png_strip(
             }
         }
     }
-    let mut bytes = Vec::new();
-    {
-        let mut enc = png::Encoder::new(&mut bytes, w as u32, h as u32);
-        enc.set_color(png::ColorType::Rgb);
-        enc.set_depth(png::BitDepth::Eight);
-        let mut wr = enc.write_header()?;
-        wr.write_image_data(&img)?;
-    }
-    Ok(bytes)
+    Image::from_rgb(w as u32, h as u32, &img).unwrap_or_else(|| Image::filled(0, 0, [255; 3]))
 }

@@ -38,5 +38,7 @@ mod table;
 pub use error::GlyphError;
 pub use examples::Examples;
 pub use map::{mean_example_distance, Kernel, Map, HULL_TOLERANCE};
-pub use sheet::{sheet, synthesize, synthesize_into, write_scene, write_sheet, SheetOptions};
+#[cfg(feature = "png")]
+pub use sheet::write_sheet;
+pub use sheet::{sheet, synthesize, synthesize_into, write_scene, SheetOptions};
 pub use table::{Normalization, Scaling, Table};

@@ -232,6 +232,7 @@ pub fn sheet(
 ///
 /// # Errors
 /// As [`sheet`] and [`Image::write_png`]; on any error the target is unchanged.
+#[cfg(feature = "png")]
 pub fn write_sheet(
     path: impl AsRef<Path>,
     shapes: &ShapeSet,

@@ -3,7 +3,8 @@
 //! The directory holds `frames/0000.obj` … (one OBJ per sampled frame, the first V(0),
 //! the last V(1)), `morph.glb` (the common mesh with V(0) as base, one morph target per
 //! later frame and an animation of the weights that plays them), `preview.png` (frames
-//! side by side from one camera) and `stats.json` (what [`MorphStats`] holds). Everything is written into a temporary directory beside the
+//! side by side from one camera; with the `png` feature, on by default) and `stats.json`
+//! (what [`MorphStats`] holds). Everything is written into a temporary directory beside the
 //! destination, which is renamed onto it only when every file is complete; a run that
 //! fails leaves the destination as it was.
 
@@ -268,21 +269,25 @@ pub fn write_dir(
         .enumerate()
         .try_for_each(|(k, f)| write_obj(frame_dir.join(format!("{k:04}.obj")), topology, f))?;
     write_glb(&root.join("morph.glb"), topology, &frames, opts)?;
-    progress("drawing preview.png");
-    let shown = opts.preview_frames.clamp(2, 64);
-    let preview: Vec<VertexData<Point3>> = (0..shown)
-        .map(|i| {
-            let mut buf = vec![[0.0; 3]; topology.vertex_count()];
-            path.eval_into(i as f64 / (shown - 1) as f64, &mut buf)
-                .map(|()| VertexData::from_vec(buf))
-        })
-        .collect::<Result<_, _>>()?;
-    let render = crate::render::RenderOptions {
-        width: 240,
-        height: 240,
-        ..crate::render::RenderOptions::default()
-    };
-    crate::render::strip_png(root.join("preview.png"), topology, &preview, &render)?;
+    // The preview needs the PNG encoder (the `png` feature, on by default).
+    #[cfg(feature = "png")]
+    {
+        progress("drawing preview.png");
+        let shown = opts.preview_frames.clamp(2, 64);
+        let preview: Vec<VertexData<Point3>> = (0..shown)
+            .map(|i| {
+                let mut buf = vec![[0.0; 3]; topology.vertex_count()];
+                path.eval_into(i as f64 / (shown - 1) as f64, &mut buf)
+                    .map(|()| VertexData::from_vec(buf))
+            })
+            .collect::<Result<_, _>>()?;
+        let render = crate::render::RenderOptions {
+            width: 240,
+            height: 240,
+            ..crate::render::RenderOptions::default()
+        };
+        crate::render::strip_png(root.join("preview.png"), topology, &preview, &render)?;
+    }
     extra(&root, &frames)?;
 
     let mut seconds: Vec<(String, f64)> = morph

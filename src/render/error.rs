@@ -27,4 +27,7 @@ pub enum RenderError {
     /// Writing the PNG failed (the target is unchanged).
     #[error("cannot write the image")]
     Write(#[from] WriteError),
+    /// Encoding the PNG in memory failed.
+    #[error("cannot encode the image as PNG")]
+    Encode(#[source] std::io::Error),
 }

@@ -1,9 +1,14 @@
-//! An 8-bit RGB image and its atomic PNG writer.
+//! An 8-bit RGB image and its PNG encoder (the `png` feature, on by default), which every
+//! PNG the crate writes goes through.
 
+#[cfg(feature = "png")]
 use std::io;
+#[cfg(feature = "png")]
 use std::path::Path;
 
+#[cfg(feature = "png")]
 use super::error::RenderError;
+#[cfg(feature = "png")]
 use crate::mesh::io::write::atomically;
 
 /// An 8-bit RGB image, rows top to bottom.
@@ -75,27 +80,60 @@ impl Image {
         }
     }
 
+    /// An image of `width · height` pixels from their bytes, three per pixel, row-major
+    /// (`None` when the length does not fit).
+    pub fn from_rgb(width: u32, height: u32, rgb: &[u8]) -> Option<Image> {
+        (rgb.len() == 3 * width as usize * height as usize).then(|| Image {
+            width,
+            height,
+            pixels: rgb.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect(),
+        })
+    }
+
     /// Writes the image as an 8-bit RGB PNG, atomically (a temporary file beside `path`,
     /// renamed over it), so a reader never sees a partial file.
     ///
     /// # Errors
     /// [`RenderError::BadSize`] for an empty image; [`RenderError::Write`] when the file
     /// cannot be written (the target is then unchanged).
+    #[cfg(feature = "png")]
     pub fn write_png(&self, path: impl AsRef<Path>) -> Result<(), RenderError> {
+        self.check_size()?;
+        atomically(path.as_ref(), |w| self.encode(w))?;
+        Ok(())
+    }
+
+    /// The image as the bytes of an 8-bit RGB PNG.
+    ///
+    /// # Errors
+    /// [`RenderError::BadSize`] for an empty image, [`RenderError::Encode`] if the encoder
+    /// fails (not expected in memory).
+    #[cfg(feature = "png")]
+    pub fn png_bytes(&self) -> Result<Vec<u8>, RenderError> {
+        self.check_size()?;
+        let mut bytes = Vec::new();
+        self.encode(&mut bytes).map_err(RenderError::Encode)?;
+        Ok(bytes)
+    }
+
+    #[cfg(feature = "png")]
+    fn check_size(&self) -> Result<(), RenderError> {
         if self.width == 0 || self.height == 0 {
             return Err(RenderError::BadSize {
                 message: format!("{} × {} pixels", self.width, self.height),
             });
         }
-        let bytes: Vec<u8> = self.pixels.iter().flatten().copied().collect();
-        atomically(path.as_ref(), |w| {
-            let mut encoder = png::Encoder::new(w, self.width, self.height);
-            encoder.set_color(png::ColorType::Rgb);
-            encoder.set_depth(png::BitDepth::Eight);
-            let mut writer = encoder.write_header().map_err(io::Error::other)?;
-            writer.write_image_data(&bytes).map_err(io::Error::other)?;
-            writer.finish().map_err(io::Error::other)
-        })?;
         Ok(())
+    }
+
+    #[cfg(feature = "png")]
+    fn encode(&self, w: impl io::Write) -> io::Result<()> {
+        let bytes: Vec<u8> = self.pixels.iter().flatten().copied().collect();
+        let mut encoder = png::Encoder::new(w, self.width, self.height);
+        encoder.set_color(png::ColorType::Rgb);
+        encoder.set_depth(png::BitDepth::Eight);
+        let mut writer = encoder.write_header().map_err(io::Error::other)?;
+        writer.write_image_data(&bytes).map_err(io::Error::other)?;
+        writer.finish().map_err(io::Error::other)
     }
 }

@@ -28,6 +28,7 @@ mod image;
 mod raster;
 pub mod signmap;
 
+#[cfg(feature = "png")]
 use std::path::Path;
 
 pub use camera::{bounds, Camera};
@@ -87,6 +88,7 @@ pub fn strip(
 ///
 /// # Errors
 /// As [`render`] and [`Image::write_png`]; on any error the target is unchanged.
+#[cfg(feature = "png")]
 pub fn mesh_png(
     path: impl AsRef<Path>,
     topology: &Topology,
@@ -103,6 +105,7 @@ pub fn mesh_png(
 ///
 /// # Errors
 /// As [`strip`] and [`Image::write_png`]; on any error the target is unchanged.
+#[cfg(feature = "png")]
 pub fn strip_png(
     path: impl AsRef<Path>,
     topology: &Topology,
