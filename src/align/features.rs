@@ -26,7 +26,7 @@ pub struct FeaturePair {
 ///
 /// # Example
 /// ```
-/// use shapespace::align::features::parse_features;
+/// use shapespace::align::parse_features;
 /// let f = parse_features("# nose, tail\n0 5\n\n3 1  # tail\n", 4, 6).unwrap();
 /// assert_eq!(f.len(), 2);
 /// assert_eq!((f[1].line, f[1].a.0, f[1].b.0), (4, 3, 1));
