@@ -1686,3 +1686,83 @@ fn isolated_vertex_no_longer_blocks_overlay() {
         );
     }
 }
+
+/// Every command that reads mesh files takes `--strict-faces`: by default a non-convex
+/// polygon face is ear-clipped with a warning naming the file, with the flag it is refused
+/// in one line, exit 2, without output.
+#[test]
+fn strict_faces_reaches_every_command_that_reads_meshes() {
+    let dir = dir();
+    // A pyramid over a dart: the base quad's vertex 3 is reflex, so the fan from vertex 0
+    // would leave the polygon and the base must be ear-clipped.
+    let pyramid = |apex_height: f64| {
+        format!(
+            "OFF\n5 5 0\n0 0 0\n4 2 0\n0 4 0\n1 2 0\n1.5 2 {apex_height}\n4 0 3 2 1\n3 0 1 4\n3 1 2 4\n3 2 3 4\n3 3 0 4\n"
+        )
+    };
+    let (a, b) = (dir.path().join("a.off"), dir.path().join("b.off"));
+    std::fs::write(&a, pyramid(3.0)).expect("write a");
+    std::fs::write(&b, pyramid(2.0)).expect("write b");
+    let space = dir.path().join("s.ssp");
+    let p = |x: &Path| x.as_os_str().to_owned();
+    let commands: Vec<(Vec<std::ffi::OsString>, std::path::PathBuf)> = vec![
+        (
+            vec![
+                "space".into(),
+                "build".into(),
+                "--same-connectivity".into(),
+                p(&a),
+                p(&b),
+                "-o".into(),
+                p(&space),
+            ],
+            space.clone(),
+        ),
+        (
+            vec![
+                "anim".into(),
+                "compress".into(),
+                p(&a),
+                p(&b),
+                "--bases".into(),
+                "1".into(),
+                "-o".into(),
+                dir.path().join("x.ssa").into(),
+            ],
+            dir.path().join("x.ssa"),
+        ),
+        (
+            vec!["space".into(), "analyze".into(), p(&space), p(&b)],
+            dir.path().join("none"),
+        ),
+    ];
+    for (args, output) in commands {
+        let args: Vec<&std::ffi::OsStr> = args.iter().map(|a| a.as_os_str()).collect();
+        let (_, warning) = shapespace_ok(&args);
+        assert!(
+            warning.contains("1 polygon face is not convex and planar"),
+            "{args:?}: {warning}"
+        );
+        assert!(warning.contains("b.off"), "{args:?}: {warning}");
+        if output.file_name() != Some("none".as_ref()) {
+            assert!(output.exists(), "{args:?}");
+            std::fs::remove_file(&output).expect("remove output");
+        }
+        let strict: Vec<&std::ffi::OsStr> = args.iter().copied().chain(["--strict-faces".as_ref()]).collect();
+        let refused = shapespace(&strict);
+        assert_eq!(refused.status.code(), Some(2), "{strict:?}");
+        assert!(refused.stdout.is_empty(), "{strict:?}");
+        assert_eq!(
+            String::from_utf8_lossy(&refused.stderr).lines().count(),
+            1,
+            "{strict:?}"
+        );
+        if output.file_name() != Some("none".as_ref()) {
+            assert!(!output.exists(), "{strict:?}: no partial output");
+        }
+        if output == space {
+            // Build it again for `space analyze`.
+            shapespace_ok(&args);
+        }
+    }
+}

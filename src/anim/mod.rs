@@ -31,4 +31,4 @@ pub mod stream;
 pub use compress::{compress, decompress, Analysis, Compressed, Options, Quality};
 pub use error::AnimError;
 pub use pca::Layout;
-pub use sequence::read_frames;
+pub use sequence::{read_frames, read_frames_with};

@@ -10,8 +10,9 @@ use std::sync::Arc;
 
 use super::error::AnimError;
 use crate::kernel::Point3;
+use crate::mesh::io::{ReadOptions, ReadReport};
 use crate::mesh::sequence::show_face;
-use crate::mesh::{read_same_connectivity, SequenceError, ShapeSet, Topology, VertexData};
+use crate::mesh::{read_same_connectivity_with, SequenceError, ShapeSet, Topology, VertexData};
 
 /// Reads `paths` as the frames of one animation (names: the file stems). One path ending
 /// in `.glb`/`.gltf` is read with [`super::gltf::read_gltf`].
@@ -21,12 +22,24 @@ use crate::mesh::{read_same_connectivity, SequenceError, ShapeSet, Topology, Ver
 /// frame) whose faces are not a valid mesh; [`AnimError::VertexCount`] and
 /// [`AnimError::Connectivity`] for a frame that does not match the first.
 pub fn read_frames<P: AsRef<Path> + Sync>(paths: &[P]) -> Result<ShapeSet, AnimError> {
+    read_frames_with(paths, &ReadOptions::default()).map(|(frames, _)| frames)
+}
+
+/// [`read_frames`] with explicit [`ReadOptions`] for mesh files, also returning each
+/// file's [`ReadReport`] (none for a glTF file).
+///
+/// # Errors
+/// As [`read_frames`].
+pub fn read_frames_with<P: AsRef<Path> + Sync>(
+    paths: &[P],
+    options: &ReadOptions,
+) -> Result<(ShapeSet, Vec<ReadReport>), AnimError> {
     if let [one] = paths {
         if super::gltf::is_gltf(one.as_ref()) {
-            return super::gltf::read_gltf(one.as_ref());
+            return super::gltf::read_gltf(one.as_ref()).map(|frames| (frames, Vec::new()));
         }
     }
-    read_same_connectivity(paths).map_err(|e| match e {
+    read_same_connectivity_with(paths, options).map_err(|e| match e {
         SequenceError::Empty => AnimError::NoFrames,
         SequenceError::Load { index, source } => AnimError::Load { frame: index, source },
         SequenceError::VertexCount {

@@ -12,9 +12,9 @@ use crate::anim::curve::{write_curve_gltf, Keys};
 use crate::anim::gltf::export_gltf;
 use crate::anim::metrics::{bpvf, kg_error, max_error};
 use crate::anim::report::{plot_png, prefix_curve, rate_curve, Curve, Point};
-use crate::anim::{compress, decompress, read_frames, AnimError, Layout, Options, Quality};
+use crate::anim::{compress, decompress, read_frames_with, AnimError, Layout, Options, Quality};
 use crate::cli::info::print_stdout;
-use crate::cli::CliError;
+use crate::cli::{CliError, ReadArgs};
 use crate::mesh::io::write::atomically;
 use crate::mesh::io::write_obj;
 use crate::mesh::ShapeSet;
@@ -71,6 +71,9 @@ pub struct CompressArgs {
     /// seconds.
     #[arg(long)]
     pub json: bool,
+    /// How the mesh files are read.
+    #[command(flatten)]
+    pub read: ReadArgs,
 }
 
 /// Arguments of `anim decompress`.
@@ -115,6 +118,9 @@ pub struct CurveArgs {
     /// Output (.glb or .gltf).
     #[arg(short, long)]
     pub output: PathBuf,
+    /// How the mesh files are read.
+    #[command(flatten)]
+    pub read: ReadArgs,
 }
 
 /// Arguments of `anim report`.
@@ -132,6 +138,9 @@ pub struct ReportArgs {
     /// Print JSON instead of tables.
     #[arg(long)]
     pub json: bool,
+    /// How the mesh files are read.
+    #[command(flatten)]
+    pub read: ReadArgs,
 }
 
 /// Runs `shapespace anim`.
@@ -164,7 +173,7 @@ fn run_compress(a: &CompressArgs) -> Result<(), CliError> {
     if a.bases == Some(0) {
         return Err(CliError::input("--bases must be at least 1"));
     }
-    let set = read_frames(&a.frames).map_err(input)?;
+    let set = read_frames(&a.frames, &a.read)?;
     let start = Instant::now();
     let options = Options {
         layout: if a.shapes {
@@ -260,14 +269,21 @@ fn run_gltf(a: &GltfArgs) -> Result<(), CliError> {
 }
 
 /// Base shapes from an .ssa stream, a glTF, or frame files.
-fn base_shapes(paths: &[PathBuf]) -> Result<ShapeSet, CliError> {
+fn base_shapes(paths: &[PathBuf], read: &ReadArgs) -> Result<ShapeSet, CliError> {
     if let [one] = paths {
         if one.extension().is_some_and(|e| e.eq_ignore_ascii_case("ssa")) {
             return decompress(&read_bytes(one)?, None)
                 .map_err(|e| CliError::input(format!("{}: {e}", one.display())));
         }
     }
-    read_frames(paths).map_err(input)
+    read_frames(paths, read)
+}
+
+/// The frames of `paths` (see [`read_frames_with`]), warning about ear-clipped faces.
+fn read_frames(paths: &[PathBuf], read: &ReadArgs) -> Result<ShapeSet, CliError> {
+    let (frames, reports) = read_frames_with(paths, &read.options()).map_err(input)?;
+    read.warn_each(paths, &reports);
+    Ok(frames)
 }
 
 fn run_curve(a: &CurveArgs) -> Result<(), CliError> {
@@ -275,7 +291,7 @@ fn run_curve(a: &CurveArgs) -> Result<(), CliError> {
         .inputs
         .split_last()
         .ok_or_else(|| CliError::input("no KEYS.csv given"))?;
-    let bases = base_shapes(shapes)?;
+    let bases = base_shapes(shapes, &a.read)?;
     let keys = Keys::read_csv(keys_path, bases.len()).map_err(input)?;
     let name = keys_path
         .file_stem()
@@ -301,7 +317,7 @@ const CONFIGS: [(&str, Layout, bool); 3] = [
 const BITS: [u32; 12] = [3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 14, 16];
 
 fn run_report(a: &ReportArgs) -> Result<(), CliError> {
-    let set = read_frames(&a.frames).map_err(input)?;
+    let set = read_frames(&a.frames, &a.read)?;
     let mut curves = Vec::new();
     let mut targets = Vec::new();
     let mut per_k = None;

@@ -6,10 +6,9 @@
 
 use std::path::PathBuf;
 
-use crate::cli::CliError;
+use crate::cli::{CliError, ReadArgs};
 use crate::gen::{self, GenOptions, Relation};
-use crate::mesh::io::{load, write_off};
-use crate::mesh::Mesh;
+use crate::mesh::io::write_off;
 
 /// The domain to generate on.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
@@ -50,10 +49,9 @@ pub struct GenArgs {
     /// whose midpoints are representable, e.g. snapped to a power-of-two grid).
     #[arg(long, value_name = "OTHER.off")]
     pub refine: Option<PathBuf>,
-}
-
-fn read(path: &PathBuf) -> Result<Mesh, CliError> {
-    load(path).map_err(CliError::input)
+    /// How the mesh files are read.
+    #[command(flatten)]
+    pub read: ReadArgs,
 }
 
 /// Runs `shapespace gen`.
@@ -67,7 +65,7 @@ pub fn run(args: &GenArgs) -> Result<(), CliError> {
         gen::check_point_count(args.n).map_err(CliError::input)?;
     }
     let other = match (&args.share_vertices, &args.share_edges, &args.refine) {
-        (Some(p), _, _) | (_, Some(p), _) | (_, _, Some(p)) => Some(read(p)?),
+        (Some(p), _, _) | (_, Some(p), _) | (_, _, Some(p)) => Some(args.read.load(p)?),
         _ => None,
     };
     let relation = match (&other, &args.share_vertices, &args.share_edges) {

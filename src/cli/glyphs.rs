@@ -10,11 +10,10 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::cli::CliError;
+use crate::cli::{CliError, ReadArgs};
 use crate::glyph::{self, Examples, Kernel, Map, Normalization, SheetOptions, Table};
 use std::io::Write;
 
-use crate::mesh::io::load;
 use crate::mesh::io::write::atomically;
 use crate::mesh::ShapeSet;
 use crate::space::Space;
@@ -61,6 +60,9 @@ pub struct GlyphsArgs {
     /// Glyphs per sheet row (default: a square grid).
     #[arg(long, default_value_t = 0)]
     pub grid: usize,
+    /// How the mesh files are read.
+    #[command(flatten)]
+    pub read: ReadArgs,
 }
 
 fn input(path: &Path, e: impl std::fmt::Display) -> CliError {
@@ -68,13 +70,13 @@ fn input(path: &Path, e: impl std::fmt::Display) -> CliError {
 }
 
 /// Reads the bases as one shape set (the first file's connectivity).
-fn read_bases(paths: &[PathBuf]) -> Result<ShapeSet, CliError> {
+fn read_bases(paths: &[PathBuf], read: &ReadArgs) -> Result<ShapeSet, CliError> {
     let mut topology = None;
     let mut triangles: Option<Vec<[u32; 3]>> = None;
     let mut geometries = Vec::with_capacity(paths.len());
     let mut names = Vec::with_capacity(paths.len());
     for path in paths {
-        let mesh = load(path).map_err(CliError::input)?;
+        let mesh = read.load(path)?;
         let tris = mesh.topology.triangles();
         match &triangles {
             None => triangles = Some(tris),
@@ -134,7 +136,7 @@ pub fn run(args: &GlyphsArgs) -> Result<(), CliError> {
     }
     let shapes = match &args.space {
         Some(path) => Space::read(path).map_err(|e| input(path, e))?.shapes().clone(),
-        None => read_bases(&args.bases)?,
+        None => read_bases(&args.bases, &args.read)?,
     };
     let examples =
         Examples::read(&args.examples, &table, shapes.len()).map_err(|e| input(&args.examples, e))?;

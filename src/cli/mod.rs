@@ -85,6 +85,14 @@ impl ReadArgs {
         Ok((soup, report))
     }
 
+    /// Warns on stderr about the ear-clipped faces of each file read (reports in the order
+    /// of `paths`).
+    pub fn warn_each(&self, paths: &[std::path::PathBuf], reports: &[crate::mesh::io::ReadReport]) {
+        for (path, report) in paths.iter().zip(reports) {
+            warn_ear_clipped(path, report);
+        }
+    }
+
     /// Reads and validates the mesh at `path`, warning on stderr about ear-clipped faces.
     /// Unreferenced vertices are refused (the mesh is not a manifold), for subcommands
     /// whose outputs are numbered like the input's vertices.

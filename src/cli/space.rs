@@ -7,9 +7,9 @@
 use std::path::{Path, PathBuf};
 
 use crate::cli::info::print_stdout;
-use crate::cli::CliError;
+use crate::cli::{CliError, ReadArgs};
 use crate::kernel::Point3;
-use crate::mesh::io::{read_soup, write_obj, write_off, write_ply};
+use crate::mesh::io::{write_obj, write_off, write_ply};
 use crate::mesh::{Topology, VertexData};
 use crate::space::{bounding_diagonal, Fit, NonLinear, Space};
 
@@ -57,6 +57,9 @@ pub struct BuildArgs {
     /// Print one line of JSON (bases, vertices, faces, bytes) instead of text.
     #[arg(long)]
     pub json: bool,
+    /// How the mesh files are read.
+    #[command(flatten)]
+    pub read: ReadArgs,
 }
 
 /// Arguments of `space synth`.
@@ -92,6 +95,9 @@ pub struct AnalyzeArgs {
     /// Print one line of JSON instead of text.
     #[arg(long)]
     pub json: bool,
+    /// How the mesh files are read.
+    #[command(flatten)]
+    pub read: ReadArgs,
 }
 
 /// Arguments of `space info`.
@@ -125,8 +131,13 @@ fn run_build(a: &BuildArgs) -> Result<(), CliError> {
         ));
     }
     let space = match a.level {
-        Some(level) => refined_space(&a.bases, level)?,
-        None => Space::from_same_connectivity(&a.bases).map_err(CliError::input)?,
+        Some(level) => refined_space(&a.bases, level, &a.read)?,
+        None => {
+            let (space, reports) =
+                Space::from_same_connectivity_with(&a.bases, &a.read.options()).map_err(CliError::input)?;
+            a.read.warn_each(&a.bases, &reports);
+            space
+        }
     };
     let bytes = space.to_bytes().map_err(CliError::input)?;
     crate::mesh::io::write::atomically(&a.output, |w| std::io::Write::write_all(w, &bytes))
@@ -154,13 +165,9 @@ fn run_build(a: &BuildArgs) -> Result<(), CliError> {
 
 /// The bases sampled on the icosahedron refined `level` times (remesh), automatic
 /// correspondence by principal axes.
-fn refined_space(paths: &[PathBuf], level: u32) -> Result<Space, CliError> {
+fn refined_space(paths: &[PathBuf], level: u32, read: &ReadArgs) -> Result<Space, CliError> {
     use rayon::prelude::*;
-    let meshes: Vec<crate::mesh::Mesh> = paths
-        .par_iter()
-        .map(crate::mesh::io::load)
-        .collect::<Result<_, _>>()
-        .map_err(CliError::input)?;
+    let meshes: Vec<crate::mesh::Mesh> = paths.par_iter().map(|p| read.load(p)).collect::<Result<_, _>>()?;
     let names: Vec<String> = paths
         .iter()
         .map(|p| {
@@ -229,7 +236,7 @@ fn save_geometry(path: &Path, topology: &Topology, positions: &VertexData<Point3
 
 fn run_analyze(a: &AnalyzeArgs) -> Result<(), CliError> {
     let space = read_space(&a.space)?;
-    let soup = read_soup(&a.shape).map_err(CliError::input)?;
+    let (soup, _) = a.read.read_soup(&a.shape)?;
     let k = space.topology();
     let on_k = soup.positions.len() == k.vertex_count() && soup.triangles == k.triangles();
     if !on_k {

@@ -27,7 +27,7 @@ pub use info::MeshInfo;
 pub use input::Input;
 pub use query::{BoundaryLoop, Components, TopologySummary};
 pub use reorder::{is_scattered, z_order, Renumbering};
-pub use sequence::{read_same_connectivity, SequenceError};
+pub use sequence::{read_same_connectivity, read_same_connectivity_with, SequenceError};
 pub use shapes::{ShapeSet, ShapeSetError};
 pub use surgery::{FaceRemap, Submesh, VertexRemap};
 pub use topology::Topology;

@@ -8,7 +8,7 @@ use std::sync::Arc;
 
 use rayon::prelude::*;
 
-use super::io::{read_soup, LoadError};
+use super::io::{read_soup_with, LoadError, ReadOptions, ReadReport};
 use super::{ShapeSet, ShapeSetError, Topology, VertexData};
 
 /// Why files do not make one shape set.
@@ -75,14 +75,30 @@ pub fn first_difference(first: &[[u32; 3]], other: &[[u32; 3]]) -> Option<FaceDi
 /// [`SequenceError::Empty`]; [`SequenceError::Load`]; [`SequenceError::VertexCount`] or
 /// [`SequenceError::Connectivity`] for the first file that differs from the first one.
 pub fn read_same_connectivity<P: AsRef<Path> + Sync>(paths: &[P]) -> Result<ShapeSet, SequenceError> {
+    read_same_connectivity_with(paths, &ReadOptions::default()).map(|(shapes, _)| shapes)
+}
+
+/// [`read_same_connectivity`] with explicit [`ReadOptions`], also returning each file's
+/// [`ReadReport`] (in the order of `paths`).
+///
+/// # Errors
+/// As [`read_same_connectivity`].
+pub fn read_same_connectivity_with<P: AsRef<Path> + Sync>(
+    paths: &[P],
+    options: &ReadOptions,
+) -> Result<(ShapeSet, Vec<ReadReport>), SequenceError> {
     if paths.is_empty() {
         return Err(SequenceError::Empty);
     }
-    let soups: Vec<_> = paths
+    let (soups, reports): (Vec<_>, Vec<_>) = paths
         .par_iter()
         .enumerate()
-        .map(|(index, p)| read_soup(p.as_ref()).map_err(|source| SequenceError::Load { index, source }))
-        .collect::<Result<_, _>>()?;
+        .map(|(index, p)| {
+            read_soup_with(p.as_ref(), options).map_err(|source| SequenceError::Load { index, source })
+        })
+        .collect::<Result<Vec<_>, _>>()?
+        .into_iter()
+        .unzip();
     let first = &soups[0];
     let topology = Topology::from_triangles(first.positions.len(), &first.triangles).map_err(|source| {
         SequenceError::Load {
@@ -125,7 +141,7 @@ pub fn read_same_connectivity<P: AsRef<Path> + Sync>(paths: &[P]) -> Result<Shap
         .into_iter()
         .map(|s| VertexData::from_vec(s.positions))
         .collect();
-    Ok(ShapeSet::new(Arc::new(topology), names, geometries)?)
+    Ok((ShapeSet::new(Arc::new(topology), names, geometries)?, reports))
 }
 
 /// A face as the messages print it: `[a, b, c]`, or `missing` past the end of a list.

@@ -30,10 +30,10 @@ pub use file::FileError;
 pub use nonlinear::NonLinear;
 
 use crate::kernel::Point3;
-use crate::mesh::io::LoadError;
+use crate::mesh::io::{LoadError, ReadOptions, ReadReport};
 use crate::mesh::sequence::{first_difference, show_face};
 use crate::mesh::{
-    read_same_connectivity, Mesh, SequenceError, ShapeSet, ShapeSetError, Topology, VertexData, VertexId,
+    read_same_connectivity_with, Mesh, SequenceError, ShapeSet, ShapeSetError, Topology, VertexData, VertexId,
 };
 
 /// How far `Σ wᵢ` may be from 1 for the affine variants ([`Space::synthesize_affine`],
@@ -244,7 +244,19 @@ impl Space {
     /// [`SpaceError::VertexCount`] or [`SpaceError::Connectivity`] naming the first file
     /// that differs from the first one.
     pub fn from_same_connectivity<P: AsRef<Path> + Sync>(paths: &[P]) -> Result<Space, SpaceError> {
-        let shapes = read_same_connectivity(paths).map_err(|e| match e {
+        Self::from_same_connectivity_with(paths, &ReadOptions::default()).map(|(space, _)| space)
+    }
+
+    /// [`Space::from_same_connectivity`] with explicit [`ReadOptions`], also returning each
+    /// file's [`ReadReport`].
+    ///
+    /// # Errors
+    /// As [`Space::from_same_connectivity`].
+    pub fn from_same_connectivity_with<P: AsRef<Path> + Sync>(
+        paths: &[P],
+        options: &ReadOptions,
+    ) -> Result<(Space, Vec<ReadReport>), SpaceError> {
+        let (shapes, reports) = read_same_connectivity_with(paths, options).map_err(|e| match e {
             SequenceError::Empty => SpaceError::NoBases,
             SequenceError::Load { index, source } => SpaceError::Load { index, source },
             SequenceError::VertexCount {
@@ -271,7 +283,7 @@ impl Space {
             },
             SequenceError::Shapes(e) => SpaceError::Shapes(e),
         })?;
-        Ok(Space::new(shapes, Origin::SameConnectivity))
+        Ok((Space::new(shapes, Origin::SameConnectivity), reports))
     }
 
     /// A space from meshes that already share one topology (compared exactly), named
