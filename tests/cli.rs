@@ -571,3 +571,57 @@ fn orient_refuses_bad_input_with_one_line_and_writes_nothing() {
         .collect();
     assert_eq!(names, ["flat.off"]);
 }
+
+/// An output that is one of the inputs (the same file, also through a link, or an output
+/// directory holding an input) is refused with exit 2 and the input left as it was;
+/// `--force` writes anyway.
+#[test]
+fn an_output_over_an_input_is_refused_unless_forced() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let octa = write(dir.path(), "octa.off", OCTAHEDRON_OFF.as_bytes());
+    let link = dir.path().join("link.off");
+    std::os::unix::fs::symlink(&octa, &link).expect("symlink");
+    let octa_b = write(dir.path(), "b.off", OCTAHEDRON_OFF.as_bytes());
+    for output in [&octa, &link] {
+        let out = shapespace(&[
+            "orient".as_ref(),
+            octa.as_os_str(),
+            "-o".as_ref(),
+            output.as_os_str(),
+        ]);
+        assert_input_error(&out, output, "would overwrite the input");
+        assert_eq!(std::fs::read_to_string(&octa).expect("read"), OCTAHEDRON_OFF);
+    }
+    // An output directory (replaced whole) that holds an input.
+    let out = shapespace(&[
+        "morph".as_ref(),
+        octa.as_os_str(),
+        octa_b.as_os_str(),
+        "-o".as_ref(),
+        dir.path().as_os_str(),
+    ]);
+    assert_input_error(&out, dir.path(), "would overwrite the input");
+    assert!(octa.exists() && octa_b.exists());
+    // --force, before or after the subcommand.
+    for args in [
+        vec![
+            "--force".as_ref(),
+            "orient".as_ref(),
+            octa.as_os_str(),
+            "-o".as_ref(),
+            octa.as_os_str(),
+        ],
+        vec![
+            "orient".as_ref(),
+            octa.as_os_str(),
+            "-o".as_ref(),
+            octa.as_os_str(),
+            "--force".as_ref(),
+        ],
+    ] {
+        let out = shapespace(&args);
+        assert_eq!(out.status.code(), Some(0), "{args:?}: {}", stderr(&out));
+        let written = shapespace::mesh::io::load(&octa).expect("still a mesh");
+        assert_eq!(written.topology.face_count(), 8);
+    }
+}

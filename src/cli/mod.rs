@@ -4,6 +4,8 @@
 //! in its own file. `main` parses, dispatches, and maps a [`CliError`] to one line on
 //! stderr and its exit code.
 
+use std::path::{Path, PathBuf};
+
 use clap::{Parser, Subcommand};
 
 // One module per subcommand (keep one line each, sorted).
@@ -158,6 +160,9 @@ pub(crate) fn warn_dropped(path: &std::path::Path, remap: &crate::mesh::io::Vert
 #[derive(Debug, Parser)]
 #[command(name = "shapespace", version, about)]
 pub struct Cli {
+    /// Write even where an output is one of the inputs (or a directory holding one).
+    #[arg(long, global = true)]
+    pub force: bool,
     /// The subcommand.
     #[command(subcommand)]
     pub command: Command,
@@ -203,6 +208,10 @@ pub enum Command {
 /// # Errors
 /// The subcommand's [`CliError`].
 pub fn run(cli: &Cli) -> Result<(), CliError> {
+    if !cli.force {
+        let (inputs, outputs) = cli.command.files();
+        refuse_overwriting_inputs(&inputs, &outputs)?;
+    }
     match &cli.command {
         Command::Demo(a) => demo::run(a),
         Command::Info(a) => info::run(a),
@@ -219,4 +228,98 @@ pub fn run(cli: &Cli) -> Result<(), CliError> {
         Command::Glyphs(a) => glyphs::run(a),
         Command::Space(a) => space::run(a),
     }
+}
+
+impl Command {
+    /// The files the command reads and the paths it writes (files, or directories it
+    /// replaces whole).
+    fn files(&self) -> (Vec<&Path>, Vec<&Path>) {
+        fn one(p: &Path) -> Vec<&Path> {
+            vec![p]
+        }
+        fn all<'a>(ps: &[Option<&'a PathBuf>]) -> Vec<&'a Path> {
+            ps.iter().flatten().map(|p| p.as_path()).collect()
+        }
+        fn many(ps: &[PathBuf]) -> Vec<&Path> {
+            ps.iter().map(PathBuf::as_path).collect()
+        }
+        match self {
+            Command::Demo(a) => (vec![], one(&a.output)),
+            Command::Info(a) => (one(&a.mesh), vec![]),
+            Command::Param(a) => (one(&a.mesh), one(&a.output)),
+            Command::CheckEmbedding(a) => (one(&a.embedding), vec![]),
+            Command::Gen(a) => (
+                all(&[
+                    a.share_vertices.as_ref(),
+                    a.share_edges.as_ref(),
+                    a.refine.as_ref(),
+                ]),
+                one(&a.output),
+            ),
+            Command::Overlay(a) => (
+                all(&[Some(&a.a), Some(&a.b)]),
+                all(&[a.output.as_ref(), a.common.as_ref()]),
+            ),
+            Command::Align(a) => (
+                all(&[Some(&a.a), Some(&a.b), Some(&a.features), a.refine.as_ref()]),
+                all(&[Some(&a.output), a.refined_mesh.as_ref()]),
+            ),
+            Command::Orient(a) => (one(&a.mesh), one(&a.output)),
+            Command::Morph(a) => (
+                all(&[Some(&a.a), Some(&a.b), a.features.as_ref()]),
+                one(&a.output),
+            ),
+            Command::Anim(a) => match &a.command {
+                anim::AnimCommand::Compress(c) => (many(&c.frames), one(&c.output)),
+                anim::AnimCommand::Decompress(c) => (one(&c.input), one(&c.output)),
+                anim::AnimCommand::Gltf(c) => (one(&c.input), one(&c.output)),
+                anim::AnimCommand::Curve(c) => (many(&c.inputs), one(&c.output)),
+                anim::AnimCommand::Report(c) => (many(&c.frames), one(&c.output)),
+            },
+            Command::Dissect(a) => (
+                all(&[Some(&a.a), Some(&a.b), a.pairs.as_ref()]),
+                all(&[Some(&a.output), a.other.as_ref(), a.stats.as_ref()]),
+            ),
+            Command::Morph2d(a) => (all(&[Some(&a.a), Some(&a.b), a.pairs.as_ref()]), one(&a.output)),
+            Command::Glyphs(a) => {
+                let mut inputs = all(&[Some(&a.data), a.space.as_ref(), Some(&a.examples)]);
+                inputs.extend(many(&a.bases));
+                (
+                    inputs,
+                    all(&[Some(&a.output), a.gltf.as_ref(), a.weights.as_ref()]),
+                )
+            }
+            Command::Space(a) => match &a.command {
+                space::SpaceCommand::Build(c) => (many(&c.bases), one(&c.output)),
+                space::SpaceCommand::Synth(c) => (one(&c.space), one(&c.output)),
+                space::SpaceCommand::Analyze(c) => (all(&[Some(&c.space), Some(&c.shape)]), vec![]),
+                space::SpaceCommand::Info(c) => (one(&c.space), vec![]),
+            },
+        }
+    }
+}
+
+/// Refuses a command line that would write over one of its inputs: an output that is
+/// the same file as an input, or an output directory (replaced whole) that holds one.
+/// Paths are compared after resolving links; an output that does not exist yet cannot
+/// be an input.
+///
+/// # Errors
+/// [`CliError::input`] naming both paths (exit 2; `--force` skips the check).
+fn refuse_overwriting_inputs(inputs: &[&Path], outputs: &[&Path]) -> Result<(), CliError> {
+    for output in outputs {
+        let Ok(out) = std::fs::canonicalize(output) else {
+            continue;
+        };
+        for input in inputs {
+            if std::fs::canonicalize(input).is_ok_and(|i| i == out || i.starts_with(&out)) {
+                return Err(CliError::input(format!(
+                    "{}: writing there would overwrite the input {} (--force writes anyway)",
+                    output.display(),
+                    input.display()
+                )));
+            }
+        }
+    }
+    Ok(())
 }
