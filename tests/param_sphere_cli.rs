@@ -86,6 +86,22 @@ fn axis_refusal_exits_1_and_a_malformed_axis_exits_2_without_output() {
             "{err}"
         );
         assert!(!output.exists());
+        // The same answer from `star`, whose kernel is empty on the cow: exit 1, no output.
+        let out = shapespace(&[
+            "param",
+            "--domain",
+            "sphere",
+            "--method",
+            "star",
+            cow.to_str().expect("utf-8"),
+            "-o",
+            output.to_str().expect("utf-8"),
+        ]);
+        assert_eq!(out.status.code(), Some(1));
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(err.lines().count(), 1, "{err}");
+        assert!(err.contains("not star-shaped"), "{err}");
+        assert!(!output.exists());
     } else {
         assert!(!common::oracles_required(), "cow.off missing");
     }

@@ -14,8 +14,9 @@
 //! written; for `relax` the sweeps run, for `simplify` its report (collapses, insertions
 //! that needed their neighbours relaxed), for `axis` the axis used.
 //!
-//! A mesh that is not star-shaped around the axis is a well-formed input whose answer is
-//! no: exit 1, naming the first face the axis does not see from inside.
+//! A mesh that is not star-shaped (around a kernel point for `star`, around the axis for
+//! `axis`) is a well-formed input whose answer is no: exit 1, naming what the embedding
+//! could not see from inside.
 
 use std::path::PathBuf;
 use std::sync::OnceLock;
@@ -345,7 +346,7 @@ pub fn run(args: &ParamArgs) -> Result<(), CliError> {
                 ..SphereOptions::default()
             };
             let emb = embed_sphere(&mesh, method, &opts, &mut progress).map_err(|e| match e {
-                SphereError::NotStarShapedAroundAxis { .. } => {
+                SphereError::NotStarShaped { .. } | SphereError::NotStarShapedAroundAxis { .. } => {
                     CliError::negative(format!("{}: {e}", args.mesh.display()))
                 }
                 e => fail(&e),
