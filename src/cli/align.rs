@@ -60,7 +60,7 @@ pub struct AlignArgs {
     #[arg(long, value_name = "OUT_MESH", requires = "refine")]
     pub refined_mesh: Option<PathBuf>,
     /// Print one JSON line of statistics.
-    #[arg(long)]
+    #[arg(long = "json", visible_alias = "stats")]
     pub stats: bool,
     /// How the mesh files are read.
     #[command(flatten)]

@@ -14,7 +14,7 @@ use crate::anim::metrics::{bpvf, kg_error, max_error};
 use crate::anim::report::{plot_png, prefix_curve, rate_curve, Curve, Point};
 use crate::anim::{compress, decompress, read_frames_with, AnimError, Layout, Options, Quality};
 use crate::cli::info::print_stdout;
-use crate::cli::{CliError, ReadArgs};
+use crate::cli::{print_json, CliError, ReadArgs};
 use crate::mesh::io::write::atomically;
 use crate::mesh::io::write_obj;
 use crate::mesh::ShapeSet;
@@ -87,6 +87,9 @@ pub struct DecompressArgs {
     /// Output directory (created; must not exist or be empty).
     #[arg(short, long)]
     pub output: PathBuf,
+    /// Print one line of JSON instead of text: `output`, `frames`, `vertices`.
+    #[arg(long)]
+    pub json: bool,
 }
 
 /// Arguments of `anim gltf`.
@@ -103,6 +106,9 @@ pub struct GltfArgs {
     /// Output (.glb binary, .gltf embedded JSON).
     #[arg(short, long)]
     pub output: PathBuf,
+    /// Print one line of JSON instead of text: `output`, `frames`, `morph_targets`.
+    #[arg(long)]
+    pub json: bool,
 }
 
 /// Arguments of `anim curve`.
@@ -121,6 +127,9 @@ pub struct CurveArgs {
     /// How the mesh files are read.
     #[command(flatten)]
     pub read: ReadArgs,
+    /// Print one line of JSON instead of text: `output`, `bases`, `keys`, `samples`, `fps`.
+    #[arg(long)]
+    pub json: bool,
 }
 
 /// Arguments of `anim report`.
@@ -247,6 +256,13 @@ fn run_decompress(a: &DecompressArgs) -> Result<(), CliError> {
         let _ = std::fs::remove_dir_all(&kept);
         fail(e)
     })?;
+    if a.json {
+        return print_json(&serde_json::json!({
+            "output": out,
+            "frames": set.len(),
+            "vertices": set.topology().vertex_count(),
+        }));
+    }
     print_stdout(&format!("{}: {} frames\n", out.display(), set.len()))
 }
 
@@ -261,6 +277,13 @@ fn run_gltf(a: &GltfArgs) -> Result<(), CliError> {
         .file_stem()
         .map_or_else(|| "animation".into(), |s| s.to_string_lossy().into_owned());
     let k = export_gltf(&a.output, &set, k, a.fps, &name).map_err(input)?;
+    if a.json {
+        return print_json(&serde_json::json!({
+            "output": a.output,
+            "frames": set.len(),
+            "morph_targets": k,
+        }));
+    }
     print_stdout(&format!(
         "{}: {} frames, {k} morph targets\n",
         a.output.display(),
@@ -297,6 +320,15 @@ fn run_curve(a: &CurveArgs) -> Result<(), CliError> {
         .file_stem()
         .map_or_else(|| "curve".into(), |s| s.to_string_lossy().into_owned());
     let samples = write_curve_gltf(&a.output, &bases, &keys, a.fps, &name).map_err(input)?;
+    if a.json {
+        return print_json(&serde_json::json!({
+            "output": a.output,
+            "bases": bases.len(),
+            "keys": keys.times.len(),
+            "samples": samples,
+            "fps": a.fps,
+        }));
+    }
     print_stdout(&format!(
         "{}: {} base shapes, {} keys, {samples} samples at {} fps\n",
         a.output.display(),

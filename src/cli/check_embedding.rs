@@ -1,14 +1,15 @@
 //! `shapespace check-embedding --domain disk|sphere EMB.off`: is this an embedding?
 //!
-//! Exit 0 and "valid embedding" when it is, 1 with the first defect when it is not
+//! Exit 0 and "valid embedding" (or with `--json` one line of JSON) when it is, 1 with the first defect when it is not
 //! (folded triangles, a self-intersecting boundary, a double cover, or a mesh of the wrong
 //! topology for the domain), 2 when the file cannot be read or is not a valid mesh, or (disk)
 //! has a vertex off the plane z = 0. The decision is exact ([`crate::embed`]).
 
 use std::path::PathBuf;
 
+use crate::cli::info::print_stdout;
 use crate::cli::param::Domain;
-use crate::cli::{CliError, ReadArgs};
+use crate::cli::{print_json, CliError, ReadArgs};
 use crate::embed::{check_disk, check_sphere};
 
 /// Arguments of `shapespace check-embedding`.
@@ -24,6 +25,9 @@ pub struct CheckEmbeddingArgs {
     /// How the file is read.
     #[command(flatten)]
     pub read: ReadArgs,
+    /// Print one line of JSON instead: `embedding` (true or false), `domain`, `vertices`, `faces`, and `defect` when it is not one.
+    #[arg(long)]
+    pub json: bool,
 }
 
 /// Runs `shapespace check-embedding`.
@@ -56,11 +60,24 @@ pub fn run(args: &CheckEmbeddingArgs) -> Result<(), CliError> {
         }
         Domain::Sphere => check_sphere(&mesh.topology, &mesh.positions),
     };
-    match verdict {
-        Ok(()) => {
-            println!("valid embedding");
-            Ok(())
+    if args.json {
+        let mut line = serde_json::json!({
+            "embedding": verdict.is_ok(),
+            "domain": match args.domain {
+                Domain::Disk => "disk",
+                Domain::Sphere => "sphere",
+            },
+            "vertices": mesh.topology.vertex_count(),
+            "faces": mesh.topology.face_count(),
+        });
+        if let Err(defect) = &verdict {
+            line["defect"] = defect.to_string().into();
         }
+        print_json(&line)?;
+    }
+    match verdict {
+        Ok(()) if args.json => Ok(()),
+        Ok(()) => print_stdout("valid embedding\n"),
         Err(defect) => Err(CliError::negative(format!("{name}: not an embedding: {defect}"))),
     }
 }

@@ -6,7 +6,7 @@
 
 use std::path::PathBuf;
 
-use crate::cli::{CliError, ReadArgs};
+use crate::cli::{print_json, CliError, ReadArgs};
 use crate::gen::{self, GenOptions, Relation};
 use crate::mesh::io::write_off;
 
@@ -52,6 +52,9 @@ pub struct GenArgs {
     /// How the mesh files are read.
     #[command(flatten)]
     pub read: ReadArgs,
+    /// Print one line of JSON: `output`, `vertices`, `faces`.
+    #[arg(long)]
+    pub json: bool,
 }
 
 /// Runs `shapespace gen`.
@@ -96,5 +99,13 @@ pub fn run(args: &GenArgs) -> Result<(), CliError> {
         (GenDomain::Sphere, _, _) => gen::sphere(args.n, args.seed, &opts),
     }
     .map_err(context)?;
-    write_off(&args.output, &mesh.topology, &mesh.positions).map_err(CliError::input)
+    write_off(&args.output, &mesh.topology, &mesh.positions).map_err(CliError::input)?;
+    if args.json {
+        print_json(&serde_json::json!({
+            "output": args.output,
+            "vertices": mesh.topology.vertex_count(),
+            "faces": mesh.topology.face_count(),
+        }))?;
+    }
+    Ok(())
 }

@@ -10,7 +10,7 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::cli::{CliError, ReadArgs};
+use crate::cli::{print_json, CliError, ReadArgs};
 use crate::glyph::{self, Examples, Kernel, Map, Normalization, SheetOptions, Table};
 use std::io::Write;
 
@@ -63,6 +63,9 @@ pub struct GlyphsArgs {
     /// How the mesh files are read.
     #[command(flatten)]
     pub read: ReadArgs,
+    /// Print one line of JSON instead of text: `glyphs`, `bases`, `columns`, `examples`, `hull_dimension`, `output`.
+    #[arg(long)]
+    pub json: bool,
 }
 
 fn input(path: &Path, e: impl std::fmt::Display) -> CliError {
@@ -223,6 +226,16 @@ pub fn run(args: &GlyphsArgs) -> Result<(), CliError> {
     }
     for (tmp, target) in staged_files {
         tmp.persist(&target).map_err(|e| input(&target, e.error))?;
+    }
+    if args.json {
+        return print_json(&serde_json::json!({
+            "glyphs": labels.len(),
+            "bases": shapes.len(),
+            "columns": table.column_count(),
+            "examples": examples.len(),
+            "hull_dimension": map.hull_dimension(),
+            "output": args.output,
+        }));
     }
     println!(
         "{} glyphs, {} bases, {} columns, {} examples (hull dimension {}) -> {}",

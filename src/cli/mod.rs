@@ -129,6 +129,14 @@ impl ReadArgs {
     }
 }
 
+/// Prints `value` as one line of JSON on stdout (`--json`).
+///
+/// # Errors
+/// [`CliError::input`] when stdout cannot be written.
+pub(crate) fn print_json(value: &serde_json::Value) -> Result<(), CliError> {
+    info::print_stdout(&format!("{value}\n"))
+}
+
 /// One stderr line when reading ear-clipped polygon faces.
 fn warn_ear_clipped(path: &std::path::Path, report: &crate::mesh::io::ReadReport) {
     let n = report.ear_clipped_faces;

@@ -37,7 +37,7 @@ pub struct OverlayArgs {
     pub common: Option<PathBuf>,
     /// Print one JSON line: vertices, edges, faces (the unbounded face counts in the
     /// plane), crossings, exact_fallbacks, seconds (overlay only, no I/O).
-    #[arg(long)]
+    #[arg(long = "json", visible_alias = "stats")]
     pub stats: bool,
     /// How the inputs are read (vertices no face uses are dropped with a warning: the
     /// overlay numbers its own vertices).

@@ -112,7 +112,7 @@ pub struct ParamArgs {
     #[arg(short, long)]
     pub output: PathBuf,
     /// Print one JSON line of statistics.
-    #[arg(long)]
+    #[arg(long = "json", visible_alias = "stats")]
     pub stats: bool,
     /// How the mesh is read. Vertices no face uses are dropped with a warning and written
     /// at the origin, so that vertex `i` of the output is vertex `i` of the input.

@@ -7,7 +7,7 @@
 use std::path::{Path, PathBuf};
 
 use crate::cli::info::print_stdout;
-use crate::cli::{CliError, ReadArgs};
+use crate::cli::{print_json, CliError, ReadArgs};
 use crate::kernel::Point3;
 use crate::mesh::io::{write_obj, write_off, write_ply};
 use crate::mesh::{Topology, VertexData};
@@ -77,6 +77,9 @@ pub struct SynthArgs {
     /// Output mesh (.obj, .off or .ply).
     #[arg(short, long)]
     pub output: PathBuf,
+    /// Print one line of JSON instead of text: `output`, `vertices`, `weights`, `nonlinear`.
+    #[arg(long)]
+    pub json: bool,
 }
 
 /// Arguments of `space analyze`.
@@ -204,6 +207,14 @@ fn run_synth(a: &SynthArgs) -> Result<(), CliError> {
         space.synthesize(&a.weights).map_err(CliError::input)?
     };
     save_geometry(&a.output, space.topology(), &g)?;
+    if a.json {
+        return print_json(&serde_json::json!({
+            "output": a.output,
+            "vertices": g.len(),
+            "weights": a.weights,
+            "nonlinear": a.nonlinear,
+        }));
+    }
     print_stdout(&format!(
         "{}: {} vertices, weights {:?}{}\n",
         a.output.display(),
