@@ -213,26 +213,14 @@ pub(crate) fn snap_index(x: f64, k: u32) -> i64 {
 /// exactly one loop.
 fn boundary_loop(mesh: &Mesh) -> Result<Vec<VertexId>, GenError> {
     let t = &mesh.topology;
-    let mut seen = vec![false; t.halfedge_count()];
-    let mut loops: Vec<Vec<VertexId>> = Vec::new();
-    for h in t.halfedges() {
-        if !t.is_boundary_halfedge(h) || seen[h.index()] {
-            continue;
-        }
-        let mut lp = Vec::new();
-        for g in t.loop_from(h) {
-            seen[g.index()] = true;
-            lp.push(t.origin(g));
-        }
-        loops.push(lp);
-    }
-    if loops.len() != 1 {
+    let loops = t.boundary_loops();
+    let [only] = loops.as_slice() else {
         return Err(GenError::Topology(format!(
             "a plane mesh must be a disk with one boundary loop, found {} loops",
             loops.len()
         )));
-    }
-    let mut lp = loops.pop().unwrap_or_default();
+    };
+    let mut lp: Vec<VertexId> = only.vertices(t).collect();
     // Boundary half-edges have the interior on their right: reverse to counterclockwise.
     lp.reverse();
     Ok(lp)
