@@ -7,7 +7,8 @@ mod common;
 
 use proptest::prelude::*;
 use shapespace::mesh::{
-    FaceId, Facing, HalfedgeId, Mesh, MeshError, MeshInfo, Renumbering, Topology, VertexData, VertexId,
+    Element, FaceId, Facing, HalfedgeId, Mesh, MeshError, MeshInfo, Renumbering, Topology, VertexData,
+    VertexId,
 };
 use std::path::PathBuf;
 
@@ -110,7 +111,7 @@ fn too_large_vertex_count() {
     assert_eq!(
         Topology::from_triangles(u32::MAX as usize, &[[0, 1, 2]]),
         Err(MeshError::TooLarge {
-            what: "vertices",
+            what: Element::Vertices,
             count: u32::MAX as usize
         })
     );

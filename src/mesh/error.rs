@@ -13,7 +13,7 @@ pub enum MeshError {
     #[error("too many elements: {count} {what} (at most {} are supported)", u32::MAX - 1)]
     TooLarge {
         /// Which element kind overflowed.
-        what: &'static str,
+        what: Element,
         /// How many there were.
         count: usize,
     },
@@ -138,4 +138,25 @@ pub enum MeshError {
         /// Its smallest face.
         face: FaceId,
     },
+}
+
+/// A kind of mesh element, as size errors name it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Element {
+    /// Vertices.
+    Vertices,
+    /// Faces.
+    Faces,
+    /// Half-edges (two per edge).
+    Halfedges,
+}
+
+impl std::fmt::Display for Element {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Element::Vertices => "vertices",
+            Element::Faces => "faces",
+            Element::Halfedges => "half-edges",
+        })
+    }
 }

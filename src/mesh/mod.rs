@@ -20,7 +20,7 @@ pub(crate) mod topology;
 mod validate;
 
 pub use data::{EdgeData, FaceData, HalfedgeData, VertexData};
-pub use error::MeshError;
+pub use error::{Element, MeshError};
 pub use geometry::{Facing, Mesh};
 pub use handles::{EdgeId, FaceId, HalfedgeId, VertexId};
 pub use info::MeshInfo;

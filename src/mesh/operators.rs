@@ -31,6 +31,13 @@ pub enum Weights {
     MeanValue,
 }
 
+/// The name of [`Weights::name`].
+impl std::fmt::Display for Weights {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
 impl Weights {
     /// Lower-case name, as the commands print it (`tutte` for uniform weights).
     pub fn name(self) -> &'static str {

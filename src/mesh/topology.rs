@@ -10,7 +10,7 @@
 //!
 //! [`VertexData`]: super::data::VertexData
 
-use super::error::MeshError;
+use super::error::{Element, MeshError};
 use super::handles::{EdgeId, FaceId, HalfedgeId, VertexId};
 
 /// Connectivity of an oriented 2-manifold polygon mesh, possibly with boundary.
@@ -60,10 +60,10 @@ impl Topology {
             return Err(MeshError::Empty);
         }
         check_offsets(offsets, corners.len())?;
-        check_size("vertices", vertex_count)?;
-        check_size("faces", face_count)?;
+        check_size(Element::Vertices, vertex_count)?;
+        check_size(Element::Faces, face_count)?;
         // Every directed corner edge, plus at most as many boundary half-edges.
-        check_size("half-edges", corners.len().saturating_mul(2))?;
+        check_size(Element::Halfedges, corners.len().saturating_mul(2))?;
 
         // 1. Corners: indices in range, no repeated vertex in one face.
         for f in 0..face_count {
@@ -436,7 +436,7 @@ impl Topology {
     }
 }
 
-fn check_size(what: &'static str, count: usize) -> Result<(), MeshError> {
+fn check_size(what: Element, count: usize) -> Result<(), MeshError> {
     if count >= u32::MAX as usize {
         Err(MeshError::TooLarge { what, count })
     } else {

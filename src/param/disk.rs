@@ -206,7 +206,7 @@ pub fn parameterize_disk_ordered(
 
 fn flip_error(weights: Weights, flipped: &[FaceId]) -> ParamError {
     ParamError::Flipped {
-        weights: weights.name(),
+        weights,
         count: flipped.len(),
         first: flipped.iter().copied().take(8).collect(),
     }

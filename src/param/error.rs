@@ -1,5 +1,6 @@
 //! Errors of parameterization.
 
+use crate::mesh::operators::Weights;
 use crate::mesh::{FaceId, VertexId};
 use crate::sparse::SparseError;
 
@@ -68,7 +69,7 @@ pub enum ParamError {
     #[error("{count} triangle(s) flipped or degenerate with {weights} weights (first: {first:?})")]
     Flipped {
         /// The weights that produced them.
-        weights: &'static str,
+        weights: Weights,
         /// How many faces are not positively oriented.
         count: usize,
         /// The first few of them.
