@@ -13,29 +13,30 @@
 //! and sequentially (`faer-seq`).
 //!
 //! # Figures
-//! One run on a shared 2-core machine with a load average of about 12 (six builds
-//! beside it), so single figures moved by up to 2× between runs; medians in ms, from
-//! `cargo bench --bench sparse -- --warm-up-time 1 --measurement-time 3`:
+//! Medians in ms from `cargo bench --bench sparse -- --warm-up-time 1 --measurement-time 3`,
+//! on a shared 2-core machine at a load average of about 1.4 (at load 12, with six builds
+//! beside it, faer's sequential Cholesky factor had looked faster than ours: parallel
+//! code suffers most from a loaded machine):
 //!
 //! | system (n ≈ 99k) | phase | ours | faer | faer-seq |
 //! |---|---|---:|---:|---:|
-//! | disk-tutte (Cholesky) | analysis | 261 | 228 | 279 |
-//! | | factor | 442 | 381 | 291 |
-//! | | solve, 3 columns | 55 | 1966 | 42 |
-//! | disk-mean-value (LU) | analysis | 158 | 336 | 345 |
-//! | | factor | 276 | 2117 | 2045 |
-//! | | solve, 3 columns | 40 | 110 | 146 |
-//! | sphere-cotan (Cholesky) | analysis | 462 | 484 | 474 |
-//! | | factor | 406 | 437 | 338 |
-//! | | solve, 3 columns | 55 | 538 | 107 |
+//! | disk-tutte (Cholesky) | analysis | 51.5 | 53.3 | 63.5 |
+//! | | factor | 41.1 | 98.7 | 79.8 |
+//! | | solve, 3 columns | 12.5 | 580 | 19.8 |
+//! | disk-mean-value (LU) | analysis | 58.5 | 98.9 | 103 |
+//! | | factor | 53.4 | 583 | 538 |
+//! | | solve, 3 columns | 13.3 | 38.3 | 33.4 |
+//! | sphere-cotan (Cholesky) | analysis | 79.6 | 85.9 | 82.2 |
+//! | | factor | 61.7 | 102 | 89.8 |
+//! | | solve, 3 columns | 15.5 | 96.8 | 19.2 |
 //!
 //! faer's LU is its general one (COLAMD, partial pivoting); ours factors the mean value
-//! matrix on the symmetric pattern without pivoting. Where faer came within 10 % of ours
-//! (the Cholesky analysis and factor) it is not used instead: its supernodes and
-//! summation order differ, so its solutions differ in the last bits (the residuals
-//! printed above the table differ), and `param`'s output would no longer be the same
-//! bytes; ours also feeds the LU and the fused forward elimination, which faer's
-//! symbolic structure does not.
+//! matrix on the symmetric pattern without pivoting. Only the Cholesky analysis comes
+//! within 10 % of faer's, and there the bulk, the fill-reducing ordering, already is
+//! faer's AMD (`sparse::symbolic::amd`); the rest of the phase (elimination tree,
+//! relaxed supernodes, row structures) is the structure our numeric factor, the LU on
+//! the symmetric pattern and the fused forward elimination read, which faer's symbolic
+//! Cholesky does not describe. Factor and solve stay ours: 1.3–11× faster.
 //! Short settings suffice: `cargo bench --bench sparse -- --warm-up-time 1
 //! --measurement-time 3`.
 
