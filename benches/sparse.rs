@@ -36,7 +36,8 @@
 //! faer's AMD (`sparse::symbolic::amd`); the rest of the phase (elimination tree,
 //! relaxed supernodes, row structures) is the structure our numeric factor, the LU on
 //! the symmetric pattern and the fused forward elimination read, which faer's symbolic
-//! Cholesky does not describe. Factor and solve stay ours: 1.3–11× faster.
+//! Cholesky does not describe. Factor and solve stay ours: the factor 1.5–11× and the
+//! solve 1.2–46× faster.
 //! Short settings suffice: `cargo bench --bench sparse -- --warm-up-time 1
 //! --measurement-time 3`.
 
