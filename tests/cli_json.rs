@@ -1,40 +1,14 @@
 //! `--json` on the commands that print a result: one line of JSON on stdout with the
 //! documented keys, whose values agree with what was written.
 
+mod common;
+
 use std::path::Path;
 use std::process::Command;
 
 use serde_json::Value;
 
-/// An octahedron scaled per axis, as OBJ text (one connectivity for every scale).
-fn octahedron(scale: [f64; 3]) -> String {
-    let v = [
-        [1.0, 0.0, 0.0],
-        [-1.0, 0.0, 0.0],
-        [0.0, 1.0, 0.0],
-        [0.0, -1.0, 0.0],
-        [0.0, 0.0, 1.0],
-        [0.0, 0.0, -1.0],
-    ];
-    let f = [
-        [0, 2, 4],
-        [2, 1, 4],
-        [1, 3, 4],
-        [3, 0, 4],
-        [2, 0, 5],
-        [1, 2, 5],
-        [3, 1, 5],
-        [0, 3, 5],
-    ];
-    let mut s = String::new();
-    for p in v {
-        s += &format!("v {} {} {}\n", p[0] * scale[0], p[1] * scale[1], p[2] * scale[2]);
-    }
-    for t in f {
-        s += &format!("f {} {} {}\n", t[0] + 1, t[1] + 1, t[2] + 1);
-    }
-    s
-}
+use common::octahedron_obj as octahedron;
 
 /// Runs `shapespace ARGS` in `dir`, demands `code`, and parses its only stdout line.
 #[track_caller]

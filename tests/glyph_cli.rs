@@ -1,38 +1,12 @@
 //! `shapespace glyphs` as a user meets it: a sheet, a scene and a weights file from a
 //! table, bases and examples; one-line errors with exit code 2 and no output on failure.
 
+mod common;
+
 use std::path::Path;
 use std::process::{Command, Output};
 
-/// An octahedron and two other shapes on its connectivity, as OBJ text.
-fn octahedron(scale: [f64; 3]) -> String {
-    let v = [
-        [1.0, 0.0, 0.0],
-        [-1.0, 0.0, 0.0],
-        [0.0, 1.0, 0.0],
-        [0.0, -1.0, 0.0],
-        [0.0, 0.0, 1.0],
-        [0.0, 0.0, -1.0],
-    ];
-    let f = [
-        [0, 2, 4],
-        [2, 1, 4],
-        [1, 3, 4],
-        [3, 0, 4],
-        [2, 0, 5],
-        [1, 2, 5],
-        [3, 1, 5],
-        [0, 3, 5],
-    ];
-    let mut s = String::new();
-    for p in v {
-        s += &format!("v {} {} {}\n", p[0] * scale[0], p[1] * scale[1], p[2] * scale[2]);
-    }
-    for t in f {
-        s += &format!("f {} {} {}\n", t[0] + 1, t[1] + 1, t[2] + 1);
-    }
-    s
-}
+use common::octahedron_obj as octahedron;
 
 fn shapespace(dir: &Path, args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_shapespace"))

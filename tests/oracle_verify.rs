@@ -28,6 +28,21 @@ fn lines(out: &Output) -> Vec<String> {
         .collect()
 }
 
+/// Exit 0 and `count` lines, each `pass KIND …`.
+#[track_caller]
+fn assert_passes(out: &Output, kind: &str, count: usize) {
+    let got = lines(out);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{got:?} {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert_eq!(got.len(), count, "{got:?}");
+    let prefix = format!("pass {kind} ");
+    assert!(got.iter().all(|l| l.starts_with(&prefix)), "{got:?}");
+}
+
 fn gen(domain: &str, n: &str, seed: &str, to: &Path) {
     let out = Command::new(env!("CARGO_BIN_EXE_shapespace"))
         .args(["gen", domain, n, seed, "-o"])
@@ -60,16 +75,7 @@ fn verify_passes_where_shapespace_agrees_with_the_oracles() {
         .collect();
     let mut args: Vec<&std::ffi::OsStr> = vec!["info".as_ref()];
     args.extend(files.iter().map(|f| f.as_os_str()));
-    let out = verify(&args, &oracles);
-    let got = lines(&out);
-    assert_eq!(
-        out.status.code(),
-        Some(0),
-        "{got:?} {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    assert_eq!(got.len(), 3, "{got:?}");
-    assert!(got.iter().all(|l| l.starts_with("pass info ")), "{got:?}");
+    assert_passes(&verify(&args, &oracles), "info", 3);
 
     // param: the shared disk with mean value weights.
     let disk = meshes.join("camelhead.off");
@@ -82,14 +88,7 @@ fn verify_passes_where_shapespace_agrees_with_the_oracles() {
         ],
         &oracles,
     );
-    let got = lines(&out);
-    assert_eq!(
-        out.status.code(),
-        Some(0),
-        "{got:?} {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    assert!(got.len() == 1 && got[0].starts_with("pass param "), "{got:?}");
+    assert_passes(&out, "param", 1);
 
     // overlay: generated embeddings in the plane and on the sphere.
     for domain in ["plane", "sphere"] {
@@ -109,14 +108,7 @@ fn verify_passes_where_shapespace_agrees_with_the_oracles() {
             ],
             &oracles,
         );
-        let got = lines(&out);
-        assert_eq!(
-            out.status.code(),
-            Some(0),
-            "{got:?} {}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-        assert!(got.len() == 1 && got[0].starts_with("pass overlay "), "{got:?}");
+        assert_passes(&out, "overlay", 1);
     }
 }
 

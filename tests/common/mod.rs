@@ -154,3 +154,34 @@ fn skip_validator(why: &str) {
     );
     println!("skipped: {why}");
 }
+
+/// The octahedron with its axes scaled by `scale`, as OBJ text: one connectivity for
+/// every scale, counterclockwise from outside.
+pub fn octahedron_obj(scale: [f64; 3]) -> String {
+    let v = [
+        [1.0, 0.0, 0.0],
+        [-1.0, 0.0, 0.0],
+        [0.0, 1.0, 0.0],
+        [0.0, -1.0, 0.0],
+        [0.0, 0.0, 1.0],
+        [0.0, 0.0, -1.0],
+    ];
+    let f = [
+        [0, 2, 4],
+        [2, 1, 4],
+        [1, 3, 4],
+        [3, 0, 4],
+        [2, 0, 5],
+        [1, 2, 5],
+        [3, 1, 5],
+        [0, 3, 5],
+    ];
+    let mut s = String::new();
+    for p in v {
+        s += &format!("v {} {} {}\n", p[0] * scale[0], p[1] * scale[1], p[2] * scale[2]);
+    }
+    for t in f {
+        s += &format!("f {} {} {}\n", t[0] + 1, t[1] + 1, t[2] + 1);
+    }
+    s
+}
