@@ -68,40 +68,32 @@ fn axis_refusal_exits_1_and_a_malformed_axis_exits_2_without_output() {
     let cow = common::shared_meshes_dir().join("cow.off");
     if cow.is_file() {
         let output = scratch("cow-axis.off");
-        let out = shapespace(&[
-            "param",
-            "--domain",
-            "sphere",
-            "--method",
-            "axis",
-            cow.to_str().expect("utf-8"),
-            "-o",
-            output.to_str().expect("utf-8"),
-        ]);
-        assert_eq!(out.status.code(), Some(1));
-        let err = String::from_utf8_lossy(&out.stderr);
-        assert_eq!(err.lines().count(), 1, "{err}");
+        // Exit 1, one stderr line, no output.
+        let refused = |method: &str| {
+            let out = shapespace(&[
+                "param",
+                "--domain",
+                "sphere",
+                "--method",
+                method,
+                cow.to_str().expect("utf-8"),
+                "-o",
+                output.to_str().expect("utf-8"),
+            ]);
+            assert_eq!(out.status.code(), Some(1), "{method}");
+            assert!(!output.exists(), "{method}");
+            let err = String::from_utf8_lossy(&out.stderr).into_owned();
+            assert_eq!(err.lines().count(), 1, "{err}");
+            err
+        };
+        let err = refused("axis");
         assert!(
             err.contains("not star-shaped around the axis") && err.contains("face f"),
             "{err}"
         );
-        assert!(!output.exists());
-        // The same answer from `star`, whose kernel is empty on the cow: exit 1, no output.
-        let out = shapespace(&[
-            "param",
-            "--domain",
-            "sphere",
-            "--method",
-            "star",
-            cow.to_str().expect("utf-8"),
-            "-o",
-            output.to_str().expect("utf-8"),
-        ]);
-        assert_eq!(out.status.code(), Some(1));
-        let err = String::from_utf8_lossy(&out.stderr);
-        assert_eq!(err.lines().count(), 1, "{err}");
+        // The same answer from `star`, whose kernel is empty on the cow.
+        let err = refused("star");
         assert!(err.contains("not star-shaped"), "{err}");
-        assert!(!output.exists());
     } else {
         assert!(!common::oracles_required(), "cow.off missing");
     }

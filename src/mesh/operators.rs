@@ -238,30 +238,6 @@ pub(crate) fn vertex_weights<P: Coordinates>(
     bad
 }
 
-/// The weight of every half-edge `i → j` as `wᵢⱼ`.
-fn halfedge_weights<P: Coordinates>(
-    topology: &Topology,
-    positions: &[P],
-    weights: Weights,
-) -> Result<Vec<f64>, OperatorError> {
-    let mut w = vec![0.0f64; topology.halfedge_count()];
-    let (mut row, mut scratch) = (Vec::with_capacity(16), Vec::with_capacity(16));
-    for v in topology.vertices() {
-        if let Some(face) = vertex_weights(topology, positions, weights, v, &mut row, &mut scratch) {
-            return Err(OperatorError::DegenerateFace { face });
-        }
-        for &(h, wh) in &row {
-            if !wh.is_finite() {
-                return Err(OperatorError::DegenerateFace {
-                    face: topology.face(h),
-                });
-            }
-            w[h.index()] = wh;
-        }
-    }
-    Ok(w)
-}
-
 /// The Laplacian `L = D − W` of a triangle mesh with `weights` computed from `positions`
 /// (ignored for [`Weights::Uniform`]).
 ///
@@ -273,12 +249,19 @@ pub fn laplacian<P: Coordinates>(
     weights: Weights,
 ) -> Result<Laplacian, OperatorError> {
     check_counts(topology, positions)?;
-    let w = halfedge_weights(topology, positions, weights)?;
     let mut triplets = Vec::with_capacity(topology.halfedge_count() + topology.vertex_count());
+    let (mut row, mut scratch) = (Vec::with_capacity(16), Vec::with_capacity(16));
     for v in topology.vertices() {
+        if let Some(face) = vertex_weights(topology, positions, weights, v, &mut row, &mut scratch) {
+            return Err(OperatorError::DegenerateFace { face });
+        }
         let mut diagonal = 0.0;
-        for h in topology.outgoing(v) {
-            let wh = w[h.index()];
+        for &(h, wh) in &row {
+            if !wh.is_finite() {
+                return Err(OperatorError::DegenerateFace {
+                    face: topology.face(h),
+                });
+            }
             diagonal += wh;
             triplets.push((v.0, topology.target(h).0, -wh));
         }

@@ -207,6 +207,16 @@ mod tests {
         (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
     }
 
+    /// Clipping `q` gives n − 2 positively oriented triangles of total doubled area
+    /// `doubled` (exact for these small integer polygons).
+    #[track_caller]
+    fn assert_covered(q: &[Point2], doubled: f64) {
+        let t = clip_simple(q).expect("simple");
+        assert_eq!(t.len(), q.len() - 2);
+        assert!(t.iter().all(|&t| doubled_area(q, t) > 0.0), "{t:?}");
+        assert_eq!(t.iter().map(|&t| doubled_area(q, t)).sum::<f64>(), doubled);
+    }
+
     #[test]
     fn l_shape_gives_four_positive_triangles_covering_its_area() {
         // An L of area 3 (unit squares), counter-clockwise; corner 3 is reflex.
@@ -218,10 +228,7 @@ mod tests {
             [1.0, 2.0],
             [0.0, 2.0],
         ];
-        let t = clip_simple(&q).expect("simple");
-        assert_eq!(t.len(), 4);
-        assert!(t.iter().all(|&t| doubled_area(&q, t) > 0.0), "{t:?}");
-        assert_eq!(t.iter().map(|&t| doubled_area(&q, t)).sum::<f64>(), 6.0);
+        assert_covered(&q, 6.0);
     }
 
     #[test]
@@ -235,10 +242,7 @@ mod tests {
             [2.0, 4.0],
             [1.0, 2.0],
         ];
-        let t = clip_simple(&q).expect("simple");
-        assert_eq!(t.len(), 4);
-        assert!(t.iter().all(|&t| doubled_area(&q, t) > 0.0), "{t:?}");
-        assert_eq!(t.iter().map(|&t| doubled_area(&q, t)).sum::<f64>(), 16.0);
+        assert_covered(&q, 16.0);
     }
 
     #[test]
