@@ -190,3 +190,52 @@ fn json_lines_carry_the_documented_keys() {
     );
     assert_eq!(x["output"].as_str(), Some("sheet.png"));
 }
+
+/// `demo --json` and `morph2d --json`: the one line agrees with the files written.
+#[test]
+fn demo_and_morph2d_print_one_json_line() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let d = dir.path();
+    let j = json(
+        d,
+        &[
+            "demo",
+            "--subdivisions",
+            "1",
+            "--frames",
+            "3",
+            "-o",
+            "out",
+            "--json",
+        ],
+        0,
+    );
+    assert_eq!(
+        (j["output"].as_str(), j["frames"].as_u64()),
+        (Some("out"), Some(3))
+    );
+    assert_eq!(j["stages"].as_array().map(Vec::len), Some(5));
+    let common = shapespace::mesh::io::load(d.join("out/common-blob.obj")).expect("common mesh");
+    assert_eq!(
+        j["common_vertices"].as_u64(),
+        Some(common.topology.vertex_count() as u64)
+    );
+    assert_eq!(
+        j["common_faces"].as_u64(),
+        Some(common.topology.face_count() as u64)
+    );
+    assert_eq!(j["genus"].as_u64(), Some(0));
+
+    // Two quadrilaterals, the second a turned kite: 4 ↔ 4 corners.
+    std::fs::write(d.join("a.txt"), "0 0\n2 0\n2 1\n0 1\n").expect("write");
+    std::fs::write(d.join("b.txt"), "0 0\n1 -1\n2 0\n1 2\n").expect("write");
+    let m = json(
+        d,
+        &["morph2d", "a.txt", "b.txt", "--frames", "4", "-o", "m2", "--json"],
+        0,
+    );
+    let stats: Value =
+        serde_json::from_slice(&std::fs::read(d.join("m2/stats.json")).expect("stats")).expect("json");
+    assert_eq!(m, stats, "the line is stats.json's record");
+    assert_eq!(m["frames"].as_u64(), Some(4));
+}

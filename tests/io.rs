@@ -4,6 +4,8 @@
 
 mod common;
 
+use common::with_isolated_vertex;
+
 use shapespace::kernel::Point3;
 use shapespace::mesh::io::{
     self, FacePolicy, Format, IoError, LoadError, Location, PolygonDefect, ReadOptions, Soup,
@@ -1506,40 +1508,6 @@ fn info_reads_what_overlay_writes_on_the_sphere_and_in_the_plane() {
     }
 }
 
-/// The OFF file at `from` with one more vertex, used by no face, inserted as vertex `k`
-/// at `position` (later vertices and the faces' indices shift up by one).
-fn with_isolated_vertex(from: &Path, to: &Path, k: usize, position: &str) {
-    let text = std::fs::read_to_string(from).expect("read OFF");
-    let mut lines = text.lines();
-    assert_eq!(lines.next(), Some("OFF"));
-    let counts: Vec<usize> = lines
-        .next()
-        .expect("counts")
-        .split_whitespace()
-        .map(|t| t.parse().expect("count"))
-        .collect();
-    let mut out = format!("OFF\n{} {} 0\n", counts[0] + 1, counts[1]);
-    let body: Vec<&str> = lines.collect();
-    for (i, line) in body[..counts[0]].iter().enumerate() {
-        if i == k {
-            out += position;
-            out += "\n";
-        }
-        out += line;
-        out += "\n";
-    }
-    for line in &body[counts[0]..counts[0] + counts[1]] {
-        let mut toks = line.split_whitespace();
-        out += toks.next().expect("n");
-        for t in toks {
-            let i: usize = t.parse().expect("index");
-            out += &format!(" {}", if i >= k { i + 1 } else { i });
-        }
-        out += "\n";
-    }
-    std::fs::write(to, out).expect("write OFF");
-}
-
 #[test]
 fn isolated_vertex_no_longer_blocks_param_and_keeps_the_input_numbering() {
     let dir = tempfile::tempdir().expect("tempdir");
@@ -1765,4 +1733,46 @@ fn strict_faces_reaches_every_command_that_reads_meshes() {
             shapespace_ok(&args);
         }
     }
+}
+
+/// `save_polygons` writes any polygon soup, manifold or not, in the extension's format:
+/// a bow tie (two triangles sharing only a corner) and a quad read back the same from
+/// OFF, OBJ and PLY; a corner past the vertex list is refused and nothing is written.
+#[test]
+fn polygon_soups_are_written_in_every_format() {
+    use shapespace::mesh::io::save_polygons;
+    let d = dir();
+    let positions: Vec<Point3> = vec![
+        [0.0, 0.0, 0.0],
+        [1.0, 0.0, 0.0],
+        [0.5, 1e-300, 0.0],
+        [2.0, 1.0, -0.0],
+        [2.0, -1.0, 1e300],
+        [3.0, 0.0, 0.0],
+        [3.0, 1.0, 0.0],
+    ];
+    let faces = vec![vec![0, 1, 2], vec![1, 3, 4], vec![1, 5, 6, 3]];
+    for ext in ["off", "obj", "ply"] {
+        let path = d.path().join(format!("soup.{ext}"));
+        save_polygons(&path, &positions, &faces).expect("write");
+        let soup = io::read_soup(&path).expect("read back");
+        let bits = |p: &[Point3]| p.iter().map(|q| q.map(f64::to_bits)).collect::<Vec<_>>();
+        assert_eq!(bits(&soup.positions), bits(&positions), "{ext}");
+        // The quad (planar and convex) reads back as the fan from its first corner.
+        assert_eq!(
+            soup.triangles,
+            vec![[0, 1, 2], [1, 3, 4], [1, 5, 6], [1, 6, 3]],
+            "{ext}"
+        );
+    }
+    let off = std::fs::read_to_string(d.path().join("soup.off")).expect("read");
+    assert_eq!(
+        off.lines().nth(1),
+        Some("7 3 9"),
+        "vertices, faces and distinct edges"
+    );
+    let bad = d.path().join("bad.obj");
+    assert!(save_polygons(&bad, &positions, &[vec![0, 1, 7]]).is_err());
+    assert!(!bad.exists());
+    assert!(save_polygons(d.path().join("soup.xyz"), &positions, &faces).is_err());
 }

@@ -23,10 +23,10 @@
 use std::path::PathBuf;
 use std::time::Instant;
 
-use crate::align::{align_refining, parse_features, AlignError, AlignOptions, AlignReport, Split};
-use crate::cli::CliError;
+use crate::align::{align_refining, AlignError, AlignOptions, AlignReport, Split};
+use crate::cli::progress::Bar;
+use crate::cli::{read_features, save_numbered_like_input, CliError};
 use crate::embed::SphereEmbedding;
-use crate::mesh::io::{save, write_off};
 use crate::mesh::{Input, Mesh};
 
 /// Arguments of `shapespace align`.
@@ -39,7 +39,7 @@ pub struct AlignArgs {
     /// Feature pairs `ia ib`, one per line (`#` comments, blank lines allowed).
     #[arg(long)]
     pub features: PathBuf,
-    /// Output: B's aligned embedding (OFF).
+    /// Output: B's aligned embedding (`.off`, `.obj`, `.ply`, `.gltf` or `.glb`, by extension).
     #[arg(short, long)]
     pub output: PathBuf,
     /// Skip the least-squares rotation.
@@ -83,12 +83,11 @@ struct Stats {
 /// See the module doc for the exit codes.
 pub fn run(args: &AlignArgs) -> Result<(), CliError> {
     let t0 = Instant::now();
-    let a = args.read.load(&args.a)?;
-    let b = args.read.load(&args.b)?;
-    let text = std::fs::read_to_string(&args.features)
-        .map_err(|e| CliError::input(format!("{}: {e}", args.features.display())))?;
-    let pairs = parse_features(&text, a.topology.vertex_count(), b.topology.vertex_count())
-        .map_err(|e| CliError::input(format!("{}: {e}", args.features.display())))?;
+    // Vertices no face uses are dropped for the work; the features file and the outputs
+    // keep the files' numbering.
+    let (a, a_dropped) = args.read.load_remembering_dropped(&args.a)?;
+    let (b, b_dropped) = args.read.load_remembering_dropped(&args.b)?;
+    let pairs = read_features(&args.features, (&a, a_dropped.as_ref()), (&b, b_dropped.as_ref()))?;
     let opts = AlignOptions {
         rotate: !args.no_rotation,
         layout: if args.no_layout {
@@ -110,7 +109,7 @@ pub fn run(args: &AlignArgs) -> Result<(), CliError> {
     // B's 3-D mesh, read before the work so that a mismatch fails early.
     let b_mesh = match &args.refine {
         Some(path) => {
-            let mesh = args.read.load(path)?;
+            let (mesh, dropped) = args.read.load_remembering_dropped(path)?;
             let same = mesh.topology.vertex_count() == b.topology.vertex_count()
                 && mesh.topology.triangles() == b.topology.triangles();
             if !same {
@@ -120,7 +119,7 @@ pub fn run(args: &AlignArgs) -> Result<(), CliError> {
                     args.b.display()
                 )));
             }
-            Some(mesh)
+            Some((mesh, dropped))
         }
         None => None,
     };
@@ -129,27 +128,24 @@ pub fn run(args: &AlignArgs) -> Result<(), CliError> {
             .map_err(|defect| CliError::input(AlignError::NotAnEmbedding { mesh: input, defect }))
     };
     let (a, b) = (embedding(a, Input::A)?, embedding(b, Input::B)?);
-    let bar = indicatif::ProgressBar::new(pairs.len() as u64);
-    bar.set_style(
-        indicatif::ProgressStyle::with_template("align {bar:40} {pos}/{len} features placed")
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-    );
-    let mut progress = |done: usize, _total: usize| bar.set_position(done as u64);
-    let result = align_refining(&a, &b, &pairs, &opts, &mut progress);
-    bar.finish_and_clear();
+    let bar = Bar::new("align", "features placed");
+    let result = align_refining(&a, &b, &pairs, &opts, &mut |done, total| bar.set(done, total));
+    bar.finish();
     let (refined, report) = result.map_err(|e| match e {
         AlignError::WarpDidNotConverge { .. } => CliError::negative(e),
         e => CliError::input(e),
     })?;
-    if let (Some(mesh), Some(out_mesh)) = (b_mesh, &args.refined_mesh) {
-        let refined_mesh = Mesh {
-            topology: refined.embedding.topology().clone(),
-            positions: Split::midpoints(&mesh.positions, &refined.splits),
-        };
-        save(out_mesh, &refined_mesh).map_err(CliError::input)?;
+    if let (Some((mesh, dropped)), Some(out_mesh)) = (b_mesh, &args.refined_mesh) {
+        let positions = Split::midpoints(&mesh.positions, &refined.splits);
+        save_numbered_like_input(
+            out_mesh,
+            dropped.as_ref(),
+            refined.embedding.topology(),
+            &positions,
+        )?;
     }
     let out = refined.embedding.as_mesh();
-    write_off(&args.output, &out.topology, &out.positions).map_err(CliError::input)?;
+    save_numbered_like_input(&args.output, b_dropped.as_ref(), &out.topology, &out.positions)?;
     if args.stats {
         let stats = Stats {
             seconds: t0.elapsed().as_secs_f64(),

@@ -37,17 +37,31 @@ pub struct DemoArgs {
     #[arg(long, value_name = "N", default_value_t = 24,
           value_parser = clap::value_parser!(u32).range(2..=1000))]
     pub frames: u32,
+    /// Print one line of JSON instead of the stage lines: `output`, `frames`,
+    /// `frame_ms`, `features`, `overlay_vertices`, `crossings`, `exact_fallbacks`,
+    /// `common_vertices`, `common_faces`, `genus`, and `stages` (each stage's `title`
+    /// and `ms`).
+    #[arg(long)]
+    pub json: bool,
 }
 
-/// Numbered progress lines, one per stage, with the time each took.
+/// Numbered progress lines, one per stage, with the time each took (kept for the JSON
+/// line instead of printed, with `--json`).
 struct Step {
     index: usize,
     total: usize,
+    json: bool,
+    times: Vec<serde_json::Value>,
 }
 
 impl Step {
-    fn new(total: usize) -> Step {
-        Step { index: 0, total }
+    fn new(total: usize, json: bool) -> Step {
+        Step {
+            index: 0,
+            total,
+            json,
+            times: Vec::new(),
+        }
     }
 
     /// Runs one stage: prints `[i/n] title …`, runs `work`, and finishes the line with the
@@ -58,11 +72,17 @@ impl Step {
         work: impl FnOnce() -> Result<(T, String), CliError>,
     ) -> Result<T, CliError> {
         self.index += 1;
-        print_stdout(&format!("[{}/{}] {title} … ", self.index, self.total))?;
+        if !self.json {
+            print_stdout(&format!("[{}/{}] {title} … ", self.index, self.total))?;
+        }
         let start = Instant::now();
         let (value, summary) = work()?;
         let ms = start.elapsed().as_secs_f64() * 1e3;
-        print_stdout(&format!("{summary} ({ms:.1} ms)\n"))?;
+        if self.json {
+            self.times.push(serde_json::json!({ "title": title, "ms": ms }));
+        } else {
+            print_stdout(&format!("{summary} ({ms:.1} ms)\n"))?;
+        }
         Ok(value)
     }
 }
@@ -75,7 +95,7 @@ impl Step {
 /// built-in shapes (a bug).
 pub fn run(args: &DemoArgs) -> Result<(), CliError> {
     let dir = args.output.as_path();
-    let mut step = Step::new(5);
+    let mut step = Step::new(5, args.json);
     let bug = |what: &str, e: &dyn std::fmt::Display| CliError::input(format!("{what} (a bug): {e}"));
 
     let (a, b) = step.run("building two shapes", || {
@@ -165,6 +185,21 @@ pub fn run(args: &DemoArgs) -> Result<(), CliError> {
         );
         Ok((info, summary))
     })?;
+    if args.json {
+        return crate::cli::print_json(&serde_json::json!({
+            "output": dir.display().to_string(),
+            "frames": stats.frames,
+            "frame_ms": stats.frame_ms,
+            "features": m.alignment.map_or(0, |r| r.features),
+            "overlay_vertices": m.overlay.vertices,
+            "crossings": m.overlay.crossings,
+            "exact_fallbacks": m.overlay.exact_fallbacks,
+            "common_vertices": info.vertices,
+            "common_faces": info.faces,
+            "genus": info.genus,
+            "stages": step.times,
+        }));
+    }
     print_stdout(&human(&info))?;
     let d = dir.display();
     print_stdout(&format!(
@@ -348,6 +383,7 @@ mod tests {
             output: out.clone(),
             subdivisions: 2,
             frames: 4,
+            json: false,
         })
         .expect("demo runs");
         let blob = read_soup(out.join("blob.off")).expect("readable");

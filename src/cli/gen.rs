@@ -8,7 +8,7 @@ use std::path::PathBuf;
 
 use crate::cli::{print_json, CliError, ReadArgs};
 use crate::gen::{self, GenOptions, Relation};
-use crate::mesh::io::write_off;
+use crate::mesh::io::save;
 
 /// The domain to generate on.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
@@ -29,7 +29,7 @@ pub struct GenArgs {
     pub n: usize,
     /// Seed: the same arguments always give the same file (ignored with --refine).
     pub seed: u64,
-    /// Output OFF file.
+    /// Output embedding (`.off`, `.obj`, `.ply`, `.gltf` or `.glb`, by extension).
     #[arg(short = 'o', long = "output")]
     pub output: PathBuf,
     /// Round new coordinates to multiples of 1/K (a power of two keeps them exact and makes
@@ -99,7 +99,7 @@ pub fn run(args: &GenArgs) -> Result<(), CliError> {
         (GenDomain::Sphere, _, _) => gen::sphere(args.n, args.seed, &opts),
     }
     .map_err(context)?;
-    write_off(&args.output, &mesh.topology, &mesh.positions).map_err(CliError::input)?;
+    save(&args.output, &mesh).map_err(CliError::input)?;
     if args.json {
         print_json(&serde_json::json!({
             "output": args.output,

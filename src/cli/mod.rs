@@ -22,6 +22,7 @@ pub mod morph2d;
 pub mod orient;
 pub mod overlay;
 pub mod param;
+pub mod progress;
 pub mod space;
 
 /// A failure of a subcommand: one line for the user and an exit code.
@@ -129,6 +130,126 @@ impl ReadArgs {
     }
 }
 
+/// Vertices dropped on reading because no face uses them: the map to the file's
+/// numbering and the file's own positions, so an output in that numbering keeps them.
+#[derive(Clone, Debug)]
+pub struct Dropped {
+    /// Mesh vertex ↔ file vertex.
+    pub remap: crate::mesh::io::VertexRemap,
+    /// Every file vertex's position, in file order.
+    pub input_positions: Vec<crate::kernel::Point3>,
+}
+
+impl Dropped {
+    /// Writes `positions` on `topology` (the mesh's vertices, then any it gained) in the
+    /// file's numbering: the dropped vertices where the file had them, gained vertices
+    /// after the file's.
+    ///
+    /// # Errors
+    /// [`CliError::input`] for a failed write.
+    pub fn save(
+        &self,
+        path: &Path,
+        topology: &crate::mesh::Topology,
+        positions: &crate::mesh::VertexData<crate::kernel::Point3>,
+    ) -> Result<(), CliError> {
+        let extra = topology.vertex_count().saturating_sub(self.kept());
+        let remap = self.remap.with_appended(extra);
+        let mut input = self.input_positions.clone();
+        input.resize(remap.input_count(), [0.0; 3]);
+        for (v, p) in positions.values().iter().enumerate() {
+            if let Some(i) = remap.input_index(v) {
+                input[i as usize] = *p;
+            }
+        }
+        crate::mesh::io::save_in_input_numbering(path, topology, &input, &remap).map_err(CliError::input)
+    }
+
+    fn kept(&self) -> usize {
+        self.remap.input_count() - self.remap.dropped().len()
+    }
+}
+
+/// Writes `positions` on `topology` to `path` by extension, in the file's numbering when
+/// vertices were dropped on reading it.
+///
+/// # Errors
+/// [`CliError::input`] for a failed write.
+pub fn save_numbered_like_input(
+    path: &Path,
+    dropped: Option<&Dropped>,
+    topology: &crate::mesh::Topology,
+    positions: &crate::mesh::VertexData<crate::kernel::Point3>,
+) -> Result<(), CliError> {
+    match dropped {
+        Some(d) => d.save(path, topology, positions),
+        None => crate::mesh::io::save_positions(path, topology, positions).map_err(CliError::input),
+    }
+}
+
+/// Reads a features file numbered like the two input files and maps it onto the meshes
+/// read from them (whose unreferenced vertices may have been dropped).
+///
+/// # Errors
+/// [`CliError::input`] naming the file: unreadable, a syntax or range error, or a pair
+/// naming a vertex that no face uses.
+pub fn read_features(
+    path: &Path,
+    a: (&crate::mesh::Mesh, Option<&Dropped>),
+    b: (&crate::mesh::Mesh, Option<&Dropped>),
+) -> Result<Vec<crate::align::FeaturePair>, CliError> {
+    let fail = |e: &dyn std::fmt::Display| CliError::input(format!("{}: {e}", path.display()));
+    let text = std::fs::read_to_string(path).map_err(|e| fail(&e))?;
+    let count = |(m, d): (&crate::mesh::Mesh, Option<&Dropped>)| {
+        d.map_or(m.topology.vertex_count(), |d| d.remap.input_count())
+    };
+    let mut pairs = crate::align::parse_features(&text, count(a), count(b)).map_err(|e| fail(&e))?;
+    for pair in &mut pairs {
+        for (which, v, d) in [("A", &mut pair.a, a.1), ("B", &mut pair.b, b.1)] {
+            let Some(d) = d else { continue };
+            let file_index = v.0;
+            let mesh_index = d.remap.mesh_index(file_index).ok_or_else(|| {
+                fail(&format!(
+                    "line {}: vertex {file_index} of {which} is used by no face (it was dropped)",
+                    pair.line
+                ))
+            })?;
+            *v = crate::mesh::VertexId(mesh_index as u32);
+        }
+    }
+    Ok(pairs)
+}
+
+impl ReadArgs {
+    /// As [`ReadArgs::load_dropping_unreferenced`], keeping the file's positions when
+    /// something was dropped ([`Dropped`]).
+    ///
+    /// # Errors
+    /// [`CliError::input`] naming the path.
+    pub fn load_remembering_dropped(
+        &self,
+        path: &std::path::Path,
+    ) -> Result<(crate::mesh::Mesh, Option<Dropped>), CliError> {
+        let (mut soup, _) = self.read_soup(path)?;
+        let input_positions = soup.positions.clone();
+        let remap = soup.drop_unreferenced_vertices();
+        let mesh = crate::mesh::Mesh::from_triangles(soup.positions, &soup.triangles).map_err(|source| {
+            CliError::input(crate::mesh::io::LoadError::Mesh {
+                path: path.to_path_buf(),
+                source,
+            })
+        })?;
+        let dropped = remap.map(|remap| {
+            warn_dropped(path, &remap);
+            Dropped {
+                remap,
+                input_positions,
+            }
+        });
+        Ok((mesh, dropped))
+    }
+}
+
 /// Prints `value` as one line of JSON on stdout (`--json`).
 ///
 /// # Errors
@@ -171,6 +292,10 @@ pub struct Cli {
     /// Write even where an output is one of the inputs (or a directory holding one).
     #[arg(long, global = true)]
     pub force: bool,
+    /// No progress on stderr (stage lines, bars, the closing list of files written);
+    /// warnings and errors still print.
+    #[arg(long, short, global = true)]
+    pub quiet: bool,
     /// The subcommand.
     #[command(subcommand)]
     pub command: Command,
@@ -216,11 +341,19 @@ pub enum Command {
 /// # Errors
 /// The subcommand's [`CliError`].
 pub fn run(cli: &Cli) -> Result<(), CliError> {
+    progress::set_quiet(cli.quiet);
+    let (inputs, outputs) = cli.command.files();
     if !cli.force {
-        let (inputs, outputs) = cli.command.files();
         refuse_overwriting_inputs(&inputs, &outputs)?;
     }
-    match &cli.command {
+    let before = progress::snapshot(&outputs);
+    dispatch(&cli.command)?;
+    progress::wrote(&outputs, &before);
+    Ok(())
+}
+
+fn dispatch(command: &Command) -> Result<(), CliError> {
+    match command {
         Command::Demo(a) => demo::run(a),
         Command::Info(a) => info::run(a),
         Command::Param(a) => param::run(a),

@@ -16,9 +16,10 @@
 use std::path::PathBuf;
 use std::time::Instant;
 
-use crate::align::{parse_features, AlignError};
+use crate::align::AlignError;
 use crate::cli::info::print_stdout;
-use crate::cli::CliError;
+use crate::cli::progress::{self, Bar};
+use crate::cli::{read_features, CliError};
 use crate::morph::output::{write_dir, OutputOptions};
 use crate::morph::{domain_of, morph, Correspondence, Input, MorphError, MorphOptions, Stage};
 use crate::param::sphere::SphereMethod;
@@ -106,10 +107,11 @@ fn sweep_of(args: &MorphArgs) -> Result<Sweep, CliError> {
     })
 }
 
-/// One line per stage on stderr, and a bar for the stages that count their work.
+/// One line per stage on stderr, and a bar for the stages that count their work (none
+/// with `--json`, whose stdout is the record).
 struct Stages {
     current: Option<Stage>,
-    bar: Option<indicatif::ProgressBar>,
+    bar: Option<Bar>,
     quiet: bool,
 }
 
@@ -119,34 +121,23 @@ impl Stages {
             self.finish();
             self.current = Some(stage);
             if !self.quiet {
-                eprintln!("shapespace: {} …", stage.describe());
+                progress::stage(stage.describe());
             }
         }
         if total > 0 && !self.quiet {
-            let bar = self.bar.get_or_insert_with(|| {
-                let b = indicatif::ProgressBar::new(total as u64);
-                b.set_style(
-                    indicatif::ProgressStyle::with_template("  {bar:40} {pos}/{len}")
-                        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-                );
-                b
-            });
-            bar.set_length(total as u64);
-            bar.set_position(done as u64);
+            self.bar.get_or_insert_with(|| Bar::new(" ", "")).set(done, total);
         }
     }
 
     fn line(&mut self, text: &str) {
         self.finish();
         if !self.quiet {
-            eprintln!("shapespace: {text} …");
+            progress::stage(text);
         }
     }
 
     fn finish(&mut self) {
-        if let Some(bar) = self.bar.take() {
-            bar.finish_and_clear();
-        }
+        self.bar = None;
     }
 }
 
@@ -196,20 +187,20 @@ pub fn run(args: &MorphArgs) -> Result<(), CliError> {
             args.output.display()
         )));
     }
-    let a = args.read.load(&args.a)?;
-    let b = args.read.load(&args.b)?;
+    // Vertices no face uses are dropped with a warning; a features file keeps the files'
+    // numbering.
+    let (a, a_dropped) = args.read.load_remembering_dropped(&args.a)?;
+    let (b, b_dropped) = args.read.load_remembering_dropped(&args.b)?;
     // Everything a user can get wrong is checked before the first progress line, so a bad
     // input gives exactly one line on stderr.
     domain_of(&a, &b).map_err(CliError::input)?;
     probe_output(&args.output)?;
     let correspondence = match &args.features {
-        Some(f) => {
-            let text =
-                std::fs::read_to_string(f).map_err(|e| CliError::input(format!("{}: {e}", f.display())))?;
-            let pairs = parse_features(&text, a.topology.vertex_count(), b.topology.vertex_count())
-                .map_err(|e| CliError::input(format!("{}: {e}", f.display())))?;
-            Correspondence::Features(pairs)
-        }
+        Some(f) => Correspondence::Features(read_features(
+            f,
+            (&a, a_dropped.as_ref()),
+            (&b, b_dropped.as_ref()),
+        )?),
         None => Correspondence::Automatic,
     };
     let opts = MorphOptions {

@@ -43,6 +43,9 @@ pub struct Morph2dArgs {
     /// Keep the construction as it is (no Steiner reduction, no improvement).
     #[arg(long)]
     pub raw: bool,
+    /// Also print `stats.json`'s record as one line of JSON on stdout.
+    #[arg(long)]
+    pub json: bool,
 }
 
 #[derive(serde::Serialize)]
@@ -134,7 +137,11 @@ pub fn run(args: &Morph2dArgs) -> Result<(), CliError> {
     };
     let json = serde_json::to_string_pretty(&report).map_err(CliError::input)? + "\n";
     files.push(("stats.json".into(), json.into_bytes()));
-    write_dir(&args.output, &files)
+    write_dir(&args.output, &files)?;
+    if args.json {
+        crate::cli::print_json(&serde_json::to_value(&report).map_err(CliError::input)?)?;
+    }
+    Ok(())
 }
 
 /// Writes the files into a fresh temporary directory beside `dir`, then moves them in.

@@ -9,7 +9,9 @@
 //! error, since it faces neither way. `--reverse` reverses every face instead, whatever the
 //! geometry (meshes with boundary included).
 //!
-//! The output keeps vertex and face order and every position bit for bit; its format
+//! The output keeps vertex and face order and every position bit for bit (vertices that
+//! no face uses are dropped with a warning for the work and written back where they
+//! were, so ids still match the input's); its format
 //! follows OUT's extension (`.off`, `.obj`, `.ply`). It prints per component what was done,
 //! or with `--json` one line with the keys `components`, `open` (components with
 //! boundary), `reversed` (how many components were reversed), and `signs_before`,
@@ -20,10 +22,10 @@
 use std::path::PathBuf;
 
 use crate::cli::info::print_stdout;
-use crate::cli::CliError;
+use crate::cli::{save_numbered_like_input, CliError};
 use crate::kernel::Sign;
-use crate::mesh::io::{save, Format, LoadError};
-use crate::mesh::{Facing, Mesh};
+use crate::mesh::io::{Format, LoadError};
+use crate::mesh::Facing;
 
 /// Arguments of `shapespace orient`.
 #[derive(Debug, clap::Args)]
@@ -65,7 +67,7 @@ pub fn run(args: &OrientArgs) -> Result<(), CliError> {
     // stores positions as f32, and this command keeps them bit for bit.)
     Format::from_path(&args.output)
         .map_err(|e| CliError::input(format!("{}: {e}", args.output.display())))?;
-    let mesh = args.read.load(&args.mesh)?;
+    let (mesh, dropped) = args.read.load_remembering_dropped(&args.mesh)?;
     let fail = |source| {
         CliError::input(LoadError::Mesh {
             path: args.mesh.clone(),
@@ -87,11 +89,9 @@ pub fn run(args: &OrientArgs) -> Result<(), CliError> {
         let inward = facings.iter().map(|&f| f == Facing::Inward).collect();
         (facings.iter().map(sign).collect(), inward)
     };
-    let oriented = Mesh {
-        topology: mesh.topology.reversed_components(&reverse),
-        positions: mesh.positions,
-    };
-    save(&args.output, &oriented).map_err(CliError::input)?;
+    let topology = mesh.topology.reversed_components(&reverse);
+    // Vertices no face uses go back where they were, so ids match the input's.
+    save_numbered_like_input(&args.output, dropped.as_ref(), &topology, &mesh.positions)?;
 
     let after: Vec<Option<Sign>> = signs
         .iter()

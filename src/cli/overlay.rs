@@ -5,7 +5,7 @@ use std::io::Write;
 use std::path::PathBuf;
 
 use crate::cli::{CliError, ReadArgs};
-use crate::mesh::io::write_off;
+use crate::mesh::io::{save_polygons, save_positions};
 use crate::overlay::{overlay_plane, overlay_sphere};
 
 /// The domain both inputs are embedded in.
@@ -27,12 +27,12 @@ pub struct OverlayArgs {
     pub a: PathBuf,
     /// Second embedding (B).
     pub b: PathBuf,
-    /// Write the overlay subdivision as OFF: every vertex, and every bounded face (covered
-    /// by an input or not) as a polygon.
+    /// Write the overlay subdivision (`.off`, `.obj` or `.ply`, by extension): every
+    /// vertex, and every bounded face (covered by an input or not) as a polygon.
     #[arg(short = 'o', long = "output", value_name = "OVERLAY.off")]
     pub output: Option<PathBuf>,
-    /// Write the triangulated common mesh (faces inside both inputs) as OFF, with its
-    /// positions in the domain.
+    /// Write the triangulated common mesh (faces inside both inputs), with its positions in
+    /// the domain (`.off`, `.obj`, `.ply`, `.gltf` or `.glb`, by extension).
     #[arg(long, value_name = "COMMON.off")]
     pub common: Option<PathBuf>,
     /// Print one JSON line: vertices, edges, faces (the unbounded face counts in the
@@ -64,11 +64,15 @@ pub fn run(args: &OverlayArgs) -> Result<(), CliError> {
     };
     let o = result.map_err(CliError::input)?;
     if let Some(path) = &args.output {
-        crate::mesh::io::write::atomically(path, |w| o.write_off_to(w)).map_err(CliError::input)?;
+        let faces: Vec<Vec<u32>> = o
+            .bounded_faces()
+            .map(|f| o.topology.face_vertices(f).map(|v| v.0).collect())
+            .collect();
+        save_polygons(path, o.positions.values(), &faces).map_err(CliError::input)?;
     }
     if let Some(path) = &args.common {
         let c = o.common_mesh().map_err(CliError::input)?;
-        write_off(path, &c.topology, &c.domain_positions).map_err(CliError::input)?;
+        save_positions(path, &c.topology, &c.domain_positions).map_err(CliError::input)?;
     }
     let s = o.stats;
     let line = if args.stats {

@@ -22,10 +22,12 @@ use std::path::PathBuf;
 use std::sync::OnceLock;
 use std::time::Instant;
 
+use crate::cli::progress::Bar;
 use crate::cli::{warn_dropped, CliError, ReadArgs};
 use crate::kernel::Point3;
 use crate::mesh::io::{
-    write_off, write_off_in_input_numbering, write_off_with_faces, LoadError, OffFaces, Soup,
+    save_in_input_numbering, save_positions, write::extension, write_off_with_faces, LoadError, OffFaces,
+    Soup,
 };
 use crate::mesh::Mesh;
 use crate::param::distortion::{disk_distortion, Distortion, Summary};
@@ -108,7 +110,8 @@ pub struct ParamArgs {
     pub axis: Option<String>,
     /// Input mesh (.off, .obj, .ply).
     pub mesh: PathBuf,
-    /// Output embedding (OFF).
+    /// Output embedding (`.off`, `.obj` or `.ply` by extension; also `.gltf`/`.glb` when no
+    /// vertex was dropped).
     #[arg(short, long)]
     pub output: PathBuf,
     /// Print one JSON line of statistics.
@@ -283,7 +286,9 @@ pub fn run(args: &ParamArgs) -> Result<(), CliError> {
         Domain::Disk => {
             let opts = disk_options(args)?;
             let done = parameterize_disk_triangles(positions, &triangles, &opts, |topology| {
-                faces_early.get_or_init(|| OffFaces::on_this_thread(topology));
+                if extension(&args.output) == "off" {
+                    faces_early.get_or_init(|| OffFaces::on_this_thread(topology));
+                }
             })
             .map_err(|e| match e {
                 PipelineError::Mesh(source) => mesh_error(source),
@@ -331,15 +336,8 @@ pub fn run(args: &ParamArgs) -> Result<(), CliError> {
             let t = Instant::now();
             let mesh = Mesh::from_triangles(positions, &triangles).map_err(mesh_error)?;
             let build_seconds = t.elapsed().as_secs_f64();
-            let bar = indicatif::ProgressBar::new(0);
-            bar.set_style(
-                indicatif::ProgressStyle::with_template("relax {bar:40} {pos}/{len} sweeps")
-                    .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-            );
-            let mut progress = |done: usize, total: usize| {
-                bar.set_length(total as u64);
-                bar.set_position(done as u64);
-            };
+            let bar = Bar::new("relax", "sweeps");
+            let mut progress = |done: usize, total: usize| bar.set(done, total);
             let t = Instant::now();
             let opts = SphereOptions {
                 axis,
@@ -351,7 +349,7 @@ pub fn run(args: &ParamArgs) -> Result<(), CliError> {
                 }
                 e => fail(&e),
             })?;
-            bar.finish_and_clear();
+            bar.finish();
             let embed_seconds = t.elapsed().as_secs_f64();
             // The embedding is checked: no face is flipped.
             let flipped = 0;
@@ -378,10 +376,11 @@ pub fn run(args: &ParamArgs) -> Result<(), CliError> {
     let (written, figures) = rayon::join(
         || match (&remap, faces_early.get()) {
             (Some(remap), _) => {
-                write_off_in_input_numbering(&args.output, &mesh.topology, &out, remap, [0.0; 3])
+                let input = remap.to_input_numbering(out.values(), [0.0; 3]);
+                save_in_input_numbering(&args.output, &mesh.topology, &input, remap)
             }
             (None, Some(faces)) => write_off_with_faces(&args.output, faces, &out),
-            (None, None) => write_off(&args.output, &mesh.topology, &out),
+            (None, None) => save_positions(&args.output, &mesh.topology, &out),
         },
         || {
             if args.stats {

@@ -185,3 +185,37 @@ pub fn octahedron_obj(scale: [f64; 3]) -> String {
     }
     s
 }
+
+/// The OFF file at `from` with one more vertex, used by no face, inserted as vertex `k`
+/// at `position` (later vertices and the faces' indices shift up by one).
+pub fn with_isolated_vertex(from: &Path, to: &Path, k: usize, position: &str) {
+    let text = std::fs::read_to_string(from).expect("read OFF");
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some("OFF"));
+    let counts: Vec<usize> = lines
+        .next()
+        .expect("counts")
+        .split_whitespace()
+        .map(|t| t.parse().expect("count"))
+        .collect();
+    let mut out = format!("OFF\n{} {} 0\n", counts[0] + 1, counts[1]);
+    let body: Vec<&str> = lines.collect();
+    for (i, line) in body[..counts[0]].iter().enumerate() {
+        if i == k {
+            out += position;
+            out += "\n";
+        }
+        out += line;
+        out += "\n";
+    }
+    for line in &body[counts[0]..counts[0] + counts[1]] {
+        let mut toks = line.split_whitespace();
+        out += toks.next().expect("n");
+        for t in toks {
+            let i: usize = t.parse().expect("index");
+            out += &format!(" {}", if i >= k { i + 1 } else { i });
+        }
+        out += "\n";
+    }
+    std::fs::write(to, out).expect("write OFF");
+}

@@ -60,8 +60,8 @@ pub use gltf::{
 pub use polygon::{FacePolicy, PolygonDefect};
 pub use unreferenced::VertexRemap;
 pub use write::{
-    save, write_obj, write_off, write_off_in_input_numbering, write_off_with_faces, write_ply, OffFaces,
-    WriteError,
+    save, save_in_input_numbering, save_polygons, save_positions, write_obj, write_off, write_off_with_faces,
+    write_ply, OffFaces, WriteError,
 };
 
 /// Positions and triangles as read from a file, before topological validation.

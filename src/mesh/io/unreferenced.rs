@@ -56,6 +56,28 @@ impl VertexRemap {
         out
     }
 
+    /// The mesh vertex that file vertex `i` became, or `None` if it was dropped (or is
+    /// past the file's count).
+    pub fn mesh_index(&self, i: u32) -> Option<usize> {
+        self.kept.binary_search(&i).ok()
+    }
+
+    /// This map for a mesh that gained `extra` vertices after its own (edge splits, say):
+    /// they follow the file's vertices, as file vertices `input_count()..`.
+    pub fn with_appended(&self, extra: usize) -> VertexRemap {
+        let start = self.input_count as u32;
+        let kept = self
+            .kept
+            .iter()
+            .copied()
+            .chain((0..extra as u32).map(|k| start + k))
+            .collect();
+        VertexRemap {
+            input_count: self.input_count + extra,
+            kept,
+        }
+    }
+
     /// A mesh-numbered triangle in the file's numbering.
     pub fn triangle_to_input(&self, t: [u32; 3]) -> [u32; 3] {
         t.map(|v| self.kept[v as usize])
@@ -96,6 +118,27 @@ impl Soup {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn mesh_index_inverts_input_index_and_appended_vertices_follow_the_file() {
+        let mut soup = Soup {
+            positions: vec![[0.0; 3]; 6],
+            triangles: vec![[1, 2, 4], [2, 5, 4]],
+        };
+        let remap = soup.drop_unreferenced_vertices().expect("0 and 3 are unused");
+        assert_eq!(
+            [0, 1, 2, 3, 4, 5].map(|i| remap.mesh_index(i)),
+            [None, Some(0), Some(1), None, Some(2), Some(3)]
+        );
+        assert_eq!(remap.mesh_index(6), None);
+        let grown = remap.with_appended(2);
+        assert_eq!(grown.input_count(), 8);
+        assert_eq!(
+            (0..6).map(|v| grown.input_index(v)).collect::<Vec<_>>(),
+            [1, 2, 4, 5, 6, 7].map(Some)
+        );
+        assert_eq!(grown.dropped(), vec![0, 3]);
+    }
 
     #[test]
     fn dropping_keeps_file_order_and_maps_back() {

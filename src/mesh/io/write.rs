@@ -220,24 +220,36 @@ pub fn write_off_with_faces(
     atomically(path, |w| write_off_sections(w, faces, positions))
 }
 
-/// [`write_off`] in the numbering of the file the mesh was read from, when unreferenced
+/// [`save`] in the numbering of the file the mesh was read from, when unreferenced
 /// vertices were dropped on reading ([`VertexRemap`](super::VertexRemap)): vertex `i` of
-/// the output is vertex `i` of that file, faces refer to those numbers, and each dropped
-/// vertex is written at `fill` (no face uses it). So per-vertex results (an embedding's
-/// coordinates) line up with the user's input.
+/// the output is vertex `i` of that file, at `input_positions[i]`, and faces refer to
+/// those numbers. So per-vertex results (an embedding's coordinates, laid out by
+/// [`VertexRemap::to_input_numbering`](super::VertexRemap::to_input_numbering)) line up
+/// with the user's input, and vertices no face uses are kept where the caller puts them.
+/// The format is the extension's: `.off`, `.obj` or `.ply` (glTF has no place for
+/// vertices that no face uses).
 ///
 /// # Errors
-/// [`WriteError::Invalid`] if `positions` does not fit `topology` or `remap` is not a map
-/// of this topology's vertices; [`WriteError::Io`].
-pub fn write_off_in_input_numbering(
+/// [`WriteError::Invalid`] if `input_positions` is not one position per file vertex,
+/// `remap` is not a map of this topology's vertices, or the extension is none of the
+/// three; [`WriteError::Io`].
+pub fn save_in_input_numbering(
     path: impl AsRef<Path>,
     topology: &Topology,
-    positions: &VertexData<Point3>,
+    input_positions: &[Point3],
     remap: &super::VertexRemap,
-    fill: Point3,
 ) -> Result<(), WriteError> {
     let path = path.as_ref();
-    check_counts(path, topology, positions)?;
+    if input_positions.len() != remap.input_count() {
+        return Err(WriteError::invalid(
+            path,
+            format!(
+                "{} positions given for a file of {} vertices",
+                input_positions.len(),
+                remap.input_count()
+            ),
+        ));
+    }
     if remap
         .input_index(topology.vertex_count().saturating_sub(1))
         .is_none()
@@ -245,30 +257,26 @@ pub fn write_off_in_input_numbering(
     {
         return Err(WriteError::invalid(path, "the vertex map does not fit the mesh"));
     }
-    let expanded = remap.to_input_numbering(positions.values(), fill);
-    atomically(path, |w| {
-        writeln!(
-            w,
-            "OFF\n{} {} {}",
-            expanded.len(),
-            topology.face_count(),
-            topology.edge_count()
-        )?;
-        write_chunks(w, &vertex_text(&expanded, b""))?;
-        let mut line = Vec::with_capacity(64);
-        for f in topology.faces() {
-            line.clear();
-            push_uint(&mut line, topology.face_halfedges(f).count() as u64);
-            for v in topology.face_vertices(f) {
-                line.push(b' ');
-                let k = remap.input_index(v.index()).unwrap_or_default();
-                push_uint(&mut line, u64::from(k));
-            }
-            line.push(b'\n');
-            w.write_all(&line)?;
-        }
-        Ok(())
-    })
+    if !matches!(extension(path).as_str(), "off" | "obj" | "ply") {
+        return Err(WriteError::invalid(
+            path,
+            format!(
+                "{:?} cannot keep the input's numbering (vertices no face uses were dropped): \
+                 expected .off, .obj or .ply",
+                extension(path)
+            ),
+        ));
+    }
+    let faces: Vec<Vec<u32>> = topology
+        .faces()
+        .map(|f| {
+            topology
+                .face_vertices(f)
+                .map(|v| remap.input_index(v.index()).unwrap_or_default())
+                .collect()
+        })
+        .collect();
+    save_polygons(path, input_positions, &faces)
 }
 
 /// Header, vertex lines, then the formatted faces.
@@ -425,22 +433,15 @@ pub fn write_ply_to<W: Write>(
     positions: &VertexData<Point3>,
 ) -> io::Result<()> {
     mismatch(topology, positions)?;
+    let positions = positions.values();
     let max_degree = topology
         .faces()
         .map(|f| topology.face_halfedges(f).count())
         .max()
         .unwrap_or(0);
     let wide = max_degree > usize::from(u8::MAX);
-    write!(
-        w,
-        "ply\nformat binary_little_endian 1.0\ncomment written by shapespace\n\
-         element vertex {}\nproperty double x\nproperty double y\nproperty double z\n\
-         element face {}\nproperty list {} uint vertex_indices\nend_header\n",
-        topology.vertex_count(),
-        topology.face_count(),
-        if wide { "uint" } else { "uchar" }
-    )?;
-    for p in positions.values() {
+    ply_header(w, positions.len(), topology.face_count(), wide)?;
+    for p in positions {
         for c in p {
             w.write_all(&c.to_le_bytes())?;
         }
@@ -459,6 +460,18 @@ pub fn write_ply_to<W: Write>(
     Ok(())
 }
 
+/// The binary little-endian PLY header for `double` positions and `uint` corner lists
+/// (`uchar` counts, or `uint` where a face is `wide`, over 255 corners).
+fn ply_header<W: Write>(w: &mut W, vertices: usize, faces: usize, wide: bool) -> io::Result<()> {
+    write!(
+        w,
+        "ply\nformat binary_little_endian 1.0\ncomment written by shapespace\n\
+         element vertex {vertices}\nproperty double x\nproperty double y\nproperty double z\n\
+         element face {faces}\nproperty list {} uint vertex_indices\nend_header\n",
+        if wide { "uint" } else { "uchar" }
+    )
+}
+
 /// Writes `mesh` atomically in the format named by the extension of `path`
 /// (case-insensitive): `.off`, `.obj`, `.ply` (binary), `.gltf` (embedded buffer) or
 /// `.glb`.
@@ -467,21 +480,115 @@ pub fn write_ply_to<W: Write>(
 /// [`WriteError::Invalid`] for an unknown extension (or a non-triangle mesh to glTF);
 /// [`WriteError::Io`].
 pub fn save(path: impl AsRef<Path>, mesh: &Mesh) -> Result<(), WriteError> {
+    save_positions(path, &mesh.topology, &mesh.positions)
+}
+
+/// [`save`] for a topology and positions held apart (an embedding's coordinates for a
+/// mesh's connectivity, say), without building a [`Mesh`].
+///
+/// # Errors
+/// As [`save`], and [`WriteError::Invalid`] if `positions` does not fit `topology`.
+pub fn save_positions(
+    path: impl AsRef<Path>,
+    topology: &Topology,
+    positions: &VertexData<Point3>,
+) -> Result<(), WriteError> {
     let path = path.as_ref();
-    let ext = path
-        .extension()
-        .and_then(|e| e.to_str())
-        .unwrap_or("")
-        .to_ascii_lowercase();
-    let (t, p) = (&mesh.topology, &mesh.positions);
-    match ext.as_str() {
+    let (t, p) = (topology, positions);
+    match extension(path).as_str() {
         "off" => write_off(path, t, p),
         "obj" => write_obj(path, t, p),
         "ply" => write_ply(path, t, p),
         "gltf" | "glb" => super::gltf::write_gltf::<&str>(path, t, p, &[], &[]),
-        _ => Err(WriteError::invalid(
+        ext => Err(WriteError::invalid(
             path,
             format!("unknown mesh format {ext:?}: expected .off, .obj, .ply, .gltf or .glb"),
         )),
     }
+}
+
+/// Writes a polygon soup atomically in the format of the extension of `path` (`.off`,
+/// `.obj`, `.ply`): `positions`, and `faces` as corner lists of 0-based indices into
+/// them, which need not form a manifold (an overlay's bounded faces that touch at a
+/// point, say).
+///
+/// # Errors
+/// [`WriteError::Invalid`] for a corner past the positions or another extension;
+/// [`WriteError::Io`].
+pub fn save_polygons(
+    path: impl AsRef<Path>,
+    positions: &[Point3],
+    faces: &[Vec<u32>],
+) -> Result<(), WriteError> {
+    let path = path.as_ref();
+    if faces.iter().flatten().any(|&k| k as usize >= positions.len()) {
+        return Err(WriteError::invalid(path, "a face corner is past the vertex list"));
+    }
+    let ext = extension(path);
+    if !matches!(ext.as_str(), "off" | "obj" | "ply") {
+        return Err(WriteError::invalid(
+            path,
+            format!("unknown polygon format {ext:?}: expected .off, .obj or .ply"),
+        ));
+    }
+    atomically(path, |w| {
+        if ext == "ply" {
+            let wide = faces.iter().any(|f| f.len() > usize::from(u8::MAX));
+            ply_header(w, positions.len(), faces.len(), wide)?;
+            for c in positions.iter().flatten() {
+                w.write_all(&c.to_le_bytes())?;
+            }
+            for f in faces {
+                if wide {
+                    w.write_all(&(f.len() as u32).to_le_bytes())?;
+                } else {
+                    w.write_all(&[f.len() as u8])?;
+                }
+                for k in f {
+                    w.write_all(&k.to_le_bytes())?;
+                }
+            }
+            return Ok(());
+        }
+        let obj = ext == "obj";
+        if obj {
+            writeln!(w, "# written by shapespace")?;
+        } else {
+            let edges: std::collections::HashSet<(u32, u32)> = faces
+                .iter()
+                .flat_map(|f| {
+                    f.iter()
+                        .zip(f.iter().cycle().skip(1))
+                        .map(|(&a, &b)| (a.min(b), a.max(b)))
+                })
+                .collect();
+            let edges = edges.len();
+            writeln!(w, "OFF\n{} {} {edges}", positions.len(), faces.len())?;
+        }
+        write_chunks(w, &vertex_text(positions, if obj { b"v " } else { b"" }))?;
+        let mut line = Vec::with_capacity(64);
+        for f in faces {
+            line.clear();
+            if obj {
+                line.push(b'f');
+            } else {
+                push_uint(&mut line, f.len() as u64);
+            }
+            for &k in f {
+                line.push(b' ');
+                push_uint(&mut line, u64::from(k) + u64::from(obj));
+            }
+            line.push(b'\n');
+            w.write_all(&line)?;
+        }
+        Ok(())
+    })
+}
+
+/// The extension of `path`, lower case (empty if none).
+pub(crate) fn extension(path: &Path) -> String {
+    path.extension()
+        .and_then(|e| e.to_str())
+        .unwrap_or("")
+        .to_ascii_lowercase()
 }
