@@ -80,6 +80,24 @@ max_len_of() {
     *) echo 4096 ;;
   esac
 }
+# The library sources a target is aimed at (a path prefix under src/), for its coverage.
+focus_of() {
+  case "$1" in
+    align_sphere) echo align/ ;;
+    anim_decode) echo anim/ ;;
+    dissect) echo dissect/ ;;
+    orient_volume) echo mesh/geometry.rs ;;
+    overlay_plane|overlay_sphere) echo overlay/ ;;
+    param_disk) echo param/disk ;;
+    param_simplify) echo param/sphere/simplify ;;
+    predicates) echo kernel/ ;;
+    read_obj) echo mesh/io/obj.rs ;;
+    read_off) echo mesh/io/off.rs ;;
+    read_ply) echo mesh/io/ply.rs ;;
+    space_decode) echo space/file.rs ;;
+    *) echo "" ;;
+  esac
+}
 dict_of() {
   case "$1" in
     read_obj) echo obj ;;
@@ -190,7 +208,7 @@ find_llvm() {
   done
 }
 
-declare -A lines regions
+declare -A lines regions focus focus_lines
 llvm=""
 if [ "$coverage" -eq 1 ]; then
   llvm="$(find_llvm)"
@@ -201,6 +219,8 @@ fi
 for t in "${targets[@]}"; do
   lines[$t]="n/a"
   regions[$t]="n/a"
+  focus[$t]="$(focus_of "$t")"
+  focus_lines[$t]="n/a"
   [ -n "$llvm" ] || continue
   echo "== coverage of $t"
   if ! RUSTFLAGS="${RUSTFLAGS:-} -Cllvm-args=-enable-name-compression=false" cargo fuzz coverage "$t" "$root/fuzz/corpus/$t" --target-dir "$coverage_dir" --llvm-path "$llvm" \
@@ -208,25 +228,29 @@ for t in "${targets[@]}"; do
     echo "   cargo fuzz coverage failed; see $out/$t.log"
     continue
   fi
-  # Only the library's own sources count: not the target, std or other crates.
-  total="$("$llvm/llvm-cov" report "$coverage_dir/$host/release/$t" \
-    -instr-profile="$root/fuzz/coverage/$t/coverage.profdata" \
-    -ignore-filename-regex='(/\.cargo/|/rustc/|/\.rustup/|fuzz_targets/)' | grep '^TOTAL' || true)"
-  # TOTAL regions missed cover functions missed executed lines missed cover [branches...]
+  # The library's own sources only (not the target, std, other crates or generated code).
+  report="$out/$t.coverage.txt"
+  "$llvm/llvm-cov" report "$coverage_dir/$host/release/$t" \
+    -instr-profile="$root/fuzz/coverage/$t/coverage.profdata" "$root/src" >"$report" || continue
+  # Columns: file, regions, missed, cover, functions, missed, executed, lines, missed, cover.
+  total="$(grep '^TOTAL' "$report" || true)"
   regions[$t]="$(awk '{print $4}' <<<"$total")"
   lines[$t]="$(awk '{print $10}' <<<"$total")"
-  "$llvm/llvm-cov" report "$coverage_dir/$host/release/$t" \
-    -instr-profile="$root/fuzz/coverage/$t/coverage.profdata" \
-    -ignore-filename-regex='(/\.cargo/|/rustc/|/\.rustup/|fuzz_targets/)' >"$out/$t.coverage.txt" || true
+  f="$(focus_of "$t")"
+  focus[$t]="${f:-all}"
+  focus_lines[$t]="$(awk -v f="$f" 'index($1, f) == 1 && NF >= 10 { n += $8; m += $9 }
+    END { if (n > 0) printf "%.2f%%", 100 * (n - m) / n; else print "n/a" }' "$report")"
 done
 
 {
   echo "fuzz campaign: ${#targets[@]} target(s), $((seconds * fuzzing)) s each, finished $(date -u '+%Y-%m-%d %H:%M UTC')"
-  echo "(coverage: of the library's sources linked into the target, replaying its corpus)"
-  printf '%-16s %12s %9s %8s %8s %7s %9s %10s %9s\n' target executions exec/s cov ft corpus findings 'lines %' 'regions %'
+  echo "(coverage: replaying each corpus; 'lines %' and 'regions %' over all of src/, the last"
+  echo " column over the sources the target is aimed at; cov and ft are libFuzzer's counters)"
+  printf '%-16s %12s %8s %7s %7s %7s %8s %8s %9s  %-22s %s\n' target executions exec/s cov ft corpus findings 'lines %' 'regions %' 'focus (under src/)' 'lines %'
   for t in "${targets[@]}"; do
-    printf '%-16s %12s %9s %8s %8s %7s %9s %10s %9s\n' "$t" "${execs[$t]}" "$((execs[$t] * fuzzing / seconds))" \
-      "${cov[$t]}" "${ft[$t]}" "${corpus[$t]}" "${findings[$t]}" "${lines[$t]}" "${regions[$t]}"
+    printf '%-16s %12s %8s %7s %7s %7s %8s %8s %9s  %-22s %s\n' "$t" "${execs[$t]}" "$((execs[$t] * fuzzing / seconds))" \
+      "${cov[$t]}" "${ft[$t]}" "${corpus[$t]}" "${findings[$t]}" "${lines[$t]}" "${regions[$t]}" \
+      "${focus[$t]:-all}" "${focus_lines[$t]}"
   done
   if [ "$found_any" -eq 1 ]; then
     echo "findings (minimised) are in fuzz/crashes/; fuzz/README.md says how to turn one into a regression test"
