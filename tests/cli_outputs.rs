@@ -311,3 +311,74 @@ fn morph_takes_meshes_with_a_vertex_no_face_uses() {
         "the last frame is B on the same common mesh"
     );
 }
+
+/// A command with several outputs writes all of them or none: when the last cannot be
+/// written, the first is not left behind and an older file at its place is untouched.
+#[test]
+fn several_outputs_are_committed_together() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let d = dir.path();
+    ok(d, &["gen", "sphere", "40", "3", "-o", "s.off"]);
+    std::fs::write(d.join("old.off"), "old").expect("write");
+    std::fs::write(d.join("f.txt"), "0 0\n").expect("write");
+    for args in [
+        vec![
+            "overlay",
+            "--domain",
+            "sphere",
+            "s.off",
+            "s.off",
+            "-o",
+            "new.off",
+            "--common",
+            "no/such/dir/c.off",
+        ],
+        vec![
+            "overlay",
+            "--domain",
+            "sphere",
+            "s.off",
+            "s.off",
+            "-o",
+            "old.off",
+            "--common",
+            "no/such/dir/c.off",
+        ],
+        vec![
+            "overlay", "--domain", "sphere", "s.off", "s.off", "-o", "new.off", "--common", "c.xyz",
+        ],
+        vec![
+            "align",
+            "s.off",
+            "s.off",
+            "--features",
+            "f.txt",
+            "--refine",
+            "s.off",
+            "--refined-mesh",
+            "new.off",
+            "-o",
+            "no/such/dir/x.off",
+        ],
+    ] {
+        let out = run(d, &args);
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        assert_eq!(
+            String::from_utf8_lossy(&out.stderr).lines().count(),
+            1,
+            "{args:?}"
+        );
+        assert!(!d.join("new.off").exists(), "{args:?}");
+        assert_eq!(
+            std::fs::read_to_string(d.join("old.off")).expect("read"),
+            "old",
+            "{args:?}"
+        );
+        let leftovers: Vec<_> = std::fs::read_dir(d)
+            .expect("list")
+            .filter_map(|e| e.ok().map(|e| e.file_name().to_string_lossy().into_owned()))
+            .filter(|n| n.starts_with('.'))
+            .collect();
+        assert!(leftovers.is_empty(), "{args:?}: {leftovers:?}");
+    }
+}

@@ -25,7 +25,7 @@ use std::time::Instant;
 
 use crate::align::{align_refining, AlignError, AlignOptions, AlignReport, Split};
 use crate::cli::progress::Bar;
-use crate::cli::{read_features, save_numbered_like_input, CliError};
+use crate::cli::{read_features, save_numbered_like_input, CliError, Staged};
 use crate::embed::SphereEmbedding;
 use crate::mesh::{Input, Mesh};
 
@@ -135,17 +135,17 @@ pub fn run(args: &AlignArgs) -> Result<(), CliError> {
         AlignError::WarpDidNotConverge { .. } => CliError::negative(e),
         e => CliError::input(e),
     })?;
+    // Both outputs or neither.
+    let mut staged = Staged::default();
     if let (Some((mesh, dropped)), Some(out_mesh)) = (b_mesh, &args.refined_mesh) {
         let positions = Split::midpoints(&mesh.positions, &refined.splits);
-        save_numbered_like_input(
-            out_mesh,
-            dropped.as_ref(),
-            refined.embedding.topology(),
-            &positions,
-        )?;
+        let path = staged.path(out_mesh)?;
+        save_numbered_like_input(&path, dropped.as_ref(), refined.embedding.topology(), &positions)?;
     }
     let out = refined.embedding.as_mesh();
-    save_numbered_like_input(&args.output, b_dropped.as_ref(), &out.topology, &out.positions)?;
+    let path = staged.path(&args.output)?;
+    save_numbered_like_input(&path, b_dropped.as_ref(), &out.topology, &out.positions)?;
+    staged.commit()?;
     if args.stats {
         let stats = Stats {
             seconds: t0.elapsed().as_secs_f64(),

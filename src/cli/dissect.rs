@@ -14,7 +14,7 @@
 use std::path::{Path, PathBuf};
 
 use crate::cli::info::print_stdout;
-use crate::cli::CliError;
+use crate::cli::{CliError, Staged};
 use crate::dissect::{
     compatible_triangulation, improve, read_polygon, Correspondence, DissectStats, Dissection,
     ImproveOptions, ImproveStats,
@@ -132,26 +132,16 @@ pub fn run(args: &DissectArgs) -> Result<(), CliError> {
         triangles: d.topology.face_count(),
     };
     let json = serde_json::to_string(&report).map_err(CliError::input)? + "\n";
-    // Each file is written atomically; on a later failure the earlier ones are removed.
-    let mut written: Vec<&Path> = Vec::new();
-    let result = (|| {
-        save(&args.output, &lifted(&d, &d.a)?).map_err(CliError::input)?;
-        written.push(&args.output);
-        if let Some(o) = &args.other {
-            save(o, &lifted(&d, &d.b)?).map_err(CliError::input)?;
-            written.push(o);
-        }
-        if let Some(s) = &args.stats {
-            write_atomically(s, json.as_bytes())?;
-        }
-        Ok(())
-    })();
-    if let Err(e) = result {
-        for p in written {
-            let _ = std::fs::remove_file(p);
-        }
-        return Err(e);
+    // All outputs or none.
+    let mut staged = Staged::default();
+    save(staged.path(&args.output)?, &lifted(&d, &d.a)?).map_err(CliError::input)?;
+    if let Some(o) = &args.other {
+        save(staged.path(o)?, &lifted(&d, &d.b)?).map_err(CliError::input)?;
     }
+    if let Some(s) = &args.stats {
+        write_atomically(&staged.path(s)?, json.as_bytes())?;
+    }
+    staged.commit()?;
     print_stdout(&json)
 }
 

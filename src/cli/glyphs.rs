@@ -10,7 +10,7 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::cli::{print_json, CliError, ReadArgs};
+use crate::cli::{print_json, CliError, ReadArgs, Staged};
 use crate::glyph::{self, Examples, Kernel, Map, Normalization, SheetOptions, Table};
 use std::io::Write;
 
@@ -104,24 +104,6 @@ fn read_bases(paths: &[PathBuf], read: &ReadArgs) -> Result<ShapeSet, CliError> 
     ShapeSet::new(topology, names, geometries).map_err(|e| CliError::input(format!("--bases: {e}")))
 }
 
-/// A temporary file beside `target` with its extension (which picks the glTF
-/// container), removed when dropped unless persisted over the target.
-fn staged(target: &Path) -> Result<tempfile::TempPath, CliError> {
-    let parent = match target.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p,
-        _ => Path::new("."),
-    };
-    let suffix = target
-        .extension()
-        .map_or_else(String::new, |e| format!(".{}", e.to_string_lossy()));
-    tempfile::Builder::new()
-        .prefix(".glyphs")
-        .suffix(&suffix)
-        .tempfile_in(parent)
-        .map(tempfile::NamedTempFile::into_temp_path)
-        .map_err(|e| input(target, e))
-}
-
 /// Runs `shapespace glyphs`.
 ///
 /// # Errors
@@ -185,12 +167,12 @@ pub fn run(args: &GlyphsArgs) -> Result<(), CliError> {
     options.columns = args.grid;
     options.label_scale = (args.cell / 160).max(1);
 
-    let sheet_tmp = staged(&args.output)?;
+    let mut staged = Staged::default();
+    let sheet_tmp = staged.path(&args.output)?;
     glyph::write_sheet(&sheet_tmp, &shapes, &weights, &labels, &options)
         .map_err(|e| input(&args.output, e))?;
-    let mut staged_files = vec![(sheet_tmp, args.output.clone())];
     if let Some(path) = &args.gltf {
-        let tmp = staged(path)?;
+        let tmp = staged.path(path)?;
         glyph::write_scene(
             &tmp,
             &shapes,
@@ -199,10 +181,9 @@ pub fn run(args: &GlyphsArgs) -> Result<(), CliError> {
             options.grid_columns(labels.len()),
         )
         .map_err(|e| input(path, e))?;
-        staged_files.push((tmp, path.clone()));
     }
     if let Some(path) = &args.weights {
-        let tmp = staged(path)?;
+        let tmp = staged.path(path)?;
         let mut text = String::from("label");
         for name in shapes.names() {
             text.push(',');
@@ -222,11 +203,8 @@ pub fn run(args: &GlyphsArgs) -> Result<(), CliError> {
             text.push('\n');
         }
         atomically(&tmp, |w| w.write_all(text.as_bytes())).map_err(CliError::input)?;
-        staged_files.push((tmp, path.clone()));
     }
-    for (tmp, target) in staged_files {
-        tmp.persist(&target).map_err(|e| input(&target, e.error))?;
-    }
+    staged.commit()?;
     if args.json {
         return print_json(&serde_json::json!({
             "glyphs": labels.len(),

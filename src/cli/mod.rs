@@ -250,6 +250,50 @@ impl ReadArgs {
     }
 }
 
+/// Outputs staged beside their targets and moved in together at the end, so that a
+/// command whose later output fails leaves none of its outputs behind (and every target
+/// as it was).
+#[derive(Default)]
+pub struct Staged(Vec<(tempfile::TempPath, PathBuf)>);
+
+impl Staged {
+    /// A fresh temporary path beside `target`, with its extension (writers pick the format
+    /// by it); removed again unless [`Staged::commit`] moves it to `target`.
+    ///
+    /// # Errors
+    /// [`CliError::input`] naming `target` when its directory takes no file.
+    pub fn path(&mut self, target: &Path) -> Result<PathBuf, CliError> {
+        let parent = match target.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p,
+            _ => Path::new("."),
+        };
+        let suffix = target
+            .extension()
+            .map_or_else(String::new, |e| format!(".{}", e.to_string_lossy()));
+        let tmp = tempfile::Builder::new()
+            .prefix(".shapespace-")
+            .suffix(&suffix)
+            .tempfile_in(parent)
+            .map(tempfile::NamedTempFile::into_temp_path)
+            .map_err(|e| CliError::input(format!("{}: {e}", target.display())))?;
+        let path = tmp.to_path_buf();
+        self.0.push((tmp, target.to_path_buf()));
+        Ok(path)
+    }
+
+    /// Moves every staged file to its target.
+    ///
+    /// # Errors
+    /// [`CliError::input`] naming the target that could not be replaced.
+    pub fn commit(self) -> Result<(), CliError> {
+        for (tmp, target) in self.0 {
+            tmp.persist(&target)
+                .map_err(|e| CliError::input(format!("{}: {}", target.display(), e.error)))?;
+        }
+        Ok(())
+    }
+}
+
 /// Prints `value` as one line of JSON on stdout (`--json`).
 ///
 /// # Errors

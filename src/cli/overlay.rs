@@ -4,7 +4,7 @@
 use std::io::Write;
 use std::path::PathBuf;
 
-use crate::cli::{CliError, ReadArgs};
+use crate::cli::{CliError, ReadArgs, Staged};
 use crate::mesh::io::{save_polygons, save_positions};
 use crate::overlay::{overlay_plane, overlay_sphere};
 
@@ -63,17 +63,20 @@ pub fn run(args: &OverlayArgs) -> Result<(), CliError> {
         OverlayDomain::Sphere => overlay_sphere(&a, &b),
     };
     let o = result.map_err(CliError::input)?;
+    // Both outputs or neither.
+    let mut staged = Staged::default();
     if let Some(path) = &args.output {
         let faces: Vec<Vec<u32>> = o
             .bounded_faces()
             .map(|f| o.topology.face_vertices(f).map(|v| v.0).collect())
             .collect();
-        save_polygons(path, o.positions.values(), &faces).map_err(CliError::input)?;
+        save_polygons(staged.path(path)?, o.positions.values(), &faces).map_err(CliError::input)?;
     }
     if let Some(path) = &args.common {
         let c = o.common_mesh().map_err(CliError::input)?;
-        save_positions(path, &c.topology, &c.domain_positions).map_err(CliError::input)?;
+        save_positions(staged.path(path)?, &c.topology, &c.domain_positions).map_err(CliError::input)?;
     }
+    staged.commit()?;
     let s = o.stats;
     let line = if args.stats {
         serde_json::json!({

@@ -92,6 +92,23 @@ impl Topology {
             }
         }
 
+        // Every vertex needs a corner: with more vertices than corners one is isolated.
+        // Found from the corners alone, so a count claimed by a file header allocates
+        // nothing (the smallest unused index, as the check below would report it).
+        if vertex_count > corners.len() {
+            let mut used = corners.to_vec();
+            used.sort_unstable();
+            used.dedup();
+            let first_unused = used
+                .iter()
+                .enumerate()
+                .find(|&(i, &v)| v as usize != i)
+                .map_or(used.len(), |(i, _)| i);
+            return Err(MeshError::IsolatedVertex {
+                vertex: VertexId(first_unused as u32),
+            });
+        }
+
         // 2. Directed edges d = corner index; d goes from corners[d] to the next corner.
         let n_dir = corners.len();
         let mut dir_face = vec![0u32; n_dir];
