@@ -14,7 +14,7 @@ use crate::anim::metrics::{bpvf, kg_error, max_error};
 use crate::anim::report::{plot_png, prefix_curve, rate_curve, Curve, Point};
 use crate::anim::{compress, decompress, read_frames_with, AnimError, Layout, Options, Quality};
 use crate::cli::info::print_stdout;
-use crate::cli::{print_json, CliError, ReadArgs};
+use crate::cli::{print_json, progress, CliError, ReadArgs};
 use crate::mesh::io::write::atomically;
 use crate::mesh::io::write_obj;
 use crate::mesh::ShapeSet;
@@ -183,6 +183,11 @@ fn run_compress(a: &CompressArgs) -> Result<(), CliError> {
         return Err(CliError::input("--bases must be at least 1"));
     }
     let set = read_frames(&a.frames, &a.read)?;
+    progress::stage(&format!(
+        "compressing {} frames × {} vertices",
+        set.len(),
+        set.vertex_count()
+    ));
     let start = Instant::now();
     let options = Options {
         layout: if a.shapes {
@@ -350,6 +355,11 @@ const BITS: [u32; 12] = [3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 14, 16];
 
 fn run_report(a: &ReportArgs) -> Result<(), CliError> {
     let set = read_frames(&a.frames, &a.read)?;
+    progress::stage(&format!(
+        "rate curves of {} frames × {} vertices",
+        set.len(),
+        set.vertex_count()
+    ));
     let mut curves = Vec::new();
     let mut targets = Vec::new();
     let mut per_k = None;

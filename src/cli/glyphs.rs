@@ -10,7 +10,7 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::cli::{print_json, CliError, ReadArgs, Staged};
+use crate::cli::{print_json, progress, CliError, ReadArgs, Staged};
 use crate::glyph::{self, Examples, Kernel, Map, Normalization, SheetOptions, Table};
 use std::io::Write;
 
@@ -169,6 +169,7 @@ pub fn run(args: &GlyphsArgs) -> Result<(), CliError> {
 
     let mut staged = Staged::default();
     let sheet_tmp = staged.path(&args.output)?;
+    progress::stage(&format!("drawing {} glyphs", labels.len()));
     glyph::write_sheet(&sheet_tmp, &shapes, &weights, &labels, &options)
         .map_err(|e| input(&args.output, e))?;
     if let Some(path) = &args.gltf {
