@@ -4,8 +4,8 @@
 //! A closed mesh whose faces point inward (negative signed volume) gets a sphere embedding
 //! that is the mirror image of an outward mesh's, so features cannot be aligned with an
 //! outward mesh's. By default each closed component whose signed volume is negative is
-//! reversed (the sign is exact: [`Mesh::volume_signs`]); components with boundary enclose
-//! nothing and are left as they are, and a closed component of volume exactly 0 is an
+//! reversed (the sign is exact: [`Mesh::volume_signs`](crate::mesh::Mesh::volume_signs));
+//! components with boundary enclose nothing and are left as they are, and a closed component of volume exactly 0 is an
 //! error, since it faces neither way. `--reverse` reverses every face instead, whatever the
 //! geometry (meshes with boundary included).
 //!
