@@ -28,6 +28,10 @@
 # ~/.cache/shapespace-fuzz-coverage), LLVM_PATH. Exit status: 0 when no target found
 # anything, 1 when some did (they are listed), 2 for bad usage or a failed build.
 set -euo pipefail
+
+# The whole script is one function, read by bash before it runs, so that editing this
+# file while a campaign runs cannot change the running campaign.
+main() {
 cd "$(dirname "$0")/.."
 root="$(pwd)"
 
@@ -42,7 +46,7 @@ while [ $# -gt 0 ]; do
     --meshes) meshes="${2:?--meshes needs a directory}"; shift 2 ;;
     --no-coverage) coverage=0; shift ;;
     --coverage-only) fuzzing=0; shift ;;
-    -h|--help) sed -n '2,27p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h|--help) awk 'NR > 1 && /^#/ { sub(/^# ?/, ""); print; next } NR > 1 { exit }' "$0"; exit 0 ;;
     -*) echo "campaign.sh: unknown option $1 (see --help)" >&2; exit 2 ;;
     *) targets+=("$1"); shift ;;
   esac
@@ -257,3 +261,6 @@ done
   fi
 } | tee "$out/$([ "$fuzzing" -eq 1 ] && echo summary || echo coverage).txt"
 exit "$found_any"
+}
+
+main "$@"
