@@ -36,6 +36,13 @@ fn bits(p: &[[f64; 3]]) -> Vec<[u64; 3]> {
     p.iter().map(|q| q.map(f64::to_bits)).collect()
 }
 
+/// `triangles` with every vertex index from `k` on moved up by one (a vertex inserted
+/// at `k`).
+fn shifted(triangles: &[[u32; 3]], k: usize) -> Vec<[u32; 3]> {
+    let up = |v: u32| if v as usize >= k { v + 1 } else { v };
+    triangles.iter().map(|t| t.map(up)).collect()
+}
+
 /// The same soup written as OFF and as `ext` reads back with the same positions, bit for
 /// bit, and the same triangles.
 #[track_caller]
@@ -186,8 +193,7 @@ fn orient_keeps_a_vertex_no_face_uses_in_place() {
         soup(&d.join("in.off")),
     );
     assert_eq!(bits(&out.positions), bits(&input.positions));
-    let shift = |t: [u32; 3]| t.map(|v| if v as usize >= k { v + 1 } else { v });
-    let want: Vec<[u32; 3]> = expected.triangles.iter().map(|&t| shift(t)).collect();
+    let want = shifted(&expected.triangles, k);
     assert_eq!(
         out.triangles, want,
         "faced outward again, in the file's numbering"
@@ -246,11 +252,7 @@ fn align_numbers_features_and_output_like_the_files() {
     let mut without = iso.positions.clone();
     without.remove(k);
     assert_eq!(bits(&without), bits(&clean.positions));
-    let shift = |t: [u32; 3]| t.map(|v| if v as usize >= k { v + 1 } else { v });
-    assert_eq!(
-        iso.triangles,
-        clean.triangles.iter().map(|&t| shift(t)).collect::<Vec<_>>()
-    );
+    assert_eq!(iso.triangles, shifted(&clean.triangles, k));
     // A pair on the unused vertex is bad input that names it.
     std::fs::write(d.join("bad.txt"), "0 0\n10 4\n").expect("write");
     let out = run(

@@ -153,7 +153,7 @@ impl Dropped {
         topology: &crate::mesh::Topology,
         positions: &crate::mesh::VertexData<crate::kernel::Point3>,
     ) -> Result<(), CliError> {
-        let extra = topology.vertex_count().saturating_sub(self.kept());
+        let extra = topology.vertex_count().saturating_sub(self.remap.kept_count());
         let remap = self.remap.with_appended(extra);
         let mut input = self.input_positions.clone();
         input.resize(remap.input_count(), [0.0; 3]);
@@ -163,10 +163,6 @@ impl Dropped {
             }
         }
         crate::mesh::io::save_in_input_numbering(path, topology, &input, &remap).map_err(CliError::input)
-    }
-
-    fn kept(&self) -> usize {
-        self.remap.input_count() - self.remap.dropped().len()
     }
 }
 

@@ -31,6 +31,11 @@ impl VertexRemap {
         self.kept.get(v).copied()
     }
 
+    /// The number of mesh vertices (the file's vertices that were kept).
+    pub fn kept_count(&self) -> usize {
+        self.kept.len()
+    }
+
     /// The file indices of the dropped vertices, increasing.
     pub fn dropped(&self) -> Vec<u32> {
         let mut out = Vec::with_capacity(self.input_count - self.kept.len());
